@@ -15,8 +15,8 @@ import pluggy
 from fcgrasp import Grasps, hookimpl, hookspecs
 from fcgrasp.plugins import REGISTRIES
 from fcgrasp_builtin.bruteforce import bruteforce
-from fcgrasp_builtin.metrics import triangle_area
-from fcgrasp_builtin.testers import exact
+from fcgrasp_builtin.exact import exact
+from fcgrasp_builtin.metrics.scores import triangle_area
 
 
 def _installed() -> dict[str, set[str]]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from fcgrasp_builtin.dominance import dominance_pairs, interval_overlaps, overlap_groups
+from fcgrasp_builtin.findfg.dominance import dominance_pairs, interval_overlaps, overlap_groups
 
 
 def test_dominance_pairs_match_brute_force() -> None:

@@ -16,8 +16,8 @@ from fcgrasp.testing import (
     random_lattice_polygon,
     star_contacts,
 )
-from fcgrasp_builtin.objects import ellipse
 from fcgrasp_builtin.samplers import uniform
+from fcgrasp_builtin.shapes.objects import ellipse
 
 LATTICE_FRICTIONS = ["1120/6351", "11/60", "1/2", "1/1"]
 
@@ -175,7 +175,7 @@ def test_stats_and_default() -> None:
     for key in ("seconds_anchor_passes", "seconds_dedup", "seconds_case_b", "seconds"):
         assert s[key] >= 0
     # Small batches give the same answer (the batch loop and its bookkeeping).
-    from fcgrasp_builtin import findfg as module
+    from fcgrasp_builtin.findfg import enumerators as module
 
     small = module.findfg(fans, batch_points=64)
     assert np.array_equal(small.triples, g.triples)

@@ -16,8 +16,8 @@ from fcgrasp.testing import (
     random_lattice_polygon,
     star_contacts,
 )
-from fcgrasp_builtin import metrics as M
-from fcgrasp_builtin import wrench_space as ws
+from fcgrasp_builtin.metrics import scores as M
+from fcgrasp_builtin.metrics import wrench_space as ws
 from scipy.spatial import ConvexHull
 
 ALL_METRICS = ["epsilon", "epsilon-linf", "volume", "min-singular", "triangle-area"]

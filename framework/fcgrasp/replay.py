@@ -109,7 +109,7 @@ def blueprint(with_log: bool = True) -> Any:
         ),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(timeline="rank", play_state="paused", state="expanded"),
+        rrb.TimePanel(timeline="rank", state="expanded"),
     )
 
 

@@ -1,0 +1,1 @@
+"""Grasp quality metrics and the wrench-space geometry they are computed from."""

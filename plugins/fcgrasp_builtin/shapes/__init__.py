@@ -1,0 +1,1 @@
+"""Shape sources: analytic curves, polygons, vector drawings and mesh outlines."""
