@@ -1,5 +1,9 @@
 """``fcgrasp bench``: the seed's Tables 5.1-5.3 and Figure 5.6, and the issues' targets.
 
+This package (``fcgrasp_bench``, in the repository's ``benchmarks/``) is a plugin like any
+other: its ``bench`` entry point in the ``fcgrasp`` group adds the command through the
+``register_commands`` hook. The host knows nothing about benchmarks.
+
 Suites (each writes ``<suite>.md``, CSV tables and ``<suite>_machine.json`` to ``--out``):
 
     fcgrasp bench table     Tables 5.1-5.3 on the nine gallery objects, n = 200
@@ -20,13 +24,15 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..plugins import load_plugin_modules
-from ..progress import set_quiet
+from fcgrasp import hookimpl
+from fcgrasp.plugins import load_plugin_modules
+from fcgrasp.progress import set_quiet
+
 from .harness import Settings, machine_info, say
 from .inputs import GALLERY
 from .report import Report
 
-__all__ = ["add_bench_parser", "run_bench", "preset"]
+__all__ = ["add_bench_arguments", "register_commands", "run_bench", "preset"]
 
 SUITES = ("table", "scaling", "findfg", "rank")
 
@@ -61,8 +67,17 @@ def _names(text: str) -> tuple[str, ...]:
     return tuple(x.strip() for x in text.split(",") if x.strip())
 
 
-def add_bench_parser(sub: argparse._SubParsersAction) -> None:
-    """Add ``bench`` and its suites to the ``fcgrasp`` parser."""
+@hookimpl
+def register_commands(cli) -> None:
+    """Add ``fcgrasp bench`` and its suites."""
+    b = cli.add_command(
+        "bench", run_bench, help="benchmarks: the seed's Tables 5.1-5.3, Figure 5.6, targets"
+    )
+    add_bench_arguments(b)
+
+
+def add_bench_arguments(b: argparse.ArgumentParser) -> None:
+    """Add the suites and their options to the ``bench`` parser ``b``."""
     common = argparse.ArgumentParser(add_help=False)
     g = common.add_argument_group("measurement")
     g.add_argument("--out", default="bench-out", help="output directory (default bench-out/)")
@@ -90,8 +105,6 @@ def add_bench_parser(sub: argparse._SubParsersAction) -> None:
         metavar="FILE",
         help="also run the pipeline once on the suite's main input, logged to FILE (MCAP)",
     )
-
-    b = sub.add_parser("bench", help="benchmarks: the seed's Tables 5.1-5.3, Figure 5.6, targets")
     suites = b.add_subparsers(dest="suite", required=True)
     t = suites.add_parser("table", parents=[common], help="Tables 5.1-5.3 (gallery objects)")
     t.add_argument("-n", "--contacts", type=int, help="contacts per object (200; quick 100)")

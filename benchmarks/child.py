@@ -1,4 +1,4 @@
-"""``python -m fcgrasp.bench.child SPEC``: one timed enumeration in a fresh process.
+"""``python -m fcgrasp_bench.child SPEC``: one timed enumeration in a fresh process.
 
 SPEC is JSON: ``{"input": "default", "n": 1000, "friction": "1120/6351",
 "method": "findfg", "options": {}, "warmup_n": 100, "repeats": 1, "plugins": []}``. The warm-up runs
@@ -19,8 +19,8 @@ import time
 def main(argv: list[str]) -> int:
     spec = json.loads(argv[0])
     from fcgrasp.api import enumerate_grasps
-    from fcgrasp.bench.inputs import make_input
     from fcgrasp.plugins import load_plugin_modules
+    from fcgrasp_bench.inputs import make_input
 
     load_plugin_modules(spec.get("plugins") or [])
     friction, method, opts = spec["friction"], spec["method"], spec.get("options") or {}

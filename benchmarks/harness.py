@@ -18,8 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from ..plugins import registry
+from fcgrasp.plugins import registry
 
 __all__ = [
     "Timing",
@@ -316,7 +315,7 @@ def _git_commit() -> str:
 
 def machine_info() -> dict[str, Any]:
     """The machine and software a run measured: CPU, cores, Python, numpy, BLAS, load."""
-    from .. import __version__
+    from fcgrasp import __version__
 
     try:
         usable = len(os.sched_getaffinity(0))
@@ -354,14 +353,14 @@ class ChildRun:
 
 
 def run_child(spec: dict[str, Any], timeout: float = 3600.0) -> ChildRun:
-    """Run ``python -m fcgrasp.bench.child SPEC`` and read its time and peak memory.
+    """Run ``python -m fcgrasp_bench.child SPEC`` and read its time and peak memory.
 
     The child reports its own ``getrusage(RUSAGE_SELF).ru_maxrss``; the parent also reads
     ``getrusage(RUSAGE_CHILDREN).ru_maxrss`` after it ends (the largest child so far, a
     cross-check). Linux reports ru_maxrss in KiB.
     """
     proc = subprocess.run(
-        [sys.executable, "-m", "fcgrasp.bench.child", json.dumps(spec)],
+        [sys.executable, "-m", "fcgrasp_bench.child", json.dumps(spec)],
         capture_output=True,
         text=True,
         timeout=timeout,

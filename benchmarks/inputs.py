@@ -15,13 +15,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..api import build_fans_for
-from ..config import load_config, packaged_config_path
-from ..errors import InputError
-from ..pipeline import build_shape, sample_contacts
-from ..plugins import load_plugin_modules
-from ..testing import lattice_square, star_contacts
-from ..types import Contacts, Fans
+from fcgrasp.api import build_fans_for
+from fcgrasp.config import load_config, packaged_config_path
+from fcgrasp.errors import InputError
+from fcgrasp.pipeline import build_shape, sample_contacts
+from fcgrasp.plugins import load_plugin_modules
+from fcgrasp.testing import lattice_square, star_contacts
+from fcgrasp.types import Contacts, Fans
+
 from .harness import Settings, Timing, time_call
 
 __all__ = ["BenchInput", "GALLERY", "make_input", "gallery_inputs"]

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..config import load_config
-from ..pipeline import run_pipeline
+from fcgrasp.config import load_config
+from fcgrasp.pipeline import run_pipeline
+
 from .harness import is_registered
 from .inputs import _gallery_path
 

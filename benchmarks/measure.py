@@ -13,10 +13,10 @@ from math import comb
 from typing import Any
 
 import numpy as np
+from fcgrasp.api import enumerate_grasps
+from fcgrasp.plugins import lookup, registry
+from fcgrasp.types import Grasps
 
-from ..api import enumerate_grasps
-from ..plugins import lookup, registry
-from ..types import Grasps
 from .harness import (
     Settings,
     Timing,

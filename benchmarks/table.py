@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from fcgrasp.types import Grasps
 
-from ..types import Grasps
 from .harness import Settings, Timing, count_missing, fmt_seconds, say
 from .inputs import GALLERY, BenchInput, gallery_inputs
 from .measure import (

@@ -17,10 +17,10 @@ from collections.abc import Sequence
 from math import ceil, comb
 
 import numpy as np
+from fcgrasp.api import enumerate_grasps, rank_grasps
+from fcgrasp.plugins import registry
+from fcgrasp.types import Grasps
 
-from ..api import enumerate_grasps, rank_grasps
-from ..plugins import registry
-from ..types import Grasps
 from .harness import (
     Settings,
     count_missing,

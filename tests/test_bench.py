@@ -16,8 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fcgrasp import plugins
-from fcgrasp.bench import inputs, preset
-from fcgrasp.bench.harness import (
+from fcgrasp.cli import main
+from fcgrasp_bench import inputs, preset
+from fcgrasp_bench.harness import (
     Settings,
     Timing,
     all_triples,
@@ -28,8 +29,7 @@ from fcgrasp.bench.harness import (
     time_call,
     time_interleaved,
 )
-from fcgrasp.bench.scaling import nonneg_fit
-from fcgrasp.cli import main
+from fcgrasp_bench.scaling import nonneg_fit
 
 TESTS = Path(__file__).resolve().parent
 
@@ -261,7 +261,7 @@ def test_bad_grid_is_a_clear_error(capsys):
 
 def test_seed_figures_are_self_consistent():
     """The copied seed tables agree with their own ratio columns (catches copying typos)."""
-    from fcgrasp.bench.seed import TABLE_5_1, TABLE_5_2, TABLE_5_3
+    from fcgrasp_bench.seed import TABLE_5_1, TABLE_5_2, TABLE_5_3
 
     for _, (total, unique, ratio) in TABLE_5_3.items():
         assert 100 * unique / total == pytest.approx(ratio, abs=0.006)

@@ -1,7 +1,8 @@
-"""The ``fcgrasp`` command line: run, validate, plugins, bench.
+"""The ``fcgrasp`` command line: run, replay, validate, plugins, and plugins' commands.
 
-Errors print one line ``fcgrasp: error: ...`` on stderr and exit 2 (``--debug`` shows the
-traceback instead).
+Plugins add subcommands through the ``register_commands`` hook (``fcgrasp bench`` is one,
+from the ``fcgrasp_bench`` package in ``benchmarks/``). Errors print one line
+``fcgrasp: error: ...`` on stderr and exit 2 (``--debug`` shows the traceback instead).
 """
 
 from __future__ import annotations
@@ -9,29 +10,96 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import __version__
-from .bench import add_bench_parser, run_bench
 from .config import load_config
-from .errors import FcgraspError
+from .errors import FcgraspError, PluginError
 from .pipeline import check_config, run_pipeline
-from .plugins import REGISTRIES, get_plugin_manager, load_plugin_modules, registry
+from .plugins import (
+    REGISTRIES,
+    distribution_of,
+    get_plugin_manager,
+    load_plugin_modules,
+    problems,
+    registry,
+    report_problem,
+)
 from .progress import set_quiet
 from .runlog import default_log_path
 from .types import RunResult
 
-COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
+Handler = Callable[[argparse.Namespace], int]
+COMMANDS: dict[str, Handler] = {}
 
 
-def command(name: str) -> Callable[[Callable[[argparse.Namespace], int]], Any]:
-    def deco(fn: Callable[[argparse.Namespace], int]) -> Callable[[argparse.Namespace], int]:
+def command(name: str) -> Callable[[Handler], Handler]:
+    def deco(fn: Handler) -> Handler:
         COMMANDS[name] = fn
         return fn
 
     return deco
+
+
+@dataclass(frozen=True)
+class PluginCommand:
+    """A subcommand a plugin added: its handler and where it comes from."""
+
+    name: str
+    handler: Handler
+    plugin: str
+    distribution: str | None
+    help: str = ""
+
+
+class Commands:
+    """What the ``register_commands`` hook receives as ``cli``: one plugin's view of the CLI.
+
+    ``cli.add_command(name, handler, help="")`` adds ``fcgrasp NAME`` and returns its
+    :class:`argparse.ArgumentParser`, to which the plugin adds its own arguments (and
+    subparsers, if it has suites). ``handler(args) -> int`` runs the command on the parsed
+    :class:`argparse.Namespace` and returns the exit code; an
+    :class:`fcgrasp.FcgraspError` it raises becomes one ``fcgrasp: error:`` line, exit 2.
+    """
+
+    def __init__(
+        self,
+        subparsers: argparse._SubParsersAction,
+        added: dict[str, PluginCommand],
+        plugin: str,
+        distribution: str | None,
+    ) -> None:
+        self._sub = subparsers
+        self._added = added
+        self._plugin = plugin
+        self._distribution = distribution
+
+    def add_command(
+        self, name: str, handler: Handler, help: str = "", description: str | None = None
+    ) -> argparse.ArgumentParser:
+        """Add ``fcgrasp NAME``; a name already taken is a PluginError naming both owners."""
+        if not isinstance(name, str) or not name or name.startswith("-"):
+            raise PluginError(f"plugin {self._plugin!r} added an invalid command name {name!r}")
+        if not callable(handler):
+            raise PluginError(f"plugin {self._plugin!r}: command {name!r} has no callable handler")
+        if name in COMMANDS:
+            raise PluginError(
+                f"plugin {self._plugin!r} added command {name!r}, a built-in fcgrasp command"
+            )
+        if name in self._added:
+            raise PluginError(
+                f"command {name!r} is added by both plugin {self._added[name].plugin!r} "
+                f"and plugin {self._plugin!r}"
+            )
+        parser = self._sub.add_parser(name, help=help, description=description or help)
+        self._added[name] = PluginCommand(name, handler, self._plugin, self._distribution, help)
+        return parser
+
+
+# commands the plugins added while building the parser (name -> PluginCommand)
+PLUGIN_COMMANDS: dict[str, PluginCommand] = {}
 
 
 def summary(result: RunResult) -> str:
@@ -107,12 +175,16 @@ def _plugins(args: argparse.Namespace) -> int:
         for name, reg in sorted(registry(kind).items()):
             where = reg.plugin + (f" ({reg.distribution})" if reg.distribution else "")
             print(f"  {name:22s} {where}  {reg.description}".rstrip())
+    print("commands:")
+    for name, cmd in sorted(PLUGIN_COMMANDS.items()):
+        where = cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else "")
+        print(f"  {name:22s} {where}  {cmd.help}".rstrip())
+    found = problems()
+    if found:
+        print("problems:")
+        for line in found:
+            print(f"  {line}")
     return 0
-
-
-@command("bench")
-def _bench(args: argparse.Namespace) -> int:
-    return run_bench(args)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -143,15 +215,38 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("config")
     pl = sub.add_parser("plugins", help="list registered implementations by stage")
     pl.add_argument("config", nargs="?", help="also load the plugins a config names")
-    add_bench_parser(sub)
+    _add_plugin_commands(sub)
     return p
 
 
+def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
+    """Call every ``register_commands`` implementation, each with its own :class:`Commands`.
+
+    A plugin whose hook raises loses the commands it had not added yet (the problem is
+    listed by ``fcgrasp plugins``); the other plugins' commands stay.
+    """
+    PLUGIN_COMMANDS.clear()
+    pm = get_plugin_manager()
+    for impl in pm.hook.register_commands.get_hookimpls():
+        cli = Commands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
+        try:
+            impl.function(cli=cli)
+        except Exception as exc:
+            report_problem(impl.plugin_name, "register_commands", exc)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
     try:
-        return COMMANDS[args.command](args)
+        parser = build_parser()
+    except FcgraspError as exc:  # the plugin manager itself could not be built
+        if "--debug" in (sys.argv[1:] if argv is None else argv):
+            raise
+        print(f"fcgrasp: error: {exc}", file=sys.stderr)
+        return 2
+    args = parser.parse_args(argv)
+    handler = COMMANDS.get(args.command) or PLUGIN_COMMANDS[args.command].handler
+    try:
+        return handler(args)
     except (FcgraspError, ValueError, OSError) as exc:
         if args.debug:
             raise

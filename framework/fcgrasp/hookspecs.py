@@ -87,6 +87,19 @@ def register_metrics(register: Any) -> None:
 
 
 @hookspec
+def register_commands(cli: Any) -> None:
+    """Add subcommands to the ``fcgrasp`` command line (``fcgrasp bench`` is added so).
+
+    :param cli: a :class:`fcgrasp.cli.Commands`; ``cli.add_command(name, handler, help="")``
+        adds ``fcgrasp NAME`` and returns its :class:`argparse.ArgumentParser`, to which the
+        plugin adds its own arguments. ``handler(args: argparse.Namespace) -> int`` runs the
+        command and returns its exit code; an :class:`fcgrasp.FcgraspError` it raises is
+        printed as one ``fcgrasp: error:`` line with exit 2. A name already taken (a
+        built-in command or another plugin's) is an error naming both.
+    """
+
+
+@hookspec
 def fcgrasp_run_started(run: Any) -> None:
     """A pipeline run starts. ``run`` is the :class:`fcgrasp.pipeline.Run` context: its
     ``config`` (the resolved mapping), ``name``, ``out`` (log path or None), ``force`` and a

@@ -12,7 +12,16 @@ import pluggy
 from . import hookspecs
 from .errors import PluginError
 
-__all__ = ["Registered", "get_plugin_manager", "load_plugin_modules", "registry", "REGISTRIES"]
+__all__ = [
+    "Registered",
+    "distribution_of",
+    "get_plugin_manager",
+    "load_plugin_modules",
+    "problems",
+    "registry",
+    "report_problem",
+    "REGISTRIES",
+]
 
 # registry name -> the hook that fills it
 REGISTRIES = {
@@ -38,6 +47,18 @@ class Registered:
 
 _pm: pluggy.PluginManager | None = None
 _cache: dict[str, dict[str, Registered]] = {}
+_problems: dict[tuple[str, str], str] = {}  # (plugin, where) -> one-line message
+
+
+def report_problem(plugin: str, where: str, exc: BaseException) -> None:
+    """Keep a plugin's failure (``where``: the hook or step) for :func:`problems`."""
+    msg = str(exc).replace("\n", " ") if isinstance(exc, PluginError) else ""
+    _problems[(plugin, where)] = msg or f"{where}: {type(exc).__name__}: {exc}"
+
+
+def problems() -> list[str]:
+    """One line per plugin failure met so far: ``PLUGIN: WHAT WENT WRONG``."""
+    return [f"{plugin}: {msg}" for (plugin, _), msg in sorted(_problems.items())]
 
 
 def get_plugin_manager() -> pluggy.PluginManager:
@@ -68,6 +89,11 @@ def load_plugin_modules(names: Iterable[str]) -> None:
             continue
         pm.register(module, name=name)
         _cache.clear()
+
+
+def distribution_of(plugin: object) -> str | None:
+    """``"name version"`` of the distribution whose entry point registered ``plugin``."""
+    return _distributions(get_plugin_manager()).get(id(plugin))
 
 
 def _distributions(pm: pluggy.PluginManager) -> dict[int, str]:
@@ -121,3 +147,4 @@ def reset() -> None:
     global _pm
     _pm = None
     _cache.clear()
+    _problems.clear()

@@ -1,6 +1,7 @@
 """An example third-party plugin package for fcgrasp.
 
-It registers one metric, ``perimeter`` (the contact triangle's perimeter), through the
+It registers one metric, ``perimeter`` (the contact triangle's perimeter), and one
+command, ``fcgrasp example-echo``, through the
 ``fcgrasp`` entry-point group declared in this package's own ``pyproject.toml``.
 """
 
@@ -20,3 +21,16 @@ def perimeter(fans: fcgrasp.Fans, triples: np.ndarray, scale: float = 1.0) -> np
 @fcgrasp.hookimpl
 def register_metrics(register):
     register("perimeter", perimeter)
+
+
+def echo(args) -> int:
+    """``fcgrasp example-echo WORDS... [--exit-code N]``: print the words, exit with N."""
+    print(" ".join(args.words))
+    return args.exit_code
+
+
+@fcgrasp.hookimpl
+def register_commands(cli):
+    p = cli.add_command("example-echo", echo, help="print the words (example plugin command)")
+    p.add_argument("words", nargs="*")
+    p.add_argument("--exit-code", type=int, default=0)
