@@ -8,6 +8,7 @@ Public API (stable)::
     ranked = fcgrasp.rank_grasps(fans, grasps, "triangle-area")
     result = fcgrasp.run_pipeline(config, out="run.mcap")
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
+    batch = fcgrasp.run_batch("cfg.yaml", ["meshes/*.stl"], "out")  # docs/batch.md
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .types import Contacts, Fans, Friction, Grasps, RunResult
 __version__ = "0.1.0"
 
 __all__ = [
+    "run_batch",
     "build_fans",
     "enumerate_grasps",
     "test_grasps",
@@ -45,3 +47,12 @@ __all__ = [
     "InputError",
     "PluginError",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # run_batch is imported on first use: it brings in pyarrow, which a single run never needs
+    if name == "run_batch":
+        from .batch import run_batch
+
+        return run_batch
+    raise AttributeError(f"module 'fcgrasp' has no attribute {name!r}")

@@ -11,9 +11,12 @@ as options to the chosen implementation, which rejects the ones it does not acce
     closure:  {enumerator: findfg, ...options}
     rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}}}
     log:      {output: PATH | null, force: false}
+    batch:    {objects: [PATTERN, ...], out: DIR, executor: local, workers: N, timeout: S,
+               max_file_mb: M, force: false, address: ray://..., options: {...}}
     plugins:  [module.name, ...]           # extra plugin modules to import
 
-A relative ``object.file`` in a config file is relative to that file's directory.
+A relative ``object.file`` (and a relative ``batch.objects`` pattern) in a config file is
+relative to that file's directory; ``batch:`` is read by ``fcgrasp batch`` only.
 """
 
 from __future__ import annotations
@@ -41,6 +44,20 @@ _SCHEMA: dict[str, tuple[dict[str, tuple[type, ...]], bool]] = {
         False,
     ),
     "log": ({"output": (str, type(None)), "force": (bool,)}, False),
+    "batch": (
+        {
+            "objects": (list,),
+            "out": (str,),
+            "executor": (str,),
+            "workers": (int, type(None)),
+            "timeout": (float, type(None)),
+            "max_file_mb": (float,),
+            "force": (bool,),
+            "address": (str, type(None)),
+            "options": (dict,),
+        },
+        False,
+    ),
 }
 _TOP = {"name": (str,), "plugins": (list,), **{k: (dict,) for k in _SCHEMA}}
 _TYPE_NAMES = {
@@ -86,6 +103,16 @@ def _expect(value: Any, types: tuple[type, ...], where: str) -> None:
         raise ConfigError(f"{where}: expected {want}, got {type(value).__name__} {value!r}")
 
 
+def _check_batch(batch: Mapping[str, Any], source: str) -> None:
+    for i, pattern in enumerate(batch.get("objects") or []):
+        _expect(pattern, (str,), f"{source}: batch.objects[{i}]")
+    if batch.get("workers") is not None and batch["workers"] < 1:
+        raise ConfigError(f"{source}: batch.workers: must be >= 1")
+    for key in ("timeout", "max_file_mb"):
+        if batch.get(key) is not None and not batch[key] > 0:
+            raise ConfigError(f"{source}: batch.{key}: must be > 0")
+
+
 def resolve_config(
     data: Any,
     source: str = "<config>",
@@ -125,6 +152,7 @@ def resolve_config(
         raise ConfigError(f"{source}: contacts.count: need at least 3 contacts")
     if "top" in rank and rank["top"] < 0:
         raise ConfigError(f"{source}: rank.top: must be >= 0")
+    _check_batch(data.get("batch") or {}, source)
 
     if base is ...:
         base = default_config()
@@ -164,4 +192,10 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
     obj = cfg["object"]
     if isinstance(obj.get("file"), str) and not Path(obj["file"]).expanduser().is_absolute():
         obj["file"] = str(p.parent / obj["file"])  # relative to the config file
+    batch = cfg.get("batch") or {}
+    if batch.get("objects"):
+        batch["objects"] = [
+            pat if Path(pat).expanduser().is_absolute() else str(p.parent / pat)
+            for pat in batch["objects"]
+        ]
     return cfg

@@ -87,6 +87,24 @@ def register_metrics(register: Any) -> None:
 
 
 @hookspec
+def register_executors(register: Any) -> None:
+    """Register batch executors: ``register(name, executor)``; ``fcgrasp batch --executor``
+    and ``batch.executor`` choose one by name.
+
+    ``executor(job, tasks, *, workers, timeout, **options)`` runs ``job(task)`` for every
+    task of the iterable ``tasks`` (picklable dicts; consume it lazily, it may be long) and
+    yields ``(task, outcome)`` pairs as the jobs complete, in any order. ``outcome`` is what
+    ``job`` returned, or an exception instance when the job did not return (its worker died,
+    it was killed after ``timeout`` seconds, the executor lost it): one object's failure must
+    never stop the others. ``workers`` (int or None: the executor's default) bounds the jobs
+    run at once. When the consumer closes the generator (an interrupt), stop every job still
+    running and release what was started. ``options`` come from ``batch.options`` and
+    ``--address``; raise :class:`fcgrasp.errors.PluginError` with one line saying what to
+    install or set when the executor cannot run.
+    """
+
+
+@hookspec
 def register_commands(cli: Any) -> None:
     """Add subcommands to the ``fcgrasp`` command line (``fcgrasp bench`` is added so).
 

@@ -31,6 +31,7 @@ REGISTRIES = {
     "enumerators": "register_enumerators",
     "testers": "register_testers",
     "metrics": "register_metrics",
+    "executors": "register_executors",
 }
 
 

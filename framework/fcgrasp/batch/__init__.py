@@ -1,0 +1,30 @@
+"""Batch runs: the same pipeline over a data set of object files, one machine or a cluster.
+
+``fcgrasp.run_batch(config, objects, out)`` (and ``fcgrasp batch``) matches the object
+files, builds one pipeline config per file from the config's ``object:`` template, runs
+every object in isolation through an executor plugin (``register_executors``: ``local``
+process pool, ``ray``), and keeps ``OUT/summary.parquet`` and ``OUT/summary.png`` up to
+date. See docs/batch.md.
+"""
+
+from __future__ import annotations
+
+from .job import run_object
+from .objects import FILE_TYPES, match_objects, object_config
+from .plot import plot_summary
+from .runner import BatchResult, run_batch
+from .summary import COLUMNS, SCHEMA, Summary, read_summary
+
+__all__ = [
+    "run_batch",
+    "BatchResult",
+    "run_object",
+    "match_objects",
+    "object_config",
+    "FILE_TYPES",
+    "read_summary",
+    "Summary",
+    "COLUMNS",
+    "SCHEMA",
+    "plot_summary",
+]

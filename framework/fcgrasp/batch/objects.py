@@ -1,0 +1,108 @@
+"""The objects of a batch: file patterns matched, and one pipeline config per file.
+
+The config's ``object:`` section is a template: its ``file`` is replaced by each matched
+file. When the template's type is one of the built-in file sources, the type follows the
+file's extension (a mesh goes to ``mesh-section``, SVG/DXF to ``vector``, CSV to
+``polygon``); the template's other options carry over where that type accepts them. Any
+other type (a plugin's) keeps the template as it is, with only ``file`` replaced.
+"""
+
+from __future__ import annotations
+
+import copy
+import glob
+import hashlib
+import inspect
+import os
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from ..config import resolve_config
+from ..errors import ConfigError
+from ..plugins import lookup
+
+__all__ = ["FILE_TYPES", "match_objects", "object_config", "log_name"]
+
+# file extension -> the built-in shape source that reads it
+FILE_TYPES: dict[str, str] = {
+    **dict.fromkeys((".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf"), "mesh-section"),
+    ".svg": "vector",
+    ".dxf": "vector",
+    ".csv": "polygon",
+}
+
+
+def match_objects(patterns: Iterable[str], field: str = "--objects") -> list[str]:
+    """The files that ``patterns`` name, as absolute paths, sorted and without repeats.
+
+    A pattern is a glob (``**`` recurses), a file, or a directory (every file in it, at any
+    depth, whose extension a built-in source reads). A pattern that matches nothing is an
+    error naming it: a typo should not quietly shrink a data set.
+    """
+    found: dict[str, None] = {}
+    for pattern in patterns:
+        expanded = os.path.expanduser(pattern)
+        hits: list[str] = []
+        if os.path.isdir(expanded):
+            hits = [
+                str(p)
+                for p in Path(expanded).rglob("*")
+                if p.is_file() and p.suffix.lower() in FILE_TYPES
+            ]
+        else:
+            hits = [h for h in glob.glob(expanded, recursive=True) if not os.path.isdir(h)]
+        if not hits:
+            raise ConfigError(f"{field}: no file matches {pattern!r}")
+        for h in sorted(hits):
+            found.setdefault(os.path.abspath(h), None)
+    return sorted(found)
+
+
+def _accepted(shape_type: str) -> set[str] | None:
+    """Option names the shape factory takes (None: it takes any)."""
+    params = inspect.signature(lookup("shapes", shape_type, "object.type").impl).parameters
+    if any(p.kind is p.VAR_KEYWORD for p in params.values()):
+        return None
+    return {n for n, p in params.items() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
+
+
+def object_section(template: Mapping[str, Any], file: str, source: str) -> dict[str, Any]:
+    """The ``object:`` section for ``file`` from the template (see the module docstring)."""
+    ttype = template.get("type")
+    builtin = set(FILE_TYPES.values())
+    if ttype in builtin:
+        otype = FILE_TYPES.get(Path(file).suffix.lower(), ttype)
+    else:
+        otype = ttype
+        accepted = _accepted(ttype)
+        if accepted is not None and "file" not in accepted:
+            raise ConfigError(
+                f"{source}: object.type: {ttype!r} reads no file, so it cannot be a batch "
+                f"template (use one of {', '.join(sorted(builtin))}, or a source with 'file')"
+            )
+    section = {k: copy.deepcopy(v) for k, v in template.items() if k not in ("type", "file")}
+    if otype != ttype:
+        accepted = _accepted(otype)
+        if accepted is not None:
+            section = {k: v for k, v in section.items() if k in accepted}
+    return {"type": otype, "file": file, **section}
+
+
+def log_name(file: str) -> str:
+    """The MCAP file name of an object: its stem and a short hash of its absolute path, so
+    that files of the same name in different folders keep apart."""
+    digest = hashlib.sha1(os.path.abspath(file).encode()).hexdigest()[:8]
+    return f"{Path(file).stem}-{digest}.mcap"
+
+
+def object_config(
+    template: Mapping[str, Any], file: str, log: str, source: str = "config"
+) -> dict[str, Any]:
+    """The whole pipeline config of one object: the template with its object replaced,
+    named after the file and logging to ``log``; validated like any config."""
+    data = {k: copy.deepcopy(v) for k, v in template.items() if k != "batch"}
+    data["object"] = object_section(template.get("object") or {}, file, source)
+    data["name"] = f"{template.get('name', 'batch')}-{Path(file).stem}"
+    data["log"] = {**(template.get("log") or {}), "output": log, "force": True}
+    return resolve_config(data, source=source)

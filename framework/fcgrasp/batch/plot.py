@@ -1,0 +1,47 @@
+"""``DIR/summary.png``: the data set's distributions of K and of the best score."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+__all__ = ["plot_summary"]
+
+
+def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
+    """Histograms of K and best score over the ok rows, written (atomically) to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only; never a window
+    import matplotlib.pyplot as plt
+
+    rows = list(rows)
+    ok = [r for r in rows if r["status"] == "ok"]
+    ks = [r["K"] for r in ok]
+    best = [r["best_score"] for r in ok if r["best_score"] is not None]
+    failed = len(rows) - len(ok)
+    fig, (ax_k, ax_s) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    for ax, values, label in ((ax_k, ks, "K (force-closure grasps)"), (ax_s, best, "best score")):
+        if values:
+            ax.hist(values, bins=min(30, max(5, len(values) // 4)), color="tab:blue")
+        else:
+            ax.text(0.5, 0.5, "no values", ha="center", va="center", transform=ax.transAxes)
+        ax.set_xlabel(label)
+        ax.set_ylabel("objects")
+    fig.suptitle(f"{len(ok)} ok objects, {failed} failed")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png", dir=out.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=100)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(fig)
+    return out

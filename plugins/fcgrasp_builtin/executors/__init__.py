@@ -1,0 +1,1 @@
+"""Built-in batch executors: ``local`` (a process pool) and ``ray`` (the ``ray`` extra)."""

@@ -1,0 +1,369 @@
+"""``fcgrasp batch`` / ``fcgrasp.run_batch``: real objects and broken files through the local
+process pool and through Ray (a real local instance, 2 CPUs), summary, resume, interrupt.
+
+The real objects: 24 meshes of pybullet's ``random_urdfs`` set (tests/data/batch/meshes,
+zlib licence, see README there), the gallery's key (SVG, and as DXF) and torus (PLY), and a
+CSV polygon: 28 files of every kind a template can take.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import fcgrasp
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import trimesh
+from fcgrasp.batch import COLUMNS, read_summary
+from fcgrasp.cli import main
+
+TESTS = Path(__file__).parent
+DATA = TESTS / "data" / "batch"
+GALLERY = TESTS.parent / "configs" / "gallery"
+N = 30  # contacts per object: small, the batch machinery is what is tested
+SAME = ("object", "status", "error", "n", "K", "two_finger_pairs", "best_score", "top")
+
+
+def _write_config(path: Path, **extra: str) -> Path:
+    lines = [
+        "name: t",
+        "object: {type: mesh-section, file: template.obj}",
+        f"contacts: {{count: {N}, seed: 0}}",
+        "rank: {metric: epsilon, top: 5}",
+    ]
+    lines += [f"{k}: {v}" for k, v in extra.items()]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory) -> dict:
+    """The real objects and a folder of broken ones, and a config using them."""
+    root = tmp_path_factory.mktemp("dataset")
+    real = root / "real"
+    shutil.copytree(DATA / "meshes", real)
+    for name in ("key.svg", "torus.ply"):
+        shutil.copy(GALLERY / name, real / name)
+    shutil.copy(DATA / "pinched-octagon.csv", real / "pinched-octagon.csv")
+    (real / "key.dxf").write_text(trimesh.load_path(GALLERY / "key.svg").export(file_type="dxf"))
+    broken = root / "broken"
+    broken.mkdir()
+    (broken / "empty.stl").write_bytes(b"")
+    rng = np.random.default_rng(7)
+    (broken / "garbage.stl").write_bytes(rng.bytes(3000))
+    (broken / "truncated.ply").write_bytes((GALLERY / "torus.ply").read_bytes()[:2000])
+    (broken / "nan.obj").write_text("v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    (broken / "two-points.csv").write_text("x,y\n0,0\n1,0\n")
+    lol = "".join(f' <!ENTITY lol{i} "{f"&lol{i - 1};" * 10}">\n' for i in range(2, 10))
+    (broken / "bomb.svg").write_text(  # billion laughs: entity expansion
+        '<?xml version="1.0"?>\n<!DOCTYPE lolz [\n <!ENTITY lol1 "lol">\n'
+        f'{lol}]>\n<svg xmlns="http://www.w3.org/2000/svg">'
+        '<path d="M0 0 L10 0 L10 10 Z"/><text>&lol9;</text></svg>\n'
+    )
+    huge = trimesh.creation.icosphere(subdivisions=5)  # ~0.7 MB as OBJ: over the limit below
+    huge.export(broken / "huge.obj")
+    config = _write_config(root / "batch.yaml", batch="{max_file_mb: 0.5}")
+    return {"root": root, "real": real, "broken": broken, "config": config}
+
+
+def _rows(out: Path) -> dict[str, dict]:
+    return {r["object"]: r for r in read_summary(out / "summary.parquet")}
+
+
+@pytest.fixture(scope="module")
+def local_run(dataset, tmp_path_factory) -> dict:
+    """A first local batch over 8 real objects, then the whole data set into the same
+    folder (which resumes: the 8 are skipped)."""
+    out = tmp_path_factory.mktemp("local")
+    first = sorted(dataset["real"].glob("*.obj"))[:8]
+    r1 = fcgrasp.run_batch(
+        dataset["config"], [str(p) for p in first], out, workers=2, show_progress=False
+    )
+    rows1 = _rows(out)
+    r2 = fcgrasp.run_batch(
+        dataset["config"],
+        [str(dataset["real"]), str(dataset["broken"] / "*")],
+        out,
+        workers=2,
+        show_progress=False,
+    )
+    return {"out": out, "first": r1, "rows1": rows1, "all": r2, "rows": _rows(out)}
+
+
+def test_local_batch_real_objects_ok_broken_files_failed(dataset, local_run):
+    rows = local_run["rows"]
+    real = {str(p) for p in dataset["real"].iterdir()}
+    broken = {str(p) for p in dataset["broken"].iterdir()}
+    assert len(real) >= 20 and set(rows) == real | broken
+    for obj in real:
+        r = rows[obj]
+        assert r["status"] == "ok", r["error"]
+        assert r["n"] == N and r["K"] > 0 and r["error"] is None
+        assert r["best_score"] > 0 and len(r["top"]) == min(5, r["K"])
+        # the row is what the object's own log holds
+        run = fcgrasp.read_run(r["log"])
+        assert len(run.grasps) == r["K"] and len(run.contacts) == N
+        assert run.grasps.triples[run.top].tolist() == r["top"]
+        assert float(run.grasps.scores.max()) == r["best_score"]
+        assert run.grasps.pairs is not None and len(run.grasps.pairs) == r["two_finger_pairs"]
+    for obj in broken:
+        r = rows[obj]
+        assert r["status"] == "failed" and r["K"] is None and r["top"] is None
+        assert "\n" not in r["error"] and len(r["error"]) < 400
+    err = {Path(o).name: r["error"] for o, r in rows.items() if o in broken}
+    assert err["empty.stl"].endswith("the file is empty")
+    assert "over batch.max_file_mb = 0.5" in err["huge.obj"]
+    assert "amplification" in err["bomb.svg"] or "entity" in err["bomb.svg"].lower()
+    assert "at least three vertices" in err["two-points.csv"]
+    assert all(e.startswith(str(dataset["broken"])) for e in err.values()), err
+    assert local_run["all"].exit_code == 1 and local_run["first"].exit_code == 0
+
+
+def test_summary_columns_types_and_plot(local_run):
+    out = local_run["out"]
+    table = pq.read_table(out / "summary.parquet")
+    assert tuple(table.column_names) == COLUMNS
+    assert (
+        str(table.schema.field("top").type) == "list<element: fixed_size_list<element: int64>[3]>"
+    )
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []  # no temp files
+    png = out / "summary.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import matplotlib.image
+
+    assert matplotlib.image.imread(png).shape[:2] == (400, 1000)
+    logs = sorted((out / "logs").iterdir())
+    oks = [r for r in local_run["rows"].values() if r["status"] == "ok"]
+    assert {r["log"] for r in oks} <= {str(p) for p in logs}  # one MCAP per object
+
+
+def test_resume_skips_ok_rows_and_force_reruns(dataset, local_run, tmp_path):
+    rows1, rows, r2 = local_run["rows1"], local_run["rows"], local_run["all"]
+    assert r2.skipped == 8 and r2.ran == len(rows) - 8
+    for obj, row in rows1.items():  # skipped rows are kept as they were, timing and all
+        assert rows[obj] == row
+    out = tmp_path / "again"
+    shutil.copytree(local_run["out"], out)
+    failed = sum(r["status"] == "failed" for r in rows.values())
+    patterns = [str(dataset["real"]), str(dataset["broken"] / "*")]
+    again = fcgrasp.run_batch(dataset["config"], patterns, out, workers=2, show_progress=False)
+    assert again.ran == failed and again.skipped == len(rows) - failed  # failed rows retried
+    some = [str(p) for p in sorted(dataset["real"].glob("*.obj"))[:3]]
+    forced = fcgrasp.run_batch(
+        dataset["config"], some, out, force=True, workers=2, show_progress=False
+    )
+    assert forced.ran == 3 and forced.skipped == 0
+    new = _rows(out)
+    for obj in some:
+        assert {k: new[obj][k] for k in SAME} == {k: rows[obj][k] for k in SAME}
+        assert new[obj]["seconds"] != rows[obj]["seconds"]  # really run again
+    assert len(new) == len(rows)  # rows of objects outside this batch are kept
+
+
+def test_replay_opens_an_objects_log(local_run, tmp_path):
+    from fcgrasp.replay import replay
+
+    row = next(r for r in local_run["rows"].values() if r["status"] == "ok")
+    counts = replay(row["log"], save=str(tmp_path / "obj.rrd"), ranked=5)
+    assert counts and (tmp_path / "obj.rrd").stat().st_size > 0
+
+
+def _script(folder: Path, name: str, text: str) -> str:
+    p = folder / name
+    p.write_text(text)
+    return str(p)
+
+
+def test_local_isolates_timeouts_and_crashes(dataset, tmp_path):
+    """A job over its time limit (in Python, or stuck where the signal cannot reach) and a
+    worker killed mid-job fail their own rows only; the pool replaces the workers."""
+    cfg = tmp_path / "script.yaml"
+    cfg.write_text(
+        "object: {type: test-script, file: x.job}\n"
+        f"contacts: {{count: {N}}}\nplugins: [batch_plugin]\n"
+    )
+    jobs = [
+        _script(tmp_path, "slow.job", "sleep 30"),
+        _script(tmp_path, "stuck.job", "stuck 30"),
+        _script(tmp_path, "crash.job", "crash"),
+    ]
+    reals = [str(p) for p in sorted(dataset["real"].glob("*.obj"))[:3]]
+    res = fcgrasp.run_batch(
+        cfg, jobs + reals, tmp_path / "out", timeout=4.0, workers=2, show_progress=False
+    )
+    rows = {Path(r["object"]).name: r for r in res.rows}
+    assert rows["slow.job"]["error"] == "timed out after 4 s (batch.timeout)"
+    assert rows["stuck.job"]["error"] == "timed out after 4 s (batch.timeout)"
+    assert "worker process died (killed by signal 9)" in rows["crash.job"]["error"]
+    assert all(rows[Path(r).name]["status"] == "ok" for r in reals)
+    assert res.exit_code == 1
+
+
+def test_cli_exit_codes_and_one_line_errors(dataset, tmp_path, capsys):
+    cfg, out = dataset["config"], str(tmp_path / "o")
+    reals = [str(p) for p in sorted(dataset["real"].glob("*.obj"))[:2]]
+    assert main(["batch", str(cfg), "--objects", *reals, "--out", out, "--quiet"]) == 0
+    assert "2 objects: 2 ok, 0 failed" in capsys.readouterr().out
+    empty = str(dataset["broken"] / "empty.stl")
+    assert main(["batch", str(cfg), "--objects", reals[0], empty, "--out", out]) == 1
+    text = capsys.readouterr().out
+    assert "1 ok, 1 failed (1 run, 1 already ok)" in text and "empty.stl" in text
+    ellipse = tmp_path / "ellipse.yaml"
+    ellipse.write_text("object: {type: ellipse, a: 1, b: 0.5}\n")
+    bad = [
+        ([str(cfg), "--objects", str(tmp_path / "nothing*.stl"), "--out", out], "no file matches"),
+        ([str(cfg), "--objects", *reals, "--out", out, "--executor", "nope"], "unknown executor"),
+        ([str(ellipse), "--objects", *reals, "--out", out], "'ellipse' reads no file"),
+        ([str(cfg), "--objects", *reals], "no output folder"),
+        ([str(cfg), "--out", out], "no objects"),
+        ([str(cfg), "--objects", *reals, "--out", out, "--address", "x"], "batch.address"),
+    ]
+    for args, what in bad:
+        assert main(["batch", *args]) == 2, args
+        err = capsys.readouterr().err
+        assert err.startswith("fcgrasp: error: ") and what in err and err.count("\n") == 1, err
+    with pytest.raises(SystemExit) as exc:
+        main(["batch", str(cfg), "--objects", *reals, "--out", out, "--workers", "0"])
+    assert exc.value.code == 2
+
+
+def test_batch_section_of_the_config_and_cli_precedence(dataset, tmp_path, capsys):
+    real = dataset["real"]
+    cfg = _write_config(
+        tmp_path / "c.yaml",
+        batch=f"{{objects: ['{real}/0*.obj'], out: {tmp_path / 'from-config'}, workers: 1}}",
+    )
+    assert main(["batch", str(cfg), "--quiet"]) == 0
+    n0 = len(list(real.glob("0*.obj")))
+    assert len(read_summary(tmp_path / "from-config" / "summary.parquet")) == n0 > 0
+    assert main(["batch", str(cfg), "--objects", str(real / "key.svg"), "--out", "cli"]) == 0
+    capsys.readouterr()
+    assert [r["object"] for r in read_summary(Path("cli") / "summary.parquet")] == [
+        str(real / "key.svg")
+    ]
+    shutil.rmtree("cli")
+    bad = _write_config(tmp_path / "bad.yaml", batch="{workers: 0}")
+    assert main(["batch", str(bad), "--objects", str(real / "key.svg"), "--out", "x"]) == 2
+    assert "batch.workers: must be >= 1" in capsys.readouterr().err
+
+
+def test_ray_missing_says_how_to_install(dataset, tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
+    real = str(next(dataset["real"].glob("*.obj")))
+    args = ["batch", str(dataset["config"]), "--objects", real, "--out", str(tmp_path / "o")]
+    assert main([*args, "--executor", "ray"]) == 2
+    assert capsys.readouterr().err == (
+        "fcgrasp: error: executor 'ray' needs Ray, which is not installed: "
+        "pip install 'fcgrasp[ray]'\n"
+    )
+    assert not (tmp_path / "o" / "summary.parquet").exists()
+
+
+def _group_gone(pgid: int, within: float = 20.0) -> bool:
+    """True once no process of the group is left (the pool's forkserver and resource
+    tracker leave a moment after the batch, when they see it gone)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < within:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal sends it) mid-batch: exit
+    130, a complete summary of the rows finished so far, no process left; the same command
+    then runs only the rest."""
+    cfg = tmp_path / "slow.yaml"
+    cfg.write_text(
+        "object: {type: test-script, file: x.job}\n"
+        f"contacts: {{count: {N}}}\nplugins: [batch_plugin]\n"
+    )
+    objs = [str(p) for p in sorted(dataset["real"].glob("*.obj"))[:4]]
+    objs += [_script(tmp_path, f"s{i}.job", "sleep 1") for i in range(4)]
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "fcgrasp.cli", "batch", str(cfg), "--objects", *objs]
+    cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5"]
+    env = {**os.environ, "PYTHONPATH": str(TESTS)}
+    proc = subprocess.Popen(
+        cmd, env=env, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    summary = out / "summary.parquet"
+    t0 = time.monotonic()
+    while not summary.exists() and time.monotonic() - t0 < 60 and proc.poll() is None:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert b"interrupted" in err and b"run the same command again" in err
+    assert _group_gone(proc.pid)  # no worker outlived the batch
+    done = read_summary(summary)
+    assert 1 <= len(done) < len(objs)
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+    ok_before = sum(r["status"] == "ok" for r in done)
+    rc = subprocess.run(cmd + ["--quiet"], env=env, capture_output=True, text=True)
+    assert rc.returncode == 1, rc.stderr  # the sleep scripts time out: failed rows
+    assert f"({len(objs) - ok_before} run, {ok_before} already ok)" in rc.stdout
+    assert len(read_summary(summary)) == len(objs)
+
+
+# --- Ray: a real local instance, started once for the module -------------------------
+
+
+@pytest.fixture(scope="module")
+def ray_session():
+    ray = pytest.importorskip("ray")
+    ray.init(
+        num_cpus=2,
+        include_dashboard=False,
+        log_to_driver=False,
+        logging_level="WARNING",
+        runtime_env={"env_vars": {"PYTHONPATH": str(TESTS)}},
+    )
+    yield ray
+    ray.shutdown()
+
+
+def test_ray_gives_the_same_rows_as_local(dataset, local_run, ray_session, tmp_path):
+    out = tmp_path / "ray"
+    patterns = [str(dataset["real"]), str(dataset["broken"] / "*")]
+    res = fcgrasp.run_batch(dataset["config"], patterns, out, executor="ray", show_progress=False)
+    assert ray_session.is_initialized()  # the caller's instance is left running
+    ray_rows, local_rows = _rows(out), local_run["rows"]
+    assert set(ray_rows) == set(local_rows) and len(ray_rows) >= 28
+    for obj, row in local_rows.items():
+        assert {k: ray_rows[obj][k] for k in SAME} == {k: row[k] for k in SAME}, obj
+    assert res.exit_code == 1 and res.ran == len(local_rows)
+    again = fcgrasp.run_batch(dataset["config"], patterns, out, executor="ray", show_progress=False)
+    assert again.skipped == res.ok and again.ran == res.failed  # resuming under Ray too
+
+
+def test_ray_isolates_a_crashed_worker_and_a_timeout(dataset, ray_session, tmp_path):
+    cfg = tmp_path / "script.yaml"
+    cfg.write_text(
+        "object: {type: test-script, file: x.job}\n"
+        f"contacts: {{count: {N}}}\nplugins: [batch_plugin]\n"
+    )
+    jobs = [
+        _script(tmp_path, "crash.job", "crash"),
+        _script(tmp_path, "slow.job", "sleep 30"),
+        _script(tmp_path, "stuck.job", "stuck 30"),
+        _script(tmp_path, "quick.job", "sleep 0"),
+    ]
+    res = fcgrasp.run_batch(
+        cfg, jobs, tmp_path / "out", executor="ray", timeout=4.0, show_progress=False
+    )
+    rows = {Path(r["object"]).name: r for r in res.rows}
+    assert rows["crash.job"]["error"].startswith("RuntimeError: ray task failed")
+    assert rows["slow.job"]["error"] == "timed out after 4 s (batch.timeout)"
+    assert rows["stuck.job"]["error"] == "timed out after 4 s (batch.timeout)"
+    assert rows["quick.job"]["error"].endswith("quick.job: the script ran to its end")
