@@ -72,13 +72,23 @@ def build_fans_for(
     return fans
 
 
+# The distribution whose enumerators may hand over a ``proven`` grasp set.
+_OWN_DISTRIBUTION = "fcgrasp "
+
+
 def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> Grasps:
-    """Every force-closure triple of ``fans``, by the registered enumerator ``method``."""
+    """Every force-closure triple of ``fans``, by the registered enumerator ``method``.
+
+    The result's ``proven`` mark is kept only from this project's own enumerators (a
+    third-party enumerator's grasps are checked again by the gated metrics).
+    """
     method = method or DEFAULT_ENUMERATOR
-    impl = lookup("enumerators", method, "closure.enumerator").impl
-    grasps = call_with_options(impl, "closure", method, fans, **options)
+    reg = lookup("enumerators", method, "closure.enumerator")
+    grasps = call_with_options(reg.impl, "closure", method, fans, **options)
     if not isinstance(grasps, Grasps):
         raise TypeError(f"enumerator {method!r} returned {type(grasps).__name__}, not Grasps")
+    if grasps.proven and not (reg.distribution or "").startswith(_OWN_DISTRIBUTION):
+        grasps = grasps.replace(proven=False)
     return grasps
 
 
@@ -122,6 +132,10 @@ def rank_grasps(
 
     metric: a registered metric name, or a mapping ``{name: weight}`` for a weighted sum.
     options: per-metric keyword options, ``{name: {option: value}}``.
+
+    A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
+    carry the ``proven`` mark (every triple is exactly known force closure), so an
+    oracle-gated metric need not decide closure again; it is not a user option.
     """
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     if not weights:
@@ -130,6 +144,12 @@ def rank_grasps(
     for name, weight in weights.items():
         impl = lookup("metrics", name, "rank.metric").impl
         opts = dict((options or {}).get(name, {}))
+        if "proven" in opts:
+            raise ConfigError(
+                f"rank.options.{name}.proven: not an option (the enumerator's proof sets it)"
+            )
+        if grasps.proven and "proven" in inspect.signature(impl).parameters:
+            opts["proven"] = True
         s = np.asarray(
             call_with_options(impl, f"rank.options.{name}", name, fans, grasps.triples, **opts),
             dtype=np.float64,

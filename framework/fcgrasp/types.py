@@ -1,8 +1,9 @@
 """The immutable data types passed between pipeline stages.
 
-Every array is float64 or int64, C-contiguous and read-only once a value is built;
-constructors validate shapes and values and raise :class:`~fcgrasp.errors.InputError`
-naming the offending index.
+Every array is float64 or int64 (grasp triples: the compact index dtype of
+:func:`index_dtype`), C-contiguous and read-only once a value is built; constructors
+validate shapes and values and raise :class:`~fcgrasp.errors.InputError` naming the
+offending index.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult"]
+__all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult", "index_dtype"]
 
 
 def _frozen(a: Any, dtype: Any, name: str, shape_tail: tuple[int, ...]) -> np.ndarray:
@@ -155,6 +156,20 @@ class Fans:
         return int(self.wrenches.shape[0])
 
 
+def index_dtype(n: int) -> np.dtype:
+    """The smallest signed integer dtype holding every contact index of range(n).
+
+    int16 up to n = 2**15, then int32, then int64. Signed (not uint8 / uint16) so that
+    differences and comparisons of indices never wrap; it is still a quarter of int64 for
+    every n a planar grasp set can have in memory. Index arithmetic that may exceed n
+    (``2 * i + 1``, ``i * n + j``) should cast to int64 first.
+    """
+    for dt in (np.int16, np.int32):
+        if n - 1 <= np.iinfo(dt).max:
+            return np.dtype(dt)
+    return np.dtype(np.int64)
+
+
 def _as_triples(triples: Any, n: int | None) -> np.ndarray:
     t = np.asarray(triples)
     if t.size == 0:
@@ -163,10 +178,12 @@ def _as_triples(triples: Any, n: int | None) -> np.ndarray:
         raise InputError(f"triples: expected shape (K, 3), got {t.shape}")
     if not np.issubdtype(t.dtype, np.integer):
         raise InputError(f"triples: expected integers, got {t.dtype}")
-    t = np.ascontiguousarray(t, dtype=np.int64)
     if len(t):
         if np.any(t[:, 0] < 0) or (n is not None and np.any(t[:, 2] >= n)):
             raise InputError(f"triples: indices out of range 0..{n}")
+    top = n if n is not None else (int(t[:, 2].max()) + 1 if len(t) else 1)
+    t = np.ascontiguousarray(t, dtype=index_dtype(top))
+    if len(t):
         if not (np.all(t[:, 0] < t[:, 1]) and np.all(t[:, 1] < t[:, 2])):
             k = int(np.argmax(~((t[:, 0] < t[:, 1]) & (t[:, 1] < t[:, 2]))))
             raise InputError(f"triples[{k}] = {t[k].tolist()} is not i < j < k")
@@ -195,12 +212,17 @@ def unique_sorted_rows(rows: np.ndarray) -> np.ndarray:
 class Grasps:
     """A set of three-finger grasps.
 
-    triples: (K, 3) int64, each row i < j < k, rows unique and lexicographically sorted.
+    triples: (K, 3) integers of :func:`index_dtype` (int16 up to 32768 contacts), each row
+             i < j < k, rows unique and lexicographically sorted.
     n:       number of contacts the indices refer to (None if unknown).
     scores:  optional (K,) float64, a ranking score per row (higher is better).
     pairs:   optional (P, 2) int64 two-finger force-closure pairs i < j (sorted, unique);
              every triple holding such a pair is force closure.
     stats:   per-run statistics (counts, times per phase, ...), read-only.
+    proven:  every triple is known to be force closure, decided exactly. Only the built-in
+             exact enumerators set it (:func:`fcgrasp.enumerate_grasps` clears it on any
+             other enumerator's result); metrics gated by the exact oracle then skip
+             re-deciding closure. It does not survive a log (a read run is checked again).
     """
 
     triples: np.ndarray
@@ -208,6 +230,7 @@ class Grasps:
     scores: np.ndarray | None = None
     pairs: np.ndarray | None = None
     stats: Mapping[str, Any] = field(default_factory=dict)
+    proven: bool = False
 
     def __post_init__(self) -> None:
         t = _as_triples(self.triples, self.n)
@@ -240,7 +263,12 @@ class Grasps:
 
     def replace(self, **changes: Any) -> Grasps:
         kw = dict(
-            triples=self.triples, n=self.n, scores=self.scores, pairs=self.pairs, stats=self.stats
+            triples=self.triples,
+            n=self.n,
+            scores=self.scores,
+            pairs=self.pairs,
+            stats=self.stats,
+            proven=self.proven,
         )
         kw.update(changes)
         return Grasps(**kw)

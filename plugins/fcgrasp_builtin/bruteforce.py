@@ -66,7 +66,8 @@ def bruteforce(fans: Fans, tester: str = "exact", chunk: int = 1 << 18) -> Grasp
         "unique": len(triples),
         "seconds": time.perf_counter() - t0,
     }
-    return Grasps(triples, n=n, stats=stats)
+    # Only the exact oracle proves closure; the float baselines' answers are checked again.
+    return Grasps(triples, n=n, stats=stats, proven=tester == "exact")
 
 
 _FIRST_BATCH = 256

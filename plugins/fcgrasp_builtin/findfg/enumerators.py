@@ -484,7 +484,7 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
         "seconds_case_b": t3 - t2,
         "seconds": time.perf_counter() - t0,
     }
-    return Grasps(triples, n=n, pairs=pairs, stats=stats)
+    return Grasps(triples, n=n, pairs=pairs, stats=stats, proven=True)
 
 
 def findfg_no_case_b(fans: Fans) -> Grasps:

@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from fcgrasp import Fans, hookimpl
 
+from . import compiled
 from . import wrench_space as ws
 
 
@@ -39,9 +40,19 @@ def epsilon(
     triples: np.ndarray,
     centroid: Sequence[float] | None = None,
     length: float | None = None,
+    *,
+    proven: bool = False,
 ) -> np.ndarray:
-    """Ferrari-Canny L1 epsilon: radius of the largest origin ball in the six wrenches' hull."""
-    return _wrench_metric(ws.l1_epsilon, fans, triples, centroid, length, "epsilon", True)
+    """Ferrari-Canny L1 epsilon: radius of the largest origin ball in the six wrenches' hull.
+
+    The compiled kernel (bit-for-bit :func:`wrench_space.l1_epsilon`); proven: every triple
+    is known force closure (set by the host for a proven grasp set), the oracle is skipped.
+    """
+    w = ws.metric_wrenches(fans, ws.object_frame(fans, centroid, length, "epsilon"))
+    t = np.asarray(triples).reshape(-1, 3)
+    if not np.issubdtype(t.dtype, np.integer):
+        t = _triples(t)
+    return ws.map_triples(compiled.kernel(), w, t, None if proven else fans.wrenches)
 
 
 def epsilon_linf(

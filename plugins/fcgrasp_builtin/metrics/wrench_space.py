@@ -32,6 +32,7 @@ __all__ = [
     "object_frame",
     "metric_wrenches",
     "map_grasps",
+    "map_triples",
     "l1_epsilon",
     "linf_epsilon",
     "hull_volume",
@@ -156,6 +157,34 @@ def map_grasps(
         fc = positively_spans(closure_of[t].reshape(len(t), 6, 3))
         if fc.any():
             out[s : s + len(t)][fc] = np.maximum(kernel(_columns(wrenches, t[fc])), TINY)
+    return out
+
+
+def map_triples(
+    kernel: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    wrenches: np.ndarray,
+    triples: np.ndarray,
+    closure_of: np.ndarray | None = None,
+) -> np.ndarray:
+    """Like :func:`map_grasps`, for a kernel ``(wrenches, triples (C, 3), out (C,))`` that
+    reads each grasp's wrenches itself; always gated: 0 where the exact oracle finds no
+    force closure, at least TINY elsewhere. closure_of None: every triple is known force
+    closure (a ``proven`` grasp set), the oracle is skipped.
+    """
+    triples = np.asarray(triples).reshape(-1, 3)
+    out = np.zeros(len(triples))
+    if len(triples) and (triples.min() < 0 or triples.max() >= len(wrenches)):
+        raise InputError(f"triples: contact indices outside 0..{len(wrenches) - 1}")
+    if closure_of is None:
+        if len(triples):
+            np.maximum(kernel(wrenches, triples, out), TINY, out=out)
+        return out
+    for s in range(0, len(triples), _CHUNK):
+        t = triples[s : s + _CHUNK].astype(np.int64)
+        fc = positively_spans(closure_of[t].reshape(len(t), 6, 3))
+        if fc.any():
+            tf = t[fc]
+            out[s : s + len(t)][fc] = np.maximum(kernel(wrenches, tf, np.empty(len(tf))), TINY)
     return out
 
 
