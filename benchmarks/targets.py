@@ -268,7 +268,8 @@ def draw_grasps(count: int, friction: str, seed: int) -> tuple[BenchInput, Grasp
         f"a seeded uniform subset of the {len(g):,} force-closure grasps ({method}) of the "
         f"default object with n = {n}, friction {friction}"
     )
-    return inp, Grasps(g.triples[pick], n=n), how
+    # A subset of a proven set is proven: the metric skips the oracle as in a run.
+    return inp, Grasps(g.triples[pick], n=n, proven=g.proven), how
 
 
 def run_rank(
