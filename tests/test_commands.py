@@ -69,4 +69,4 @@ def test_clashing_and_raising_plugins_lose_only_their_commands(extra_plugin, cap
     out = capsys.readouterr().out
     assert "plugin 'takes_run' added command 'run', a built-in fcgrasp command" in out
     assert "command 'example-echo' is added by both plugin 'example' and plugin 'takes_echo'" in out
-    assert "raising: register_commands: RuntimeError: boom" in out
+    assert "plugin 'raising': register_commands raised RuntimeError: boom" in out

@@ -133,12 +133,15 @@ def test_plugins_named_in_yaml_and_duplicate_names(tmp_path: Path) -> None:
     with pytest.raises(PluginError, match="cannot import module 'no_such_mod'"):
         load_plugin_modules(["no_such_mod"])
     load_plugin_modules(["dup_plugin"])
+    # the clashing name is an error naming both plugins; every other name still works
     with pytest.raises(
         PluginError,
-        match=r"'triangle-area' is registered by both plugin 'builtin_metrics' "
-        r"and plugin 'dup_plugin'",
+        match=r"rank.metric: metrics name 'triangle-area' is registered by both plugin "
+        r"'builtin_metrics' and plugin 'dup_plugin'",
     ):
-        registry("metrics")
+        fcgrasp.run_pipeline({**SMALL, "rank": {"metric": "triangle-area"}})
+    assert "triangle-area" not in registry("metrics") and "epsilon" in registry("metrics")
+    assert fcgrasp.run_pipeline({**SMALL, "rank": {"metric": "epsilon"}}).grasps.scores.size
 
 
 def test_example_plugin_is_an_installed_distribution(tmp_path: Path) -> None:

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ConfigError, InputError
-from .plugins import lookup
+from .plugins import bad_result, lookup
 from .types import Contacts, Fans, Friction, Grasps
 
 __all__ = [
@@ -65,20 +65,26 @@ def build_fans(
 def build_fans_for(
     contacts: Contacts, friction: float | str | Friction, builder: str = "coulomb", **options: Any
 ) -> Fans:
-    impl = lookup("fan_builders", builder, "fans.builder").impl
-    fans = call_with_options(impl, "fans", builder, contacts, Friction.parse(friction), **options)
+    reg = lookup("fan_builders", builder, "fans.builder")
+    fans = call_with_options(
+        reg.impl, "fans", builder, contacts, Friction.parse(friction), **options
+    )
     if not isinstance(fans, Fans):
-        raise TypeError(f"fan builder {builder!r} returned {type(fans).__name__}, not Fans")
+        raise bad_result(reg, f"returned {type(fans).__name__}, not Fans")
     return fans
 
 
 def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> Grasps:
     """Every force-closure triple of ``fans``, by the registered enumerator ``method``."""
     method = method or DEFAULT_ENUMERATOR
-    impl = lookup("enumerators", method, "closure.enumerator").impl
-    grasps = call_with_options(impl, "closure", method, fans, **options)
+    reg = lookup("enumerators", method, "closure.enumerator")
+    grasps = call_with_options(reg.impl, "closure", method, fans, **options)
     if not isinstance(grasps, Grasps):
-        raise TypeError(f"enumerator {method!r} returned {type(grasps).__name__}, not Grasps")
+        raise bad_result(reg, f"returned {type(grasps).__name__}, not Grasps")
+    if (grasps.n is not None and grasps.n != len(fans)) or (
+        len(grasps) and int(grasps.triples.max()) >= len(fans)
+    ):
+        raise bad_result(reg, f"returned triples of other than the {len(fans)} contacts given")
     return grasps
 
 
@@ -102,10 +108,8 @@ def _check_triples(fans: Fans, triples: Any) -> np.ndarray:
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
     """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
     t = _check_triples(fans, triples)
-    impl = lookup("testers", tester, "tester").impl
-    out = np.asarray(impl(fans, t), dtype=bool)
-    if out.shape != (len(t),):
-        raise TypeError(f"tester {tester!r} returned shape {out.shape}, expected ({len(t)},)")
+    reg = lookup("testers", tester, "tester")
+    out = _array(reg, reg.impl(fans, t), np.bool_, len(t))
     return out
 
 
@@ -128,16 +132,26 @@ def rank_grasps(
         raise ConfigError("rank.metrics: at least one metric is needed")
     total = np.zeros(len(grasps))
     for name, weight in weights.items():
-        impl = lookup("metrics", name, "rank.metric").impl
+        reg = lookup("metrics", name, "rank.metric")
         opts = dict((options or {}).get(name, {}))
-        s = np.asarray(
-            call_with_options(impl, f"rank.options.{name}", name, fans, grasps.triples, **opts),
-            dtype=np.float64,
-        )
-        if s.shape != (len(grasps),):
-            raise TypeError(f"metric {name!r} returned shape {s.shape}, expected ({len(grasps)},)")
-        total += float(weight) * s
+        s = call_with_options(reg.impl, f"rank.options.{name}", name, fans, grasps.triples, **opts)
+        total += float(weight) * _array(reg, s, np.float64, len(grasps))
     return grasps.replace(scores=total)
+
+
+def _array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
+    """``value`` as a (k,) array of ``dtype``, or a PluginError naming the implementation."""
+    try:
+        out = np.asarray(value)
+        if dtype is np.bool_ and out.dtype != np.bool_:
+            if out.dtype.kind not in "iu" or not np.isin(out, (0, 1)).all():
+                raise TypeError(f"{out.dtype} values")
+        out = out.astype(dtype)
+    except (TypeError, ValueError) as exc:
+        raise bad_result(reg, f"returned {type(value).__name__} ({exc}), not an array") from None
+    if out.shape != (k,):
+        raise bad_result(reg, f"returned shape {out.shape}, expected ({k},)")
+    return out
 
 
 def top_k(scores: np.ndarray, k: int) -> np.ndarray:

@@ -22,7 +22,6 @@ from .plugins import (
     REGISTRIES,
     distribution_of,
     get_plugin_manager,
-    load_plugin_modules,
     problems,
     registry,
     report_problem,
@@ -100,6 +99,7 @@ class Commands:
 
 # commands the plugins added while building the parser (name -> PluginCommand)
 PLUGIN_COMMANDS: dict[str, PluginCommand] = {}
+_LISTED: list[bool] = []  # non-empty once `fcgrasp plugins` has printed the problems
 
 
 def summary(result: RunResult) -> str:
@@ -161,6 +161,8 @@ def _replay(args: argparse.Namespace) -> int:
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     check_config(cfg)
+    for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
+        registry(kind)
     print(f"{args.config}: ok")
     return 0
 
@@ -168,7 +170,7 @@ def _validate(args: argparse.Namespace) -> int:
 @command("plugins")
 def _plugins(args: argparse.Namespace) -> int:
     if args.config:
-        load_plugin_modules(load_config(args.config).get("plugins") or [])
+        load_config(args.config)  # imports and registers the plugins it names
     get_plugin_manager()
     for kind in REGISTRIES:
         print(f"{kind}:")
@@ -179,6 +181,7 @@ def _plugins(args: argparse.Namespace) -> int:
     for name, cmd in sorted(PLUGIN_COMMANDS.items()):
         where = cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else "")
         print(f"  {name:22s} {where}  {cmd.help}".rstrip())
+    _LISTED.append(True)
     found = problems()
     if found:
         print("problems:")
@@ -236,6 +239,21 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    code = _main(argv)
+    _warn_problems()
+    return code
+
+
+def _warn_problems() -> None:
+    """Every plugin problem met, one ``fcgrasp: warning:`` line each (``plugins`` lists them)."""
+    if _LISTED:
+        return
+    for line in problems():
+        print(f"fcgrasp: warning: {line}", file=sys.stderr)
+
+
+def _main(argv: Sequence[str] | None) -> int:
+    _LISTED.clear()
     try:
         parser = build_parser()
     except FcgraspError as exc:  # the plugin manager itself could not be built

@@ -13,7 +13,9 @@ as options to the chosen implementation, which rejects the ones it does not acce
     log:      {output: PATH | null, force: false}
     plugins:  [module.name, ...]           # extra plugin modules to import
 
-A relative ``object.file`` in a config file is relative to that file's directory.
+A relative ``object.file`` in a config file is relative to that file's directory, and a
+module named under ``plugins:`` is looked for in that directory first (``load_config``
+imports and registers the modules a file names).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from typing import Any
 import yaml
 
 from .errors import ConfigError, read_input_file
+from .plugins import load_plugin_modules
 
 __all__ = ["load_config", "resolve_config", "default_config", "packaged_config_path"]
 
@@ -164,4 +167,6 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
     obj = cfg["object"]
     if isinstance(obj.get("file"), str) and not Path(obj["file"]).expanduser().is_absolute():
         obj["file"] = str(p.parent / obj["file"])  # relative to the config file
+    # plugins: modules next to the config file first; errors name the file
+    load_plugin_modules(cfg["plugins"], folder=p.parent, source=str(p))
     return cfg

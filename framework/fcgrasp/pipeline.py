@@ -14,7 +14,7 @@ from .api import DEFAULT_ENUMERATOR, build_fans_for, call_with_options, rank_gra
 from .api import enumerate_grasps as _enumerate
 from .config import resolve_config
 from .errors import ConfigError
-from .plugins import get_plugin_manager, load_plugin_modules, lookup
+from .plugins import bad_result, get_plugin_manager, load_plugin_modules, lookup
 from .shape import Shape
 from .types import Contacts, RunResult
 
@@ -62,10 +62,10 @@ def check_config(config: Mapping[str, Any]) -> None:
 def build_shape(config: Mapping[str, Any]) -> Shape:
     """The object stage: the registered shape ``object.type`` built from its parameters."""
     (otype,), params = _split(config["object"], "type")
-    factory = lookup("shapes", otype, "object.type").impl
-    shape = call_with_options(factory, "object", otype, **params)
+    reg = lookup("shapes", otype, "object.type")
+    shape = call_with_options(reg.impl, "object", otype, **params)
     if not isinstance(shape, Shape):
-        raise TypeError(f"shape {otype!r} returned {type(shape).__name__}, not a Shape")
+        raise bad_result(reg, f"returned {type(shape).__name__}, not a Shape")
     return shape
 
 
@@ -73,11 +73,11 @@ def sample_contacts(config: Mapping[str, Any], shape: Shape, count: int | None =
     """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the config's)."""
     (sname, n, seed), options = _split(config["contacts"], "sampler", "count", "seed")
     sname = sname or "uniform"
-    sampler = lookup("samplers", sname, "contacts.sampler").impl
+    reg = lookup("samplers", sname, "contacts.sampler")
     n = int(count if count is not None else (n or 200))
-    contacts = call_with_options(sampler, "contacts", sname, shape, n, seed, **options)
+    contacts = call_with_options(reg.impl, "contacts", sname, shape, n, seed, **options)
     if not isinstance(contacts, Contacts):
-        raise TypeError(f"sampler {sname!r} returned {type(contacts).__name__}, not Contacts")
+        raise bad_result(reg, f"returned {type(contacts).__name__}, not Contacts")
     return contacts
 
 

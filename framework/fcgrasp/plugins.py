@@ -1,10 +1,24 @@
-"""The plugin manager and the name registries built from the ``register_*`` hooks."""
+"""The plugin manager and the name registries built from the ``register_*`` hooks.
+
+One broken plugin never takes the others down. An entry point that fails to import, a
+plugin with a hook implementation whose arguments the hook does not have, a function
+marked ``@hookimpl`` under a name that is not a hook (``register_metric``), a
+``register_*`` hook that raises, and a name two plugins register are each kept as one
+line naming the plugin (:func:`problems`; ``fcgrasp plugins`` lists them, every other
+command prints them as warnings). Only what they concern is lost: the broken plugin, or
+the clashing name, which is then an error when a config asks for it.
+"""
 
 from __future__ import annotations
 
+import difflib
 import importlib
+import importlib.metadata
+import inspect
+import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import pluggy
@@ -17,7 +31,9 @@ __all__ = [
     "distribution_of",
     "get_plugin_manager",
     "load_plugin_modules",
+    "lookup",
     "problems",
+    "register_plugin",
     "registry",
     "report_problem",
     "REGISTRIES",
@@ -33,6 +49,12 @@ REGISTRIES = {
     "metrics": "register_metrics",
 }
 
+_HOOKS = {
+    name: fn
+    for name, fn in vars(hookspecs).items()
+    if callable(fn) and getattr(fn, "fcgrasp_spec", None) is not None
+}
+
 
 @dataclass(frozen=True)
 class Registered:
@@ -44,90 +66,250 @@ class Registered:
     distribution: str | None
     description: str = ""
 
+    @property
+    def where(self) -> str:
+        """``plugin 'NAME' (DIST VERSION)``, for messages about this implementation."""
+        return describe(self.plugin, self.distribution)
+
+
+def describe(plugin: str, distribution: str | None) -> str:
+    return f"plugin {plugin!r}" + (f" ({distribution})" if distribution else "")
+
 
 _pm: pluggy.PluginManager | None = None
+_dists: dict[int, str] = {}  # id(plugin object) -> "distribution version"
 _cache: dict[str, dict[str, Registered]] = {}
+_clashes: dict[str, dict[str, str]] = {}  # registry -> name -> the clash message
 _problems: dict[tuple[str, str], str] = {}  # (plugin, where) -> one-line message
 
 
-def report_problem(plugin: str, where: str, exc: BaseException) -> None:
+def report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
     """Keep a plugin's failure (``where``: the hook or step) for :func:`problems`."""
-    msg = str(exc).replace("\n", " ") if isinstance(exc, PluginError) else ""
-    _problems[(plugin, where)] = msg or f"{where}: {type(exc).__name__}: {exc}"
+    if isinstance(exc, str):
+        msg = exc
+    elif isinstance(exc, PluginError):
+        msg = str(exc)
+    else:
+        obj = _pm.get_plugin(plugin) if _pm is not None else None
+        who = describe(plugin, _dists.get(id(obj)) if obj is not None else None)
+        msg = f"{who}: {where} raised {type(exc).__name__}: {exc}"
+    _problems[(plugin, where)] = " ".join(msg.split())
 
 
 def problems() -> list[str]:
-    """One line per plugin failure met so far: ``PLUGIN: WHAT WENT WRONG``."""
-    return [f"{plugin}: {msg}" for (plugin, _), msg in sorted(_problems.items())]
+    """One line per plugin failure met so far, each naming the plugin."""
+    return [msg for _, msg in sorted(_problems.items())]
 
 
 def get_plugin_manager() -> pluggy.PluginManager:
-    """The process-wide plugin manager, with every ``fcgrasp`` entry point loaded."""
+    """The process-wide plugin manager, with every loadable ``fcgrasp`` entry point."""
     global _pm
     if _pm is None:
         pm = pluggy.PluginManager("fcgrasp")
         pm.add_hookspecs(hookspecs)
-        try:
-            pm.load_setuptools_entrypoints("fcgrasp")
-        except Exception as exc:  # a broken third-party plugin: say which
-            raise PluginError(f"loading fcgrasp entry-point plugins failed: {exc}") from exc
         _pm = pm
+        _load_entry_points(pm)
     return _pm
 
 
-def load_plugin_modules(names: Iterable[str]) -> None:
-    """Import and register modules named under ``plugins:`` (already registered: no-op)."""
+def _load_entry_points(pm: pluggy.PluginManager) -> None:
+    """Load the ``fcgrasp`` entry points one by one; a failing one is a problem, not fatal."""
+    for dist in importlib.metadata.distributions():
+        for ep in dist.entry_points:
+            if ep.group != "fcgrasp" or pm.get_plugin(ep.name) is not None:
+                continue
+            where = f"{dist.metadata['name']} {dist.version}"
+            if ep.name in {name for (name, _) in _problems}:
+                continue  # the same distribution seen twice on sys.path
+            try:
+                plugin = ep.load()
+            except Exception as exc:
+                report_problem(
+                    ep.name,
+                    "load",
+                    f"{describe(ep.name, where)}: cannot load entry point {ep.value!r}: "
+                    f"{type(exc).__name__}: {exc}",
+                )
+                continue
+            try:
+                register_plugin(plugin, ep.name, where)
+            except PluginError as exc:
+                report_problem(ep.name, "load", exc)
+
+
+def _signature_problems(plugin: object, name: str, distribution: str | None) -> list[str]:
+    """What is wrong with ``plugin``'s hook implementations, one line each (and the hook)."""
     pm = get_plugin_manager()
-    for name in names:
+    found = []
+    for attr in dir(plugin):
+        opts = pm.parse_hookimpl_opts(plugin, attr)
+        if opts is None:
+            continue
+        hook = opts.get("specname") or attr
+        spec = _HOOKS.get(hook)
+        who = describe(name, distribution)
+        if spec is None:
+            if not opts.get("optionalhook"):
+                close = difflib.get_close_matches(hook, _HOOKS, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                found.append(f"{who}: {hook!r} is not an fcgrasp hook{hint}")
+            continue
+        want = list(inspect.signature(spec).parameters)
+        try:
+            got = list(inspect.signature(getattr(plugin, attr)).parameters)
+        except (TypeError, ValueError):
+            got = []
+        extra = [a for a in got if a not in want]
+        if extra:
+            found.append(
+                f"{who}: {hook}({', '.join(got)}) does not match the hook "
+                f"{hook}({', '.join(want)}): no argument {', '.join(map(repr, extra))}"
+            )
+    return found
+
+
+def register_plugin(plugin: object, name: str, distribution: str | None = None) -> None:
+    """Check and register one plugin object (module, class instance) under ``name``.
+
+    A hook implementation with arguments its hook does not have rejects the whole plugin
+    (PluginError, one line naming it); a function marked as a hook under an unknown hook
+    name is kept as a problem and the rest of the plugin registered.
+    """
+    pm = get_plugin_manager()
+    issues = _signature_problems(plugin, name, distribution)
+    bad = [m for m in issues if "does not match the hook" in m]
+    if bad:
+        raise PluginError(bad[0])
+    for msg in issues:
+        report_problem(name, "hooks", msg)
+    try:
+        pm.register(plugin, name=name)
+    except ValueError as exc:  # already registered under another name, or name taken
+        raise PluginError(f"{describe(name, distribution)}: {exc}") from None
+    except pluggy.PluginValidationError as exc:
+        if pm.get_plugin(name) is plugin:
+            pm.unregister(plugin)
+        raise PluginError(f"{describe(name, distribution)}: {' '.join(str(exc).split())}") from None
+    if distribution:
+        _dists[id(plugin)] = distribution
+    _cache.clear()
+    _clashes.clear()
+
+
+def load_plugin_modules(
+    names: Iterable[str], folder: str | Path | None = None, source: str = "plugins"
+) -> None:
+    """Import and register modules named under ``plugins:`` (already registered: no-op).
+
+    ``folder`` (the config file's folder) is searched first; ``source`` (the config file)
+    starts every message, e.g. ``lab.yaml: plugins[0]: cannot import module 'x': ...``.
+    Unlike an entry point, a module a config asks for must load: any problem is an error.
+    """
+    pm = get_plugin_manager()
+    for i, name in enumerate(names):
+        field = f"{source}: plugins[{i}]" if source != "plugins" else f"plugins[{i}]"
         if pm.get_plugin(name) is not None:
             continue
         try:
-            module = importlib.import_module(name)
-        except ImportError as exc:
-            raise PluginError(f"plugins: cannot import module {name!r}: {exc}") from exc
+            module = _import(name, folder)
+        except Exception as exc:
+            raise PluginError(
+                f"{field}: cannot import module {name!r}: {type(exc).__name__}: {exc}"
+            ) from exc
         if pm.is_registered(module):
             continue
-        pm.register(module, name=name)
-        _cache.clear()
+        try:
+            register_plugin(module, name)
+        except PluginError as exc:
+            raise PluginError(f"{field}: {exc}") from None
+        unknown = [m for (p, w), m in _problems.items() if p == name and w == "hooks"]
+        if unknown:
+            pm.unregister(module)
+            _problems.pop((name, "hooks"), None)  # an error now, not also a warning
+            raise PluginError(f"{field}: {unknown[0]}")
+
+
+def _import(name: str, folder: str | Path | None) -> Any:
+    """Import ``name``, with ``folder`` first on ``sys.path`` if its top package is there."""
+    top = name.split(".")[0]
+    if folder is not None:
+        d = Path(folder).resolve()
+        if (d / f"{top}.py").is_file() or (d / top / "__init__.py").is_file():
+            sys.path.insert(0, str(d))
+            try:
+                return importlib.import_module(name)
+            finally:
+                if sys.path and sys.path[0] == str(d):
+                    del sys.path[0]
+    return importlib.import_module(name)
 
 
 def distribution_of(plugin: object) -> str | None:
     """``"name version"`` of the distribution whose entry point registered ``plugin``."""
-    return _distributions(get_plugin_manager()).get(id(plugin))
-
-
-def _distributions(pm: pluggy.PluginManager) -> dict[int, str]:
-    return {
-        id(plugin): f"{dist.project_name} {dist.version}"
-        for plugin, dist in pm.list_plugin_distinfo()
-    }
+    get_plugin_manager()
+    return _dists.get(id(plugin))
 
 
 def registry(kind: str) -> dict[str, Registered]:
-    """All implementations registered for ``kind`` (a key of :data:`REGISTRIES`), by name."""
+    """All implementations registered for ``kind`` (a key of :data:`REGISTRIES`), by name.
+
+    A name two plugins register is left out (it is an error at :func:`lookup`), and a
+    plugin whose hook raises, or calls ``register`` wrongly, contributes nothing to this
+    registry; both are kept as :func:`problems`.
+    """
     if kind in _cache:
         return _cache[kind]
     pm = get_plugin_manager()
     hook = getattr(pm.hook, REGISTRIES[kind])
-    dists = _distributions(pm)
     found: dict[str, Registered] = {}
+    clashes: dict[str, str] = {}
+    second: dict[str, str] = {}  # clashing name -> a later plugin registering it
     for impl in hook.get_hookimpls():  # registration order
+        dist = _dists.get(id(impl.plugin))
+        mine: dict[str, Registered] = {}
 
         def register(
-            name: str, fn: Callable[..., Any], description: str = "", _impl: Any = impl
+            name: str,
+            fn: Callable[..., Any],
+            description: str = "",
+            _plugin: str = impl.plugin_name,
+            _dist: str | None = dist,
+            _mine: dict[str, Registered] = mine,
         ) -> None:
+            who = describe(_plugin, _dist)
             if not isinstance(name, str) or not name:
-                raise PluginError(f"plugin {_impl.plugin_name!r} registered an invalid name")
-            if name in found:
+                raise PluginError(f"{who}: {REGISTRIES[kind]}: invalid name {name!r}")
+            if not callable(fn):
                 raise PluginError(
-                    f"{kind} name {name!r} is registered by both plugin "
-                    f"{found[name].plugin!r} and plugin {_impl.plugin_name!r}"
+                    f"{who}: {REGISTRIES[kind]}: {name!r} is a {type(fn).__name__}, not a callable"
                 )
+            if name in _mine:
+                raise PluginError(f"{who}: {REGISTRIES[kind]}: {name!r} registered twice")
             doc = description or " ".join((fn.__doc__ or "").strip().split("\n\n")[0].split())
-            found[name] = Registered(name, fn, _impl.plugin_name, dists.get(id(_impl.plugin)), doc)
+            _mine[name] = Registered(name, fn, _plugin, _dist, str(doc))
 
-        impl.function(register=register)
+        try:
+            impl.function(register=register)
+        except Exception as exc:
+            report_problem(impl.plugin_name, REGISTRIES[kind], exc)
+            continue
+        for name, reg in mine.items():
+            if name in clashes:
+                clashes[name] += f" and plugin {reg.plugin!r}"
+                second[name] = reg.plugin
+            elif name in found:
+                first = found.pop(name)
+                clashes[name] = (
+                    f"{kind} name {name!r} is registered by both plugin {first.plugin!r} "
+                    f"and plugin {reg.plugin!r}"
+                )
+                second[name] = reg.plugin
+            else:
+                found[name] = reg
+    for name, msg in clashes.items():
+        report_problem(second[name], f"{kind}:{name}", msg)
     _cache[kind] = found
+    _clashes[kind] = clashes
     return found
 
 
@@ -135,6 +317,8 @@ def lookup(kind: str, name: str, field: str) -> Registered:
     """The implementation ``name`` of ``kind``, or a PluginError listing the available names."""
     reg = registry(kind)
     if name not in reg:
+        if name in _clashes.get(kind, {}):
+            raise PluginError(f"{field}: {_clashes[kind][name]}")
         avail = ", ".join(sorted(reg)) or "none"
         raise PluginError(
             f"{field}: unknown {kind[:-1].replace('_', ' ')} {name!r} (available: {avail})"
@@ -142,9 +326,16 @@ def lookup(kind: str, name: str, field: str) -> Registered:
     return reg[name]
 
 
+def bad_result(reg: Registered, what: str) -> PluginError:
+    """The error for an implementation that returned the wrong thing: names its plugin."""
+    return PluginError(f"{reg.where}: {reg.name!r} {what}")
+
+
 def reset() -> None:
     """Forget the plugin manager and caches (tests use this after installing plugins)."""
     global _pm
     _pm = None
+    _dists.clear()
     _cache.clear()
+    _clashes.clear()
     _problems.clear()
