@@ -31,6 +31,13 @@ from .runlog import default_log_path
 from .types import RunResult
 
 Handler = Callable[[argparse.Namespace], int]
+RUN_EVENTS = (
+    "fcgrasp_run_started",
+    "fcgrasp_stage_finished",
+    "fcgrasp_run_finished",
+    "fcgrasp_run_failed",
+    "fcgrasp_log",
+)
 COMMANDS: dict[str, Handler] = {}
 
 
@@ -181,6 +188,15 @@ def _plugins(args: argparse.Namespace) -> int:
     for name, cmd in sorted(PLUGIN_COMMANDS.items()):
         where = cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else "")
         print(f"  {name:22s} {where}  {cmd.help}".rstrip())
+    pm = get_plugin_manager()
+    print("run events:")
+    for name, plugin in sorted(pm.list_name_plugin(), key=lambda np_: str(np_[0])):
+        mine = {h.name for h in pm.get_hookcallers(plugin) or ()}
+        hooks = [event for event in RUN_EVENTS if event in mine]
+        if hooks:
+            dist = distribution_of(plugin)
+            where = str(name) + (f" ({dist})" if dist else "")
+            print(f"  {where}  {', '.join(hooks)}")
     _LISTED.append(True)
     found = problems()
     if found:

@@ -2,92 +2,124 @@
 
 A plugin is a module (or object) with functions marked ``@fcgrasp.hookimpl`` whose names
 are the hooks below. It is found through the ``fcgrasp`` entry-point group of an installed
-distribution, or named under ``plugins:`` in a pipeline YAML file.
+distribution, or named under ``plugins:`` in a pipeline YAML file. A hook implementation
+may take any subset of its hook's arguments, by name; an argument the hook does not have,
+or a name that is not a hook here, is reported as a problem of that plugin.
 
 Stage implementations are *registered by name*: each ``register_*`` hook receives a
-``register(name, impl, description="")`` callback, and a pipeline YAML chooses an
-implementation by that name. Two plugins registering the same name in one registry is an
-error that names both. All ``register_*`` hooks are called once per registry build; return
-values are ignored.
+:class:`Register` callback, and a pipeline YAML chooses an implementation by that name. Two
+plugins registering the same name in one registry make that name an error naming both. All
+``register_*`` hooks are called once per registry build; return values are ignored.
 
 Run-event hooks are called by :func:`fcgrasp.run_pipeline` for every run; every plugin
 implementing them is called (none is ``firstresult``) and their return values are ignored.
-Loggers and progress displays subscribe to them.
+Run loggers subscribe to them (the built-in MCAP logger, ``fcgrasp_builtin.mcap_log``).
+Progress bars are not run events: long kernels call :func:`fcgrasp.progress.progress`,
+a tqdm bar on stderr shown only when stderr is a terminal and not ``--quiet``.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Protocol
 
 import pluggy
+
+if TYPE_CHECKING:
+    from .cli import Commands
+    from .pipeline import Run
+    from .types import RunResult
+
+__all__ = ["Register", "hookimpl", "hookspec"]
 
 hookspec = pluggy.HookspecMarker("fcgrasp")
 hookimpl = pluggy.HookimplMarker("fcgrasp")
 
 
-@hookspec
-def register_shapes(register: Any) -> None:
-    """Register object sources: ``register(name, factory)``.
+class Register(Protocol):
+    """The callback every ``register_*`` hook receives.
 
-    ``factory(**params) -> fcgrasp.shape.Shape`` builds the object from the ``object:``
-    mapping of a config (every key but ``type``, which is the name). Raise
-    :class:`fcgrasp.errors.InputError` naming the parameter or file on bad input.
+    ``register(name, impl, description="")`` adds ``impl`` to the hook's registry under
+    ``name`` (a non-empty string, once per plugin). ``description`` is the one line
+    ``fcgrasp plugins`` shows; by default the first paragraph of ``impl``'s docstring.
+    A bad name or a non-callable ``impl`` raises :class:`fcgrasp.PluginError`.
+    """
+
+    def __call__(self, name: str, impl: Callable[..., Any], description: str = "") -> None: ...
+
+
+@hookspec
+def register_shapes(register: Register) -> None:
+    """Register object sources.
+
+    :param register: call ``register(name, factory)``. ``factory(**params) -> Shape``
+        (:class:`fcgrasp.Shape`) builds the object from the ``object:`` mapping of a config:
+        every key but ``type``, which is the name. On bad input it raises
+        :class:`fcgrasp.InputError` naming the parameter or file.
     """
 
 
 @hookspec
-def register_samplers(register: Any) -> None:
-    """Register contact samplers: ``register(name, sampler)``.
+def register_samplers(register: Register) -> None:
+    """Register contact samplers.
 
-    ``sampler(shape, count, seed, **options) -> fcgrasp.Contacts`` places ``count`` contacts
-    on the boundary of ``shape`` with inward normals. ``seed`` is an int (or None) and the
-    result must be a deterministic function of its arguments.
+    :param register: call ``register(name, sampler)``.
+        ``sampler(shape, count, seed, **options) -> Contacts`` places ``count`` contacts on
+        the boundary of ``shape`` (a :class:`fcgrasp.Shape`) with inward unit normals.
+        ``seed`` is an int or None; the result is a deterministic function of the arguments.
+        Options are the ``contacts:`` keys other than ``sampler``, ``count`` and ``seed``.
     """
 
 
 @hookspec
-def register_fan_builders(register: Any) -> None:
-    """Register fan builders: ``register(name, builder)``.
+def register_fan_builders(register: Register) -> None:
+    """Register fan builders.
 
-    ``builder(contacts, friction, **options) -> fcgrasp.Fans``: ``contacts`` is a
-    :class:`fcgrasp.Contacts`, ``friction`` a parsed :class:`fcgrasp.Friction`. The result's
-    ``wrenches`` is (n, 2, 3): index 0 the left cone edge, 1 the right, torque about the
-    frame origin (ALGORITHM.md section 1).
+    :param register: call ``register(name, builder)``.
+        ``builder(contacts, friction, **options) -> Fans``: ``contacts`` is a
+        :class:`fcgrasp.Contacts`, ``friction`` a parsed :class:`fcgrasp.Friction`. The
+        result's ``wrenches`` is (n, 2, 3) float64: index 0 the left cone edge, 1 the
+        right, torque about the frame origin (docs/algorithm.md, "Conventions").
     """
 
 
 @hookspec
-def register_enumerators(register: Any) -> None:
-    """Register closure enumerators: ``register(name, enumerator)``.
+def register_enumerators(register: Register) -> None:
+    """Register closure enumerators.
 
-    ``enumerator(fans, **options) -> fcgrasp.Grasps`` returns the force-closure triples of
-    ``fans`` (rows i < j < k, unique, sorted), with per-run ``stats`` and, if the method
-    finds them, the two-finger pairs. Options come from the ``closure:`` mapping.
+    :param register: call ``register(name, enumerator)``.
+        ``enumerator(fans, **options) -> Grasps`` returns every force-closure triple of
+        ``fans`` (a :class:`fcgrasp.Fans`) as (K, 3) int64 rows i < j < k, unique and
+        sorted, with per-run ``stats`` and, if the method finds them, the two-finger
+        ``pairs``. Options are the ``closure:`` keys other than ``enumerator``.
     """
 
 
 @hookspec
-def register_testers(register: Any) -> None:
-    """Register single-query force-closure testers: ``register(name, tester)``.
+def register_testers(register: Register) -> None:
+    """Register single-query force-closure testers.
 
-    ``tester(fans, triples) -> np.ndarray``: ``triples`` is (K, 3) int64 of distinct
-    contact indices; returns (K,) bool, True where the triple is in force closure. A tester
-    is vectorised over the batch where its method allows. Used by
-    :func:`fcgrasp.test_grasps` and the ``bruteforce`` enumerator.
+    :param register: call ``register(name, tester)``.
+        ``tester(fans, triples) -> np.ndarray``: ``triples`` is (K, 3) int64 of distinct
+        contact indices; the result is (K,) bool, True where the triple is in force
+        closure. A tester is vectorised over the batch where its method allows. Used by
+        :func:`fcgrasp.test_grasps` and the ``bruteforce`` enumerator.
     """
 
 
 @hookspec
-def register_metrics(register: Any) -> None:
-    """Register grasp quality metrics: ``register(name, metric)``.
+def register_metrics(register: Register) -> None:
+    """Register grasp quality metrics.
 
-    ``metric(fans, triples, **options) -> np.ndarray``: (K,) float64 scores, higher is
-    better, for the (K, 3) triples. Used by :func:`fcgrasp.rank_grasps`.
+    :param register: call ``register(name, metric)``.
+        ``metric(fans, triples, **options) -> np.ndarray``: (K,) float64 scores, higher is
+        better, for the (K, 3) int64 ``triples``. Options come from
+        ``rank.options.NAME``. Used by :func:`fcgrasp.rank_grasps`.
     """
 
 
 @hookspec
-def register_commands(cli: Any) -> None:
+def register_commands(cli: Commands) -> None:
     """Add subcommands to the ``fcgrasp`` command line (``fcgrasp bench`` is added so).
 
     :param cli: a :class:`fcgrasp.cli.Commands`; ``cli.add_command(name, handler, help="")``
@@ -100,29 +132,53 @@ def register_commands(cli: Any) -> None:
 
 
 @hookspec
-def fcgrasp_run_started(run: Any) -> None:
-    """A pipeline run starts. ``run`` is the :class:`fcgrasp.pipeline.Run` context: its
-    ``config`` (the resolved mapping), ``name``, ``out`` (log path or None), ``force`` and a
-    ``state`` dict that plugins may use to keep per-run data."""
+def fcgrasp_run_started(run: Run) -> None:
+    """A pipeline run starts.
+
+    :param run: the :class:`fcgrasp.Run` context: ``config`` (the resolved mapping),
+        ``name``, ``out`` (the log path or None), ``force`` and a ``state`` dict in which
+        plugins keep their per-run data.
+    """
 
 
 @hookspec
-def fcgrasp_stage_finished(run: Any, stage: str, result: Any, seconds: float) -> None:
-    """A stage finished. ``stage`` is one of "object", "contacts", "fans", "closure",
-    "rank"; ``result`` is its output (Shape, Contacts, Fans, Grasps, or the ranked Grasps);
-    ``seconds`` its wall time."""
+def fcgrasp_stage_finished(run: Run, stage: str, result: Any, seconds: float) -> None:
+    """A stage finished.
+
+    :param run: the run's :class:`fcgrasp.Run`.
+    :param stage: one of ``"object"``, ``"contacts"``, ``"fans"``, ``"closure"``, ``"rank"``.
+    :param result: the stage's output: a :class:`fcgrasp.Shape`, :class:`fcgrasp.Contacts`,
+        :class:`fcgrasp.Fans`, :class:`fcgrasp.Grasps`, or the ranked :class:`fcgrasp.Grasps`.
+    :param seconds: the stage's wall time.
+    """
 
 
 @hookspec
-def fcgrasp_run_finished(run: Any, result: Any) -> None:
-    """The run completed; ``result`` is the :class:`fcgrasp.RunResult`."""
+def fcgrasp_run_finished(run: Run, result: RunResult) -> None:
+    """The run completed.
+
+    :param run: the run's :class:`fcgrasp.Run`.
+    :param result: the :class:`fcgrasp.RunResult` the pipeline returns.
+    """
 
 
 @hookspec
-def fcgrasp_run_failed(run: Any, error: BaseException) -> None:
-    """The run failed with ``error`` (re-raised after every plugin has been told)."""
+def fcgrasp_run_failed(run: Run, error: BaseException) -> None:
+    """The run failed; the error is re-raised after every plugin has been told.
+
+    :param run: the run's :class:`fcgrasp.Run`.
+    :param error: what the failing stage raised (KeyboardInterrupt included).
+    """
 
 
 @hookspec
-def fcgrasp_log(run: Any, level: str, message: str) -> None:
-    """A log message of the run ("info", "warning", "error")."""
+def fcgrasp_log(run: Run, level: str, message: str) -> None:
+    """A message of the run, sent by :func:`fcgrasp.events.log` while the run is going on.
+
+    The pipeline sends every plugin problem known at the start of a run as a warning, so a
+    run's log says which plugins were broken; implementations may send their own.
+
+    :param run: the run's :class:`fcgrasp.Run`.
+    :param level: ``"info"``, ``"warning"`` or ``"error"``.
+    :param message: one line of text.
+    """

@@ -14,7 +14,8 @@ from .api import DEFAULT_ENUMERATOR, build_fans_for, call_with_options, rank_gra
 from .api import enumerate_grasps as _enumerate
 from .config import resolve_config
 from .errors import ConfigError
-from .plugins import bad_result, get_plugin_manager, load_plugin_modules, lookup
+from .events import running
+from .plugins import bad_result, get_plugin_manager, load_plugin_modules, lookup, problems
 from .shape import Shape
 from .types import Contacts, RunResult
 
@@ -99,13 +100,16 @@ def run_pipeline(
 
     def stage(name: str, fn: Any) -> Any:
         t0 = time.perf_counter()
-        result = fn()
+        with running(run):  # fcgrasp.events.log reaches this run
+            result = fn()
         timings[name] = time.perf_counter() - t0
         hook.fcgrasp_stage_finished(run=run, stage=name, result=result, seconds=timings[name])
         return result
 
     hook.fcgrasp_run_started(run=run)
     try:
+        for line in problems():  # so that the run's log says which plugins were broken
+            hook.fcgrasp_log(run=run, level="warning", message=line)
         shape = stage("object", lambda: build_shape(cfg))
         contacts = stage("contacts", lambda: sample_contacts(cfg, shape))
         (bname, friction), fopts = _split(cfg["fans"], "builder", "friction")
