@@ -16,7 +16,9 @@ as options to the chosen implementation, which rejects the ones it does not acce
     plugins:  [module.name, ...]           # extra plugin modules to import
 
 A relative ``object.file`` (and a relative ``batch.objects`` pattern) in a config file is
-relative to that file's directory; ``batch:`` is read by ``fcgrasp batch`` only.
+relative to that file's directory, and a module named under ``plugins:`` is looked for in
+that directory first (``load_config`` imports and registers the modules a file names).
+``batch:`` is read by ``fcgrasp batch`` only.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from typing import Any
 import yaml
 
 from .errors import ConfigError, read_input_file
+from .plugins import load_plugin_modules
 
 __all__ = ["load_config", "resolve_config", "default_config", "packaged_config_path"]
 
@@ -198,4 +201,6 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
             pat if Path(pat).expanduser().is_absolute() else str(p.parent / pat)
             for pat in batch["objects"]
         ]
+    # plugins: modules next to the config file first; errors name the file
+    load_plugin_modules(cfg["plugins"], folder=p.parent, source=str(p))
     return cfg

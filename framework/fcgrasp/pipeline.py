@@ -14,7 +14,8 @@ from .api import DEFAULT_ENUMERATOR, build_fans_for, call_with_options, rank_gra
 from .api import enumerate_grasps as _enumerate
 from .config import resolve_config
 from .errors import ConfigError
-from .plugins import get_plugin_manager, load_plugin_modules, lookup
+from .events import running
+from .plugins import bad_result, get_plugin_manager, load_plugin_modules, lookup, problems
 from .shape import Shape
 from .types import Contacts, RunResult
 
@@ -62,10 +63,10 @@ def check_config(config: Mapping[str, Any]) -> None:
 def build_shape(config: Mapping[str, Any]) -> Shape:
     """The object stage: the registered shape ``object.type`` built from its parameters."""
     (otype,), params = _split(config["object"], "type")
-    factory = lookup("shapes", otype, "object.type").impl
-    shape = call_with_options(factory, "object", otype, **params)
+    reg = lookup("shapes", otype, "object.type")
+    shape = call_with_options(reg.impl, "object", otype, **params)
     if not isinstance(shape, Shape):
-        raise TypeError(f"shape {otype!r} returned {type(shape).__name__}, not a Shape")
+        raise bad_result(reg, f"returned {type(shape).__name__}, not a Shape")
     return shape
 
 
@@ -73,11 +74,11 @@ def sample_contacts(config: Mapping[str, Any], shape: Shape, count: int | None =
     """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the config's)."""
     (sname, n, seed), options = _split(config["contacts"], "sampler", "count", "seed")
     sname = sname or "uniform"
-    sampler = lookup("samplers", sname, "contacts.sampler").impl
+    reg = lookup("samplers", sname, "contacts.sampler")
     n = int(count if count is not None else (n or 200))
-    contacts = call_with_options(sampler, "contacts", sname, shape, n, seed, **options)
+    contacts = call_with_options(reg.impl, "contacts", sname, shape, n, seed, **options)
     if not isinstance(contacts, Contacts):
-        raise TypeError(f"sampler {sname!r} returned {type(contacts).__name__}, not Contacts")
+        raise bad_result(reg, f"returned {type(contacts).__name__}, not Contacts")
     return contacts
 
 
@@ -99,13 +100,16 @@ def run_pipeline(
 
     def stage(name: str, fn: Any) -> Any:
         t0 = time.perf_counter()
-        result = fn()
+        with running(run):  # fcgrasp.events.log reaches this run
+            result = fn()
         timings[name] = time.perf_counter() - t0
         hook.fcgrasp_stage_finished(run=run, stage=name, result=result, seconds=timings[name])
         return result
 
     hook.fcgrasp_run_started(run=run)
     try:
+        for line in problems():  # so that the run's log says which plugins were broken
+            hook.fcgrasp_log(run=run, level="warning", message=line)
         shape = stage("object", lambda: build_shape(cfg))
         contacts = stage("contacts", lambda: sample_contacts(cfg, shape))
         (bname, friction), fopts = _split(cfg["fans"], "builder", "friction")

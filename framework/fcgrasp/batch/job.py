@@ -57,9 +57,11 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
     """Run the pipeline config ``task["config"]`` and return the object's summary row.
 
     ``task``: ``object`` (the file), ``config`` (its resolved pipeline config), ``log``
-    (the MCAP path), ``max_file_mb`` (None: no limit).
+    (the MCAP path), ``max_file_mb`` (None: no limit), ``plugin_folder`` (the config
+    file's folder, searched first for its ``plugins:`` modules, or None).
     """
     from ..pipeline import run_pipeline
+    from ..plugins import load_plugin_modules
     from ..progress import set_quiet
 
     set_quiet(True)
@@ -74,6 +76,8 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
             )
         if size == 0:
             raise InputError(f"{path}: the file is empty")
+        plugins = task["config"].get("plugins") or []
+        load_plugin_modules(plugins, folder=task.get("plugin_folder"))  # as load_config does
         result = run_pipeline(task["config"], out=task["log"], force=True)
     except Exception as exc:  # any failure of this object is its row's error
         msg = str(exc).replace("\n", " ").strip()

@@ -93,9 +93,11 @@ def run_batch(
     bad object only fails its row. On KeyboardInterrupt the running jobs are stopped, the
     summary holds every finished row, and the interrupt is raised again.
     """
+    folder = None  # where the config's plugins: modules may live
     if config is None or isinstance(config, (str, os.PathLike)):
         cfg = load_config(config)
         source = str(config or "default.yaml")
+        folder = str(Path(config).parent.absolute()) if config is not None else None
     else:
         cfg = resolve_config(dict(config), source="config")
         source = "config"
@@ -132,7 +134,13 @@ def run_batch(
         log = str((out_dir / "logs" / log_name(f)).absolute())
         ocfg = object_config(cfg, f, log, source)
         tasks.append(
-            {"object": f, "config": ocfg, "log": log, "max_file_mb": limits["max_file_mb"]}
+            {
+                "object": f,
+                "config": ocfg,
+                "log": log,
+                "max_file_mb": limits["max_file_mb"],
+                "plugin_folder": folder,
+            }
         )
     check_config(tasks[0]["config"])  # unknown implementation names fail before any work
     for t in tasks[1:]:
