@@ -6,11 +6,11 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run test lint format bench clean
 
-$(STAMP): pyproject.toml tests/example_plugin/pyproject.toml
+$(STAMP): pyproject.toml tests/plugins/example_plugin/pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'
-	$(BIN)/pip install -q -e tests/example_plugin
+	$(BIN)/pip install -q -e tests/plugins/example_plugin
 	touch $(STAMP)
 
 ## run the main job on the embedded default config

@@ -1,9 +1,10 @@
 """``fcgrasp bench``: the harness's arithmetic, and every suite at tiny sizes.
 
-Suites run twice: with only what is installed (missing names must be reported "not
-registered", missing gallery configs must fall back, marked), and with the stand-ins of
-tests/bench_fakes.py so every column, ratio and target line is produced. No timing is
-asserted: only structure, counts and the arithmetic of ratios.
+Suites run on the installed plugins (the built-ins register every benchmarked name);
+names nothing registers must be reported "not registered" and missing gallery configs
+must fall back, marked. Counts in the tables are checked against the enumerators run
+independently on the same input. No timing is asserted: only structure, counts and the
+arithmetic of ratios.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fcgrasp import plugins
+import yaml
+from fcgrasp import enumerate_grasps, plugins, read_run
 from fcgrasp.cli import main
 from fcgrasp_bench import inputs, preset
 from fcgrasp_bench.harness import (
@@ -30,8 +32,6 @@ from fcgrasp_bench.harness import (
     time_interleaved,
 )
 from fcgrasp_bench.scaling import nonneg_fit
-
-TESTS = Path(__file__).resolve().parent
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -113,24 +113,31 @@ def test_preset_overrides():
     assert preset(True).quick and preset(True).budget < preset(False).budget
 
 
+TRIANGLE = {
+    "object": {"type": "polygon", "vertices": [[0, 0], [6, 0], [0, 6]]},
+    "contacts": {"sampler": "lattice", "count": 12},
+}
+
+
 @pytest.fixture
-def fakes(monkeypatch, tmp_path):
-    """The stand-ins registered (parent and child processes) and two gallery configs."""
-    monkeypatch.syspath_prepend(str(TESTS))
-    monkeypatch.setenv("PYTHONPATH", str(TESTS))
+def gallery(monkeypatch, tmp_path):
+    """Gallery configs d and e (ellipses) and t, a lattice triangle whose 12 contacts at
+    friction 1 have force-closure grasps that only Case (b) finds; other letters are the
+    packaged ones (x: none)."""
     plugins.reset()
-    gallery = tmp_path / "gallery"
-    gallery.mkdir()
-    (gallery / "d.yaml").write_text("object: {type: ellipse, a: 1.0, b: 0.4}\n")
-    (gallery / "e.yaml").write_text("object: {type: ellipse, a: 1.0, b: 0.8}\n")
+    folder = tmp_path / "gallery"
+    folder.mkdir()
+    (folder / "d.yaml").write_text("object: {type: ellipse, a: 1.0, b: 0.4}\n")
+    (folder / "e.yaml").write_text("object: {type: ellipse, a: 1.0, b: 0.8}\n")
+    (folder / "t.yaml").write_text(yaml.safe_dump(TRIANGLE))
     real = inputs._gallery_path
 
     def fake_path(letter):
-        p = gallery / f"{letter}.yaml"
+        p = folder / f"{letter}.yaml"
         return p if p.is_file() else real(letter)
 
     monkeypatch.setattr(inputs, "_gallery_path", fake_path)
-    yield ["--plugins", "bench_fakes"]
+    yield
     plugins.reset()
 
 
@@ -152,42 +159,47 @@ def test_table_falls_back_and_says_not_registered(tmp_path, capsys, monkeypatch)
     assert len(rows) == 1 and float(rows[0]["exact_median_s"]) > 0
 
 
-def test_table_with_every_name(fakes, tmp_path, capsys):
+def test_table_with_every_name(gallery, tmp_path, capsys):
     out = _run(
-        ["bench", "table", "--quick", "-n", "12", "--objects", "d,e,x", "--out", str(tmp_path)]
-        + ["--testers", "nsc,exact,no-such", "--budget", "0.0001", *fakes],
+        ["bench", "table", "--quick", "-n", "12", "--objects", "d,e,t,x", "--out", str(tmp_path)]
+        + ["--testers", "nsc,exact,no-such", "--budget", "0.0001", "--friction", "1/1"],
         capsys,
     )
     assert "gallery configs missing, rows skipped: x" in out
     t1 = read_csv(tmp_path / "table5_1.csv")
-    assert [r["object"] for r in t1] == ["(d)", "(e)"]
+    assert [r["object"] for r in t1] == ["(d)", "(e)", "(t)"]
     for r in t1:
         # the percentage is the tester's time over findfg's, both from this run
         pct = 100 * float(r["nsc_median_s"]) / float(r["findfg_median_s"])
         assert float(r["nsc_pct_of_findfg"]) == pytest.approx(pct)
         assert r["nsc_extrapolated"] == "True" and int(r["nsc_sample"]) >= 200
-        assert int(r["nsc_mismatches"]) == 0 or plugins.registry("testers")["nsc"].plugin != (
-            "bench_fakes"
-        )
+        assert int(r["nsc_mismatches"]) == 0  # nsc agrees with exact on the sample
     assert "no-such %" in out and "not registered" in out  # a name nothing registers
-    t2 = read_csv(tmp_path / "table5_2.csv")
-    t3 = read_csv(tmp_path / "table5_3.csv")
-    assert len(t2) == len(t3) == 2
-    for r in t3:
-        assert float(r["ratio_pct"]) == pytest.approx(
-            100 * int(r["unique"]) / int(r["found_with_repeats"])
+    t2 = {r["object"]: r for r in read_csv(tmp_path / "table5_2.csv")}
+    t3 = {r["object"]: r for r in read_csv(tmp_path / "table5_3.csv")}
+    assert sorted(t2) == sorted(t3) == ["(d)", "(e)", "(t)"]
+    for letter in "det":
+        fans = inputs.make_input(f"gallery:{letter}", 12, "1/1").fans
+        with_b = enumerate_grasps(fans, "findfg")
+        without = enumerate_grasps(fans, "findfg-no-case-b")
+        brute = enumerate_grasps(fans, "bruteforce")
+        exclusive = count_missing(with_b.triples, without.triples, 12)
+        r2, r3 = t2[f"({letter})"], t3[f"({letter})"]
+        assert int(r2["case_b_exclusive"]) == exclusive == with_b.stats["case_b_exclusive"]
+        assert int(r2["no_case_b_extra"]) == 0
+        assert float(r2["ratio_pct"]) > 0
+        assert int(r3["unique"]) == len(brute) == len(with_b)
+        assert int(r3["found_with_repeats"]) == with_b.stats["found"] >= len(brute)
+        assert float(r3["ratio_pct"]) == pytest.approx(
+            100 * int(r3["unique"]) / int(r3["found_with_repeats"])
         )
-    reg = plugins.registry("enumerators")
-    if reg["findfg"].plugin == reg["findfg-no-case-b"].plugin == "bench_fakes":
-        assert [int(r["case_b_exclusive"]) for r in t2] == [1, 1]
-        assert all(float(r["ratio_pct"]) > 0 for r in t2)
-        assert all(float(r["found_with_repeats"]) == 3 * int(r["unique"]) for r in t3)
+    assert int(t2["(t)"]["case_b_exclusive"]) > 0  # the table meets Case (b) grasps
 
 
-def test_scaling_with_every_name(fakes, tmp_path, capsys):
+def test_scaling_with_every_name(gallery, tmp_path, capsys):
     out = _run(
         ["bench", "scaling", "--quick", "--ns", "12,16,20", "--low-ns", "12,16,20"]
-        + ["--out", str(tmp_path), *fakes],
+        + ["--out", str(tmp_path)],
         capsys,
     )
     rows = read_csv(tmp_path / "scaling.csv")
@@ -207,10 +219,10 @@ def test_scaling_with_every_name(fakes, tmp_path, capsys):
         assert "matplotlib is not installed" in out
 
 
-def test_findfg_targets(fakes, tmp_path, capsys):
+def test_findfg_targets(tmp_path, capsys):
     out = _run(
         ["bench", "findfg", "--quick", "-n", "12", "--n-large", "24", "--lattice-side", "5"]
-        + ["--low-ns", "12,16,20", "--out", str(tmp_path), *fakes],
+        + ["--low-ns", "12,16,20", "--out", str(tmp_path)],
         capsys,
     )
     targets = read_csv(tmp_path / "findfg_targets.csv")
@@ -232,11 +244,9 @@ def test_findfg_targets(fakes, tmp_path, capsys):
     assert "PASS" in out or "FAIL" in out
 
 
-def test_rank_target(fakes, tmp_path, capsys):
-    out = _run(
-        ["bench", "rank", "--grasps", "300", "--quick", "--out", str(tmp_path), *fakes], capsys
-    )
-    assert "force-closure grasps (findfg)" in out or "force-closure grasps (bruteforce)" in out
+def test_rank_target(tmp_path, capsys):
+    out = _run(["bench", "rank", "--grasps", "300", "--quick", "--out", str(tmp_path)], capsys)
+    assert "force-closure grasps (findfg)" in out
     rows = {r["metric"]: r for r in read_csv(tmp_path / "rank.csv")}
     assert "epsilon" in rows and int(rows["epsilon"]["grasps"]) == 300
     (target,) = read_csv(tmp_path / "rank_targets.csv")
@@ -247,10 +257,8 @@ def test_log_runs_the_pipeline_once(tmp_path, capsys):
     log = tmp_path / "run.mcap"
     argv = ["bench", "table", "--quick", "-n", "10", "--testers", "exact", "--objects", "a"]
     out = _run([*argv, "--out", str(tmp_path), "--log", str(log)], capsys)
-    if log.is_file():  # an MCAP logging plugin is installed
-        assert "run log (" in out and str(log) in out
-    else:
-        assert "no logging plugin wrote a file" in out
+    assert "run log (" in out and str(log) in out  # the built-in MCAP logger wrote it
+    assert len(read_run(log).grasps) > 0
 
 
 def test_bad_grid_is_a_clear_error(capsys):

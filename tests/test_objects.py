@@ -3,6 +3,7 @@ the gallery configs, and the errors bad input gets."""
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from fnmatch import fnmatch
 from pathlib import Path
@@ -16,9 +17,9 @@ import yaml
 from fcgrasp import InputError
 from fcgrasp.cli import main
 from fcgrasp.config import load_config, packaged_config_path
+from fcgrasp.pipeline import build_shape, sample_contacts
 from fcgrasp.plugins import lookup
 from fcgrasp.polygon import PolygonShape
-from fcgrasp_builtin.gallery import gallery_configs, shape_and_contacts
 from fcgrasp_builtin.samplers import uniform
 from shape_checks import assert_inward
 
@@ -146,7 +147,8 @@ def test_polygon_config_file_is_relative_to_the_config(tmp_path: Path) -> None:
     cfg.write_text(yaml.safe_dump({"object": {"type": "polygon", "file": "tri.csv"}}))
     resolved = load_config(cfg)
     assert Path(resolved["object"]["file"]) == tmp_path / "tri.csv"
-    shape, contacts = shape_and_contacts(resolved)
+    shape = build_shape(resolved)
+    contacts = sample_contacts(resolved, shape)
     assert shape.perimeter == 12 and len(contacts) == resolved["contacts"]["count"]
 
 
@@ -386,13 +388,13 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
 
 
 def test_gallery_has_nine_runnable_configs_and_valid_contacts() -> None:
-    configs = gallery_configs()
+    configs = sorted(packaged_config_path("gallery").glob("*.yaml"))
     assert [c.stem for c in configs] == list("abcdefghi")
     kinds = set()
     for path in configs:
         cfg = load_config(path)
         assert cfg["contacts"]["count"] == 200 and cfg["fans"]["friction"] == "1120/6351"
-        shape, contacts = shape_and_contacts(cfg)
+        contacts = sample_contacts(cfg, build_shape(cfg))  # the pipeline's first two stages
         kinds.add(cfg["object"]["type"])
         assert len(contacts) == 200, path.name
         assert_inward(contacts)
@@ -424,9 +426,13 @@ def test_gallery_files_are_packaged() -> None:
 
 def test_gallery_picture_renders(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
-    from fcgrasp_builtin.gallery import render_config
+    spec = importlib.util.spec_from_file_location("gallery", ROOT / "docs/scripts/gallery.py")
+    gallery = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gallery)
 
-    out = render_config(load_config(packaged_config_path("gallery/c.yaml")), tmp_path / "c.png")
+    out = gallery.render_config(
+        load_config(packaged_config_path("gallery/c.yaml")), tmp_path / "c.png"
+    )
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

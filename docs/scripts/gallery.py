@@ -1,6 +1,6 @@
 """Pictures of objects and their sampled contacts (the gallery in docs/objects.md).
 
-``python -m fcgrasp_builtin.gallery [OUTDIR]`` renders every packaged
+``python docs/scripts/gallery.py [OUTDIR]`` renders every packaged
 ``configs/gallery/*.yaml`` to ``OUTDIR/objects-X.png`` (default ``docs/img``). The pictures
 come from the very shape and contacts the pipeline builds for the config (its object and
 contacts stages, through the same registered plugins). Needs matplotlib (the ``docs`` or
