@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 from fcgrasp.plugins import registry
+from fcgrasp.triples import all_triples, triple_keys
 
 __all__ = [
     "Timing",
@@ -226,21 +227,6 @@ def sample_triples(n: int, count: int, seed: int) -> np.ndarray:
     # a uniform subset of the distinct ones, back in lexicographic order
     pick = np.sort(rng.choice(len(found), size=count, replace=False))
     return np.ascontiguousarray(found[pick])
-
-
-def all_triples(n: int) -> np.ndarray:
-    """All C(n, 3) triples i < j < k in lexicographic order, (C(n, 3), 3) int64."""
-    blocks = [np.zeros((0, 3), dtype=np.int64)]
-    for i in range(n - 2):
-        j, k = np.triu_indices(n - i - 1, k=1)
-        blocks.append(np.stack([np.full(len(j), i), j + i + 1, k + i + 1], axis=1))
-    return np.concatenate(blocks).astype(np.int64)
-
-
-def triple_keys(triples: np.ndarray, n: int) -> np.ndarray:
-    """(K,) int64 keys ``(i n + j) n + k``: equal keys iff equal rows (set operations)."""
-    t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
-    return (t[:, 0] * n + t[:, 1]) * n + t[:, 2]
 
 
 def count_missing(a: np.ndarray, b: np.ndarray, n: int) -> int:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from fcgrasp.api import enumerate_grasps
 from fcgrasp.plugins import lookup, registry
+from fcgrasp.triples import triple_keys
 from fcgrasp.types import Grasps
 
 from .harness import (
@@ -25,7 +26,6 @@ from .harness import (
     sample_triples,
     time_call,
     time_interleaved,
-    triple_keys,
 )
 from .inputs import BenchInput
 

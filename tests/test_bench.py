@@ -19,11 +19,11 @@ import pytest
 import yaml
 from fcgrasp import enumerate_grasps, plugins, read_run
 from fcgrasp.cli import main
+from fcgrasp.triples import all_triples
 from fcgrasp_bench import inputs, preset
 from fcgrasp_bench.harness import (
     Settings,
     Timing,
-    all_triples,
     count_missing,
     crossover,
     loglog_exponent,

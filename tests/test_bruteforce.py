@@ -7,7 +7,7 @@ from itertools import combinations
 import fcgrasp
 import numpy as np
 from fcgrasp.testing import lattice_square
-from fcgrasp_builtin.bruteforce import triples_in_chunks
+from fcgrasp.triples import triples_in_chunks
 
 
 def test_triples_in_chunks_is_every_triple_in_order() -> None:

@@ -12,7 +12,7 @@ import fcgrasp
 import numpy as np
 import pytest
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, star_contacts
-from fcgrasp_builtin.bruteforce import triples_in_chunks
+from fcgrasp.triples import triples_in_chunks
 from scipy.optimize import linprog
 
 BASELINES = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]

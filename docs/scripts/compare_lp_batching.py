@@ -18,7 +18,7 @@ from pathlib import Path
 import fcgrasp
 import numpy as np
 from fcgrasp.testing import star_contacts
-from fcgrasp_builtin.bruteforce import triples_in_chunks
+from fcgrasp.triples import triples_in_chunks
 
 OLD = "bc91b57"
 

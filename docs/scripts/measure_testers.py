@@ -16,8 +16,8 @@ import time
 import fcgrasp
 import numpy as np
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, random_lattice_polygon
+from fcgrasp.triples import triples_in_chunks
 from fcgrasp_builtin.baselines import _lp
-from fcgrasp_builtin.bruteforce import triples_in_chunks
 
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
 SLOW = ("bm",)  # the per-triple scipy tester

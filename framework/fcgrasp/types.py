@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .triples import unique_rows
 
 __all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult"]
 
@@ -183,14 +184,6 @@ def _is_strictly_lexsorted(t: np.ndarray) -> bool:
     return bool(lt.all())
 
 
-def unique_sorted_rows(rows: np.ndarray) -> np.ndarray:
-    """Unique rows of an (K, c) int64 array in lexicographic order."""
-    rows = np.ascontiguousarray(rows, dtype=np.int64)
-    if len(rows) == 0:
-        return rows.reshape(0, rows.shape[1] if rows.ndim == 2 else 3)
-    return np.unique(rows, axis=0)
-
-
 @dataclass(frozen=True)
 class Grasps:
     """A set of three-finger grasps.
@@ -233,7 +226,7 @@ class Grasps:
     def from_rows(cls, rows: Any, n: int | None = None, **kw: Any) -> Grasps:
         """Build from any (K, 3) integer rows: each row sorted, duplicates dropped."""
         r = np.asarray(rows, dtype=np.int64).reshape(-1, 3)
-        return cls(unique_sorted_rows(np.sort(r, axis=1)), n=n, **kw)
+        return cls(unique_rows(np.sort(r, axis=1)), n=n, **kw)
 
     def __len__(self) -> int:
         return int(self.triples.shape[0])

@@ -3,36 +3,12 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
 from fcgrasp.plugins import lookup
 from fcgrasp.progress import progress
-
-
-def triples_in_chunks(n: int, chunk: int = 1 << 18) -> Iterator[np.ndarray]:
-    """All triples i < j < k of range(n) in lexicographic order, as (m, 3) int64 chunks.
-
-    Whole blocks of one first index are batched until a chunk holds about ``chunk`` rows,
-    so memory stays bounded by the chunk (or one block, C(n-1, 2) rows, if larger).
-    """
-    rows: list[np.ndarray] = []
-    size = 0
-    for i in range(n - 2):
-        m = n - i - 1
-        j, k = np.triu_indices(m, k=1)
-        block = np.empty((len(j), 3), dtype=np.int64)
-        block[:, 0] = i
-        block[:, 1] = j + i + 1
-        block[:, 2] = k + i + 1
-        rows.append(block)
-        size += len(block)
-        if size >= chunk:
-            yield np.concatenate(rows)
-            rows, size = [], 0
-    if rows:
-        yield np.concatenate(rows)
+from fcgrasp.triples import triples_in_chunks
 
 
 def bruteforce(fans: Fans, tester: str = "exact", chunk: int = 1 << 18) -> Grasps:

@@ -1,0 +1,71 @@
+"""Plugins import only the documented plugin API (docs/plugins.md): the benchmarks, the
+test plugins and the built-ins are held to it, so the list stays true."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fcgrasp.triples import all_triples, triple_keys, triples_in_chunks, unique_rows
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PLUGIN_API = {
+    "fcgrasp",
+    "fcgrasp.api",
+    "fcgrasp.closure",
+    "fcgrasp.config",
+    "fcgrasp.errors",
+    "fcgrasp.events",
+    "fcgrasp.hookspecs",
+    "fcgrasp.pipeline",
+    "fcgrasp.plugins",
+    "fcgrasp.polygon",
+    "fcgrasp.predicates",
+    "fcgrasp.progress",
+    "fcgrasp.shape",
+    "fcgrasp.testing",
+    "fcgrasp.triples",
+    "fcgrasp.types",
+}
+# built-ins that are the other side of an internal module
+INTERNAL_USERS = {"plugins/fcgrasp_builtin/mcap_log.py": {"fcgrasp.runlog"}}
+
+
+def fcgrasp_imports(path: Path) -> set[str]:
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            if node.module.split(".")[0] == "fcgrasp":
+                found.add(node.module)
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.split(".")[0] == "fcgrasp"}
+    return found
+
+
+SOURCES = sorted(
+    p
+    for folder in ("benchmarks", "plugins", "tests/plugins", "docs/scripts")
+    for p in (ROOT / folder).rglob("*.py")
+)
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_plugins_import_only_the_plugin_api(path: Path) -> None:
+    allowed = PLUGIN_API | INTERNAL_USERS.get(str(path.relative_to(ROOT)), set())
+    assert fcgrasp_imports(path) <= allowed
+
+
+def test_triples_generate_key_and_deduplicate() -> None:
+    import itertools
+
+    t = all_triples(9)
+    assert t.tolist() == [list(c) for c in itertools.combinations(range(9), 3)]
+    assert np.array_equal(np.concatenate(list(triples_in_chunks(9, chunk=5))), t)
+    keys = triple_keys(t, 9)
+    assert np.all(np.diff(keys) > 0)  # keys of sorted rows sort like the rows
+    shuffled = np.concatenate([t[::-1], t[:4]])
+    assert np.array_equal(unique_rows(shuffled), t)
+    assert all_triples(2).shape == (0, 3) and unique_rows(np.zeros((0, 3))).shape == (0, 3)
