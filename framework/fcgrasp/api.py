@@ -74,8 +74,16 @@ def build_fans_for(
     return fans
 
 
+# The distribution whose enumerators may hand over a ``proven`` grasp set.
+_OWN_DISTRIBUTION = "fcgrasp "
+
+
 def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> Grasps:
-    """Every force-closure triple of ``fans``, by the registered enumerator ``method``."""
+    """Every force-closure triple of ``fans``, by the registered enumerator ``method``.
+
+    The result's ``proven`` mark is kept only from this project's own enumerators (a
+    third-party enumerator's grasps are checked again by the gated metrics).
+    """
     method = method or DEFAULT_ENUMERATOR
     reg = lookup("enumerators", method, "closure.enumerator")
     grasps = call_with_options(reg.impl, "closure", method, fans, **options)
@@ -85,6 +93,8 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
         len(grasps) and int(grasps.triples.max()) >= len(fans)
     ):
         raise bad_result(reg, f"returned triples of other than the {len(fans)} contacts given")
+    if grasps.proven and not (reg.distribution or "").startswith(_OWN_DISTRIBUTION):
+        grasps = grasps.replace(proven=False)
     return grasps
 
 
@@ -126,6 +136,10 @@ def rank_grasps(
 
     metric: a registered metric name, or a mapping ``{name: weight}`` for a weighted sum.
     options: per-metric keyword options, ``{name: {option: value}}``.
+
+    A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
+    carry the ``proven`` mark (every triple is exactly known force closure), so an
+    oracle-gated metric need not decide closure again; it is not a user option.
     """
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     if not weights:
@@ -134,6 +148,12 @@ def rank_grasps(
     for name, weight in weights.items():
         reg = lookup("metrics", name, "rank.metric")
         opts = dict((options or {}).get(name, {}))
+        if "proven" in opts:
+            raise ConfigError(
+                f"rank.options.{name}.proven: not an option (the enumerator's proof sets it)"
+            )
+        if grasps.proven and "proven" in inspect.signature(reg.impl).parameters:
+            opts["proven"] = True
         s = call_with_options(reg.impl, f"rank.options.{name}", name, fans, grasps.triples, **opts)
         total += float(weight) * _array(reg, s, np.float64, len(grasps))
     return grasps.replace(scores=total)
