@@ -34,6 +34,7 @@ __all__ = [
     "orient3d_rows_bound",
     "orient3d_indexed",
     "orient3d_indexed_counted",
+    "sort_by_exact_key",
     "quotient_interval",
     "enclosure_keys",
     "ORIENT3D_BOUND",
@@ -459,8 +460,33 @@ def _rows_sign_kernel(a, b, c, out):
         out[i] = _expansion_det3_sign(a0, a1, a2, b0, b1, b2, c0, c1, c2, perm, buf)
 
 
+@numba.njit(cache=True, inline="always")
+def _table_det_sign(table, whole, p, q, r, buf):
+    """(sign of det[table[p], table[q], table[r]], 1 if decided past the float filter).
+
+    The sign is 2 where a component is out of the expansion's range (int stage)."""
+    a0, a1, a2 = table[p, 0], table[p, 1], table[p, 2]
+    b0, b1, b2 = table[q, 0], table[q, 1], table[q, 2]
+    c0, c1, c2 = table[r, 0], table[r, 1], table[r, 2]
+    m0 = b1 * c2 - b2 * c1
+    m1 = b2 * c0 - b0 * c2
+    m2 = b0 * c1 - b1 * c0
+    det = a0 * m0 + a1 * m1 + a2 * m2
+    perm = (
+        abs(a0) * (abs(b1 * c2) + abs(b2 * c1))
+        + abs(a1) * (abs(b2 * c0) + abs(b0 * c2))
+        + abs(a2) * (abs(b0 * c1) + abs(b1 * c0))
+    )
+    certain = abs(det) > ORIENT3D_BOUND * perm + _ABS_TINY
+    if not certain and perm < _INT_EXACT and whole[p] and whole[q] and whole[r]:
+        certain = True  # small integers: the float evaluation is exact, zero included
+    if certain and np.isfinite(det):
+        return (1 if det > 0.0 else (-1 if det < 0.0 else 0)), 0
+    return _expansion_det3_sign(a0, a1, a2, b0, b1, b2, c0, c1, c2, perm, buf), 1
+
+
 @numba.njit(cache=True)
-def _indexed_sign_kernel(table, whole, ia, ib, ic, bound, tiny, int_exact, out):
+def _indexed_sign_kernel(table, whole, ia, ib, ic, out):
     """Signs of det[table[ia], table[ib], table[ic]]: float filter, then the expansion.
 
     Returns the number of entries the float filter left to the expansion stage; out holds
@@ -468,28 +494,69 @@ def _indexed_sign_kernel(table, whole, ia, ib, ic, bound, tiny, int_exact, out):
     buf = np.empty(80)
     nexact = 0
     for i in range(ia.shape[0]):
-        p, q, r = ia[i], ib[i], ic[i]
-        a0, a1, a2 = table[p, 0], table[p, 1], table[p, 2]
-        b0, b1, b2 = table[q, 0], table[q, 1], table[q, 2]
-        c0, c1, c2 = table[r, 0], table[r, 1], table[r, 2]
-        m0 = b1 * c2 - b2 * c1
-        m1 = b2 * c0 - b0 * c2
-        m2 = b0 * c1 - b1 * c0
-        det = a0 * m0 + a1 * m1 + a2 * m2
-        perm = (
-            abs(a0) * (abs(b1 * c2) + abs(b2 * c1))
-            + abs(a1) * (abs(b2 * c0) + abs(b0 * c2))
-            + abs(a2) * (abs(b0 * c1) + abs(b1 * c0))
-        )
-        certain = abs(det) > bound * perm + tiny
-        if not certain and perm < int_exact and whole[p] and whole[q] and whole[r]:
-            certain = True  # small integers: the float evaluation is exact, zero included
-        if certain and np.isfinite(det):
-            out[i] = 1 if det > 0.0 else (-1 if det < 0.0 else 0)
-        else:
-            nexact += 1
-            out[i] = _expansion_det3_sign(a0, a1, a2, b0, b1, b2, c0, c1, c2, perm, buf)
+        s, x = _table_det_sign(table, whole, ia[i], ib[i], ic[i], buf)
+        out[i] = s
+        nexact += x
     return nexact
+
+
+@numba.njit(cache=True, inline="always")
+def _key_cmp(table, whole, m, fixed, side, flip, u, v, buf, state):
+    """Sign of key(u) - key(v): ``flip * sign(det[fixed, u, v]) * side[u] * side[v]``."""
+    s, x = _table_det_sign(table, whole, fixed, u % m, v % m, buf)
+    state[0] += x
+    if s == 2:
+        state[1] = 1  # out of the expansion's range: the caller redoes this group
+        return 0
+    return flip * s * side[u] * side[v]
+
+
+@numba.njit(cache=True)
+def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip, tie, tmp):
+    """Stable merge sort of each range order[starts[g]:ends[g]] by the exact key order.
+
+    Returns (comparisons past the float filter, 1 if an entry was out of range)."""
+    buf = np.empty(80)
+    state = np.zeros(2, dtype=np.int64)
+    for g in range(starts.shape[0]):
+        lo, hi, f = starts[g], ends[g], fixed[g]
+        n = hi - lo
+        src = order[lo:hi]
+        dst = tmp[lo:hi]
+        w = 1
+        in_order = True
+        while w < n:
+            for s in range(0, n, 2 * w):
+                i, mid = s, min(s + w, n)
+                j, end = mid, min(s + 2 * w, n)
+                k = s
+                while i < mid and j < end:
+                    if _key_cmp(table, whole, m, f, side, flip, src[i], src[j], buf, state) <= 0:
+                        dst[k] = src[i]
+                        i += 1
+                    else:
+                        dst[k] = src[j]
+                        j += 1
+                    k += 1
+                while i < mid:
+                    dst[k] = src[i]
+                    i += 1
+                    k += 1
+                while j < end:
+                    dst[k] = src[j]
+                    j += 1
+                    k += 1
+            src, dst = dst, src
+            in_order = not in_order
+            w *= 2
+        if not in_order:
+            for t in range(n):
+                order[lo + t] = src[t]
+        tie[lo] = False
+        for t in range(lo + 1, hi):
+            c = _key_cmp(table, whole, m, f, side, flip, order[t - 1], order[t], buf, state)
+            tie[t] = c == 0
+    return state[0], state[1]
 
 
 def to_exact_ints(v: np.ndarray) -> np.ndarray:
@@ -660,16 +727,65 @@ def orient3d_indexed_counted(
         t = len(table)
         ia, ib, ic = ia % t, ib % t, ic % t  # numpy semantics for negative indices
         whole = np.all(table == np.round(table), axis=1)
-        nexact = int(
-            _indexed_sign_kernel(
-                table, whole, ia, ib, ic, ORIENT3D_BOUND, _ABS_TINY, _INT_EXACT, sign
-            )
-        )
+        nexact = int(_indexed_sign_kernel(table, whole, ia, ib, ic, sign))
         left = np.flatnonzero(sign == 2)
         if len(left):
             ints = to_exact_ints(table)
             sign[left] = _int_det3_sign(ints[ia[left]], ints[ib[left]], ints[ic[left]])
     return sign.reshape(shape), nexact
+
+
+def sort_by_exact_key(
+    table: np.ndarray,
+    order: np.ndarray,
+    starts: np.ndarray,
+    ends: np.ndarray,
+    fixed: np.ndarray,
+    side: np.ndarray,
+    flip: int,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Sort ranges of points exactly by a projective key, and mark the exact ties.
+
+    The key of a point u (a row of ``table``, given as ``u % len(table)``) against a fixed
+    vector f compares as ``sign(key(u) - key(v)) = flip * [f u v] * side[u] * side[v]``:
+    the FINDFG keys X (f = a2, flip = -1) and Y (f = a1, flip = +1) of ALGORITHM.md
+    section 3, with side the exact signs of ``[a1 a2 u]`` (nonzero).
+    order: int64 point ids; each range ``order[starts[g]:ends[g]]`` is sorted (stably) by
+    the exact key with fixed vector ``table[fixed[g]]``. Returns (sorted order, tie,
+    exact_checks): tie[p] is True where the key of order[p] equals that of order[p - 1]
+    (within one range), exact_checks the comparisons decided past the float filter.
+    O(g log g) comparisons per range of g points (a merge sort in compiled code).
+    """
+    table = np.ascontiguousarray(table, dtype=np.float64).reshape(-1, 3)
+    order = np.array(order, dtype=np.int64)
+    starts, ends, fixed = (np.ascontiguousarray(x, dtype=np.int64) for x in (starts, ends, fixed))
+    side = np.ascontiguousarray(side, dtype=np.int8)
+    tie = np.zeros(len(order), dtype=bool)
+    if len(starts) == 0:
+        return order, tie, 0
+    whole = np.all(table == np.round(table), axis=1)
+    m = len(table)
+    keep = order.copy()
+    checks, out_of_range = _sort_groups_kernel(
+        table, whole, m, order, starts, ends, fixed, side, int(flip), tie, np.empty_like(order)
+    )
+    if out_of_range:  # components beyond the expansions' range: Python integers, slowly
+        import functools
+
+        order = keep
+        for lo, hi, f in zip(starts.tolist(), ends.tolist(), fixed.tolist(), strict=True):
+
+            def cmp(u: int, v: int, f: int = f) -> int:
+                s = int(orient3d_indexed(table, np.array([f]), [u % m], [v % m])[0])
+                return flip * s * int(side[u]) * int(side[v])
+
+            part = sorted(order[lo:hi].tolist(), key=functools.cmp_to_key(cmp))
+            order[lo:hi] = part
+            tie[lo] = False
+            for t in range(lo + 1, hi):
+                tie[t] = cmp(part[t - lo - 1], part[t - lo]) == 0
+            checks += 2 * (hi - lo)
+    return order, tie, int(checks)
 
 
 def exact_orient2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:

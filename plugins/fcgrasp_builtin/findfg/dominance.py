@@ -11,7 +11,14 @@ from collections.abc import Iterator
 
 import numpy as np
 
-__all__ = ["dominance_pairs", "interval_overlaps", "lo_order", "overlap_groups", "pairs_within"]
+__all__ = [
+    "dominance_pairs",
+    "interval_overlaps",
+    "lo_order",
+    "overlap_groups",
+    "overlap_runs",
+    "pairs_within",
+]
 
 
 def _inverse_rows(order: np.ndarray) -> np.ndarray:
@@ -195,3 +202,29 @@ def pairs_within(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         z = np.zeros(0, dtype=np.int64)
         return z, z
     return np.repeat(nz, ln[nz]), _expand_ranges(nz + 1, ln[nz])
+
+
+def overlap_runs(keep: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Rows in lo order, with the runs of connected overlapping intervals marked.
+
+    keep: (R, m) mask of the points taking part; lo, hi: (R, m) int64, lo <= hi. Returns
+    (flat_order, starts, ends): flat indices ``r * m + column`` of every point, row by row
+    in lo order (kept points first), and the position ranges [starts, ends) of the
+    connected groups of two or more kept intervals. Points of different groups (or
+    outside every group) have disjoint intervals, ordered like their positions; points
+    of equal exact value share a group. O(m log m) per row.
+    """
+    rows, m = lo.shape
+    order = lo_order(keep, lo)
+    los = np.take_along_axis(lo, order, axis=1)
+    kept = np.take_along_axis(keep, order, axis=1)
+    his = np.where(kept, np.take_along_axis(hi, order, axis=1), np.iinfo(np.int64).min)
+    reach = np.maximum.accumulate(his, axis=1)
+    new = np.ones((rows, m), dtype=bool)
+    new[:, 1:] = los[:, 1:] > reach[:, :-1]
+    new |= ~kept
+    starts = np.flatnonzero(new.reshape(-1))
+    sizes = np.diff(np.append(starts, rows * m))
+    big = sizes >= 2
+    flat = (order + (np.arange(rows) * m)[:, None]).reshape(-1)
+    return flat, starts[big], starts[big] + sizes[big]

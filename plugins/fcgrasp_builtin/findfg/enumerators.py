@@ -25,19 +25,13 @@ from fcgrasp.predicates import (
     enclosure_keys,
     exact_orient3d,
     orient3d,
-    orient3d_indexed,
     orient3d_rows_bound,
     quotient_interval,
+    sort_by_exact_key,
 )
 from fcgrasp.progress import progress
 
-from .dominance import (
-    dominance_pairs,
-    interval_overlaps,
-    lo_order,
-    overlap_groups,
-    pairs_within,
-)
+from .dominance import dominance_pairs, overlap_runs, pairs_within
 
 # Points (anchor, wrench) per batch: bounds the working memory of one batch (~25 MB).
 # Smaller batches fault fewer fresh pages per call: measured in one process, alternating
@@ -223,6 +217,10 @@ class PassResult:
     degenerate: list = field(default_factory=list)
     exact_checks: int = 0
     signs: np.ndarray | None = None  # (n, 2n) int8 exact signs [a1 a2 v] (Case (b) only)
+    cone: np.ndarray | None = None  # (n,) id of each contact's pair of edge forces
+    # (n, n) uint8 side bits of contact k's wrenches against anchor j's plane (row j, set
+    # by j's pass; 3 = "both sides" for anchors without a plane or not yet passed)
+    sidebits: np.ndarray | None = None
 
 
 def _record(batch, rows: np.ndarray, ku: np.ndarray, kv: np.ndarray, triples, pairs: list, index):
@@ -240,54 +238,70 @@ def _record(batch, rows: np.ndarray, ku: np.ndarray, kv: np.ndarray, triples, pa
     (triples.add if isinstance(triples, RankSet) else triples.append)(index.rank(anchor, ku, kv))
 
 
-def _tie_candidates(flat, batch, sign, keyed, lo, hi, order, is_y: bool, res, index) -> None:
+def exact_key_ranks(
+    flat: np.ndarray, batch: AnchorBatch, sign: np.ndarray, keyed, lo, hi, is_y: bool, res
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact ranks of the X (or Y) keys of the keyed points of every anchor row.
+
+    The enclosures order every pair of points whose intervals are disjoint; only the
+    connected runs of overlapping intervals are sorted by the exact key comparison
+    (``predicates.sort_by_exact_key``), O(g log g) signs per run of g points. Returns
+    (rank, class_points, class_start): rank (R, m) int64, equal exactly where the keys
+    are equal, increasing with the key within a row; and the points lying in a class of
+    two or more equal keys (flat indices), listed class by class, with their class ids.
+    """
+    rows, m = sign.shape
+    order, starts, ends = overlap_runs(keyed, lo, hi)
+    row_of = order[starts] // m
+    fixed = 2 * batch.anchors[row_of] + (0 if is_y else 1)  # a1 for Y, a2 for X
+    order, tie, checks = sort_by_exact_key(
+        flat, order, starts, ends, fixed, sign.reshape(-1), 1 if is_y else -1
+    )
+    res.exact_checks += checks
+    pos = np.arange(len(order))
+    cls = np.maximum.accumulate(np.where(tie, 0, pos))
+    rank = np.empty(rows * m, dtype=np.int64)
+    rank[order] = cls
+    member = tie.copy()
+    member[:-1] |= tie[1:]
+    return rank.reshape(rows, m), order[member], cls[member]
+
+
+def _tie_candidates(flat, batch, pts, cls, res, index) -> None:
     """Case-(b) candidates of exactly equal X (or Y) keys in a batch of anchor rows.
 
-    Equal exact keys have overlapping enclosures, so each class of equal keys lies in one
-    overlap group. Within a group, classes are peeled off exactly: the first unassigned
-    point is a representative, the points with [u a2 rep] = 0 (X; [a1 u rep] = 0 for Y)
-    join its class, the others wait for the next round (equality is transitive). Every
-    pair (u, v) of a class is a dependent triple {a2, u, v} (or {a1, u, v}): candidate
-    {j, k(u), k(v)}, or {j, k, *} when u and v belong to one contact k; pairs whose
-    candidate cannot split this anchor's plane are skipped.
+    pts, cls: the points in classes of equal keys and their class ids, class by class
+    (:func:`exact_key_ranks`). A pair (u, v) of a class of anchor j is a dependent triple
+    {a2, u, v} (or {a1, u, v}). It is taken in the pass of the largest of the three
+    contacts only: if u, v belong to contacts k, l < j, the same dependence shows in the
+    passes of k and l (there a2 of j and v have equal keys, or one of them lies on the
+    anchor's plane, a two-finger candidate). So class members of contacts above j are
+    dropped, and pairs from one contact k ({j, k} is the plane event of k's pass).
+    The candidate {j, k, l} is kept only if it can be force closure: for each of its
+    three contacts with a fan plane the other four wrenches take both sides of it (the
+    exact side signs of the three passes, all done by now), and its three contacts do
+    not share one pair of edge forces (contacts on one straight edge: six forces of two
+    values cannot positively span the plane).
     """
     m = flat.shape[0]
-    pts, grp = overlap_groups(keyed, lo, hi, order)
-    if len(pts) == 0:
+    row = pts // m
+    kp = (pts - row * m) >> 1
+    keep = kp < batch.anchors[row]
+    pts, cls, row, kp = pts[keep], cls[keep], row[keep], kp[keep]
+    if len(pts) < 2:
         return
-    edge1 = 2 * batch.anchors
-    cls = np.empty(len(pts), dtype=np.int64)
-    rem = np.arange(len(pts))
-    while len(rem):
-        g = grp[rem]
-        first = np.ones(len(rem), dtype=bool)
-        first[1:] = g[1:] != g[:-1]
-        rep = rem[first][np.cumsum(first) - 1]
-        eq = first.copy()
-        t = np.flatnonzero(~first)
-        if len(t):
-            u, r = pts[rem[t]], pts[rep[t]]
-            row = u // m
-            a = edge1[row]
-            if is_y:
-                eq[t] = orient3d_indexed(flat, a, u - row * m, r - row * m) == 0
-            else:
-                eq[t] = orient3d_indexed(flat, u - row * m, a + 1, r - row * m) == 0
-            res.exact_checks += len(t)
-        cls[rem[eq]] = rep[eq]
-        rem = rem[~eq]
-    by_class = np.argsort(cls, kind="stable")
-    s, t = pairs_within(cls[by_class])
-    # Per point: does its contact have a wrench on the positive / negative side?
-    pt = pts[by_class]
-    row = pt // m
-    col0 = (pt - row * m) & ~1
-    side0, side1 = sign.reshape(-1)[row * m + col0], sign.reshape(-1)[row * m + col0 + 1]
-    pos, neg = (side0 > 0) | (side1 > 0), (side0 < 0) | (side1 < 0)
-    ku, kv = col0[s] >> 1, col0[t] >> 1
-    useful = (ku == kv) | ((pos[s] | pos[t]) & (neg[s] | neg[t]))
-    u = np.flatnonzero(useful)
-    _record(batch, row[s[u]], ku[u], kv[u], res.cand_ranks, res.cand_pairs, index)
+    s, t = pairs_within(cls)
+    ku, kv = kp[s], kp[t]
+    j = batch.anchors[row[s]]
+    bits, cone = res.sidebits, res.cone
+    ok = ku != kv
+    ok &= (cone[ku] != cone[j]) | (cone[kv] != cone[j])
+    ok &= (bits[j, ku] | bits[j, kv]) == 3
+    ok &= (bits[ku, j] | bits[ku, kv]) == 3
+    ok &= (bits[kv, j] | bits[kv, ku]) == 3
+    h = np.flatnonzero(ok)
+    if len(h):
+        res.cand_ranks.append(index.rank(j[h], ku[h], kv[h]))
 
 
 def exact_anchor_pass(
@@ -295,10 +309,10 @@ def exact_anchor_pass(
 ) -> None:
     """Lemma 5.5 for a batch of anchors, every sign exact; optionally the Case-(b) events.
 
-    Each point carries certified enclosures of its keys X and Y. Pairs whose enclosures
-    are separated in both coordinates are proven by the order alone (one dominance query
-    on the enclosure end points); the others overlap in X or in Y, are found by interval
-    overlap reporting, and are decided by the exact signs [b a2 c] > 0 and [a1 b c] > 0.
+    Each point carries certified enclosures of its keys X and Y; they order the points
+    except inside runs of overlapping enclosures, which are sorted by exact signs. With
+    these exact ranks (ties equal) the pairs with X(b) < X(c) and Y(b) < Y(c) are one
+    dominance query, and the classes of equal ranks are the Case-(b) key ties.
     """
     flat = w.reshape(-1, 3)
     rows, m = len(batch.anchors), len(flat)
@@ -323,17 +337,21 @@ def exact_anchor_pass(
     )
     is_b, is_c = sign > 0, sign < 0
     keyed = is_b | is_c
+    rank_x, pts_x, cls_x = exact_key_ranks(flat, batch, sign, keyed, x_lo, x_hi, False, res)
+    rank_y, pts_y, cls_y = exact_key_ranks(flat, batch, sign, keyed, y_lo, y_hi, True, res)
 
-    # Proven pairs: hi(b) < lo(c) in X and in Y, reported as (p, q) of the b point (p < q:
-    # its anchor and contact) and the contact kc of the c point; kc in {p, q} is a
-    # two-finger pair, else the sorted triple is (min(p, kc), max(p, min(kc, q)), max(q, kc)).
+    # Pairs X(b) < X(c) and Y(b) < Y(c): keys 2 rank + 1 for b, 2 rank for c (so b < c
+    # exactly when rank(b) < rank(c), and no b key equals a c key). Reported as (p, q) of
+    # the b point (p < q: its anchor and contact) and the contact kc of the c point; kc in
+    # {p, q} is a two-finger pair, else the sorted triple is
+    # (min(p, kc), max(p, min(kc, q)), max(q, kc)).
     con = (np.arange(m) >> 1).astype(index.dtype)[None, :]
     anc = batch.anchors.astype(index.dtype)[:, None]
     chunks = dominance_pairs(
         is_b,
         is_c,
-        np.where(is_b, x_hi, x_lo),
-        np.where(is_b, y_hi, y_lo),
+        2 * rank_x + is_b,
+        2 * rank_y + is_b,
         b_tags=(np.minimum(con, anc), np.maximum(con, anc)),
         c_tags=(np.broadcast_to(con, (rows, m)),),
     )
@@ -348,42 +366,15 @@ def exact_anchor_pass(
             rank = rank[~two]
         res.found.add(rank)
 
-    flat_b, fx_lo, fx_hi = is_b.reshape(-1), x_lo.reshape(-1), x_hi.reshape(-1)
-    fy_lo, fy_hi = y_lo.reshape(-1), y_hi.reshape(-1)
-    edge1 = 2 * batch.anchors  # a1 of each row is flat[2 j], a2 is flat[2 j + 1]
-    for is_y in (False, True):
-        lo, hi = (y_lo, y_hi) if is_y else (x_lo, x_hi)
-        order = lo_order(keyed, lo)
-        pu, pv = interval_overlaps(keyed, lo, hi, order)
-        if len(pu) == 0:
-            continue  # no overlapping enclosures: no unproven pair and no exact key tie
-        if case_b:
-            _tie_candidates(flat, batch, sign, keyed, lo, hi, order, is_y, res, index)
-        # Unproven Lemma 5.5 pairs: one point of each side, overlapping in this coordinate;
-        # in the other coordinate not contradicted (Y-overlap pairs: X must be proven,
-        # X-overlap pairs already hold every pair overlapping in both).
-        mixed = flat_b[pu] != flat_b[pv]
-        bb = np.where(flat_b[pu], pu, pv)[mixed]
-        cc = np.where(flat_b[pu], pv, pu)[mixed]
-        if is_y:
-            ok = fx_hi[bb] < fx_lo[cc]
-        else:
-            ok = fy_lo[bb] < fy_hi[cc]
-        bb, cc = bb[ok], cc[ok]
-        if len(bb) == 0:
-            continue
-        r = bb // m
-        cb, ccol = bb - r * m, cc - r * m
-        hit = (orient3d_indexed(flat, cb, edge1[r] + 1, ccol) > 0) & (
-            orient3d_indexed(flat, edge1[r], cb, ccol) > 0
-        )
-        res.exact_checks += 2 * len(bb)
-        h = np.flatnonzero(hit)
-        _record(batch, r[h], cb[h] >> 1, ccol[h] >> 1, res.found, res.pairs, index)
-
     if not case_b:
         return
     res.signs[batch.anchors] = sign
+    # Per (anchor j, contact k): bit 0 if a wrench of k lies above j's plane, bit 1 below.
+    above = (sign[:, 0::2] > 0) | (sign[:, 1::2] > 0)
+    below = (sign[:, 0::2] < 0) | (sign[:, 1::2] < 0)
+    res.sidebits[batch.anchors] = above.astype(np.uint8) | (below.astype(np.uint8) << 1)
+    _tie_candidates(flat, batch, pts_x, cls_x, res, index)
+    _tie_candidates(flat, batch, pts_y, cls_y, res, index)
     zero = (sign == 0) & ~own
     if zero.any():  # v in the anchor's fan plane: dependent {a1, a2, v}
         r, c = np.nonzero(zero)
@@ -428,6 +419,9 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
     res = PassResult(RankSet(index.total))
     if case_b:
         res.signs = np.zeros((n, 2 * n), dtype=np.int8)
+        forces = w[:, :, :2].reshape(n, 4) + 0.0  # + 0.0: -0.0 and 0.0 are one force
+        res.cone = np.unique(forces, axis=0, return_inverse=True)[1].reshape(-1)
+        res.sidebits = np.full((n, n), 3, dtype=np.uint8)
     if n >= 3:
         with progress(n, "findfg" if case_b else "findfg-no-case-b", unit="anchor") as bar:
             for batch in anchor_batches(w, batch_points):
