@@ -9,8 +9,9 @@ from fcgrasp.polygon import _point_in_loop
 
 
 def in_material(p: np.ndarray, loops: tuple[np.ndarray, ...]) -> bool:
-    """Is p inside the outer loop and outside every hole?"""
-    return _point_in_loop(p, loops[0]) and not any(_point_in_loop(p, h) for h in loops[1:])
+    """Is p in the material: inside an odd number of the (disjoint, nested) loops? For one
+    body: inside the outer loop and outside every hole; islands in holes count too."""
+    return sum(_point_in_loop(p, v) for v in loops) % 2 == 1
 
 
 def assert_inward(contacts: Contacts, rel_step: float = 1e-3) -> None:

@@ -350,7 +350,7 @@ def test_mesh_section_with_hole_from_the_gallery_torus() -> None:
     "case,message",
     [
         ("miss", "misses the mesh"),
-        ("open", "open path"),
+        ("open", "open boundary: 1 loose end"),
         ("empty", "the file is empty"),
         ("garbage", "cannot read mesh|no triangles"),
         ("missing", "mesh file not found"),

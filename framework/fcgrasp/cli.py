@@ -42,6 +42,7 @@ def summary(result: RunResult) -> str:
         f"run {result.config.get('name', 'run')}: n = {n} contacts, "
         f"K = {len(g)} force-closure grasps of C(n,3) = {n * (n - 1) * (n - 2) // 6}",
     ]
+    lines += [f"object: {note}" for note in result.object_notes]
     if g.pairs is not None:
         lines.append(f"two-finger force-closure pairs: {len(g.pairs)}")
     lines.append(

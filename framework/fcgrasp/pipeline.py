@@ -124,7 +124,9 @@ def run_pipeline(
             ranked.scores if ranked.scores is not None else np.zeros(len(ranked)),
             rank.get("top", 10),
         )
-        result = RunResult(cfg, contacts, fans, ranked, top, dict(timings), run.out)
+        result = RunResult(
+            cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
+        )
     except BaseException as exc:
         hook.fcgrasp_run_failed(run=run, error=exc)
         if run.state.get("failure_note"):  # e.g. what became of the log; the CLI prints it

@@ -108,9 +108,14 @@ def _is_ccw(loop: np.ndarray) -> bool:
 def nest_loops(loops: Sequence[np.ndarray]) -> np.ndarray:
     """Depth (L,) int64 of each of disjoint simple loops: how many other loops contain it."""
     depth = np.zeros(len(loops), dtype=np.int64)
+    lo = np.array([v.min(axis=0) for v in loops])
+    hi = np.array([v.max(axis=0) for v in loops])
     for k, loop in enumerate(loops):
-        for ell, other in enumerate(loops):
-            if ell != k and _point_in_loop(loop[0], other):
+        p = loop[0]
+        # only loops whose bounding box holds p can contain it
+        (near,) = np.nonzero(np.all((lo <= p) & (p <= hi), axis=1))
+        for ell in near:
+            if ell != k and _point_in_loop(p, loops[ell]):
                 depth[k] += 1
     return depth
 
@@ -203,34 +208,68 @@ class PolygonShape(Shape):
     loops:  the outer boundary first, then holes; each a sequence of (x, y) vertices, in
             either orientation, optionally repeating the first vertex at the end.
     source: names the input in error messages (a file, a config field).
+    parts:  for an object of several separate bodies (one rigid object, contacts on every
+            part): how many loops each body has, its outer boundary first. Default: one body.
+    notes:  lines saying how the outline was made (bodies found, repairs), shown by the
+            CLI and recorded in the run log.
 
     Each loop keeps its first vertex (arc length 0 of the outer boundary); a loop given in
     the other orientation is traversed backwards from it.
     """
 
-    def __init__(self, loops: Sequence[Any], name: str = "polygon", source: str = "polygon"):
+    def __init__(
+        self,
+        loops: Sequence[Any],
+        name: str = "polygon",
+        source: str = "polygon",
+        *,
+        parts: Sequence[int] | None = None,
+        notes: Sequence[str] = (),
+    ):
         self.name = name
         self.source = source
+        self.notes = tuple(notes)
         if len(loops) == 0:
             raise InputError(f"{source}: no vertices")
+        sizes = [len(loops)] if parts is None else [int(k) for k in parts]
+        if sum(sizes) != len(loops) or min(sizes) < 1:
+            raise ValueError(f"parts {list(sizes)} do not split {len(loops)} loops into bodies")
         cleaned = [
             _clean_loop(raw, source if len(loops) == 1 else f"{source}: loop {k}")
             for k, raw in enumerate(loops)
         ]
         self._check_simple(cleaned, source)
+        # loop k belongs to body owner[k]; the first loop of each body is its outer boundary
+        owner = np.repeat(np.arange(len(sizes)), sizes)
+        first = np.cumsum(sizes) - sizes
+        is_outer = np.zeros(len(cleaned), dtype=bool)
+        is_outer[first] = True
         depth = nest_loops(cleaned)
-        want = np.minimum(np.arange(len(cleaned)), 1)  # outer boundary 0, holes 1
-        if np.any(depth != want):
-            k = int(np.argmax(depth != want))
-            what = "is not inside the outer boundary" if depth[k] == 0 else "lies inside a hole"
-            if k == 0:
+        # An outer boundary lies in no loop, or (another body, an island) in a hole; a hole
+        # lies directly inside the outer boundary of its own body.
+        for k in range(len(cleaned)):
+            outer = int(first[owner[k]])
+            if is_outer[k]:
+                if depth[k] % 2 == 0:
+                    continue
                 what = "(the outer boundary) lies inside another loop"
+                if len(sizes) > 1:
+                    what = "(an outer boundary) lies inside another body, not in a hole"
+            elif depth[k] == depth[outer] + 1 and _point_in_loop(cleaned[k][0], cleaned[outer]):
+                continue
+            elif not _point_in_loop(cleaned[k][0], cleaned[outer]):
+                what = "is not inside the outer boundary"
+                if len(sizes) > 1:
+                    what = f"is not inside the outer boundary of its body (loop {outer})"
+            else:
+                what = "lies inside a hole"
             raise InputError(
                 f"{source}: loop {k} {what}; give the outer boundary first and holes "
                 "inside it (holes must not nest)"
             )
+        self._parts = tuple(sizes)
         self._vertex_loops = tuple(
-            _frozen(loop if _is_ccw(loop) == (k == 0) else np.roll(loop[::-1], 1, axis=0))
+            _frozen(loop if _is_ccw(loop) == is_outer[k] else np.roll(loop[::-1], 1, axis=0))
             for k, loop in enumerate(cleaned)
         )
         a = np.concatenate(self._vertex_loops)
@@ -279,6 +318,11 @@ class PolygonShape(Shape):
 
     def loops(self) -> tuple[np.ndarray, ...]:
         return self._vertex_loops
+
+    @property
+    def parts(self) -> tuple[int, ...]:
+        """Loops per body, in loop order (each body: its outer boundary, then its holes)."""
+        return self._parts
 
     @property
     def perimeter(self) -> float:

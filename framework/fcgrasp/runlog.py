@@ -390,6 +390,8 @@ class RunLogWriter:
         stats = None
         if stage == "object" and hasattr(result, "loops"):
             summary["name"] = getattr(result, "name", "")
+            if getattr(result, "notes", ()):
+                summary["notes"] = list(result.notes)
             self.log_outline(result.loops())
         elif isinstance(result, Contacts):
             summary["count"] = len(result)

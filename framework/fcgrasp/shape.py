@@ -17,6 +17,9 @@ class Shape:
     """
 
     name: str = "shape"
+    #: lines saying how the source made the outline (bodies found and taken, repairs);
+    #: the CLI prints them and the run log records them with the object stage
+    notes: tuple[str, ...] = ()
 
     def loops(self) -> tuple[np.ndarray, ...]:
         """Display polylines: a tuple of (m, 2) float64 arrays, outer boundary first."""

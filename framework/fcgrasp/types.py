@@ -261,3 +261,5 @@ class RunResult:
     top: np.ndarray
     timings: Mapping[str, float]
     log_path: str | None = None
+    #: how the object stage made the outline (``Shape.notes``: bodies, repairs)
+    object_notes: tuple[str, ...] = ()

@@ -1,16 +1,28 @@
-"""Planar outlines as cross-sections of 3-D meshes (STL, OBJ, PLY, GLB, ...) by trimesh.
+"""Planar outlines of 3-D meshes (STL, OBJ, PLY, GLB, ...) read by trimesh.
 
     object:
       type: mesh-section
       file: part.stl
-      origin: [0, 0, 0.5]     # a point of the cutting plane
+      origin: center          # a point of the cutting plane: [x, y, z], center, centroid
       normal: [0, 0, 1]       # the plane's normal
       x_axis: [1, 0, 0]       # optional: the 2-D x direction (projected into the plane)
+      body: largest           # largest (default), all, or an index (0 = the largest)
 
-The 2-D frame has its origin at ``origin``, x along ``x_axis`` (projected into the plane;
-default: the world axis least aligned with the normal) and y = normal x x, so the outline
-is seen from the side the normal points to. A plane that misses the mesh, or a section that
-is not closed loops (an open mesh), is an error.
+    object: {type: mesh-silhouette, file: part.stl, normal: [0, 0, 1]}
+
+``mesh-section`` is the cross-section by a plane: the union of the section loops of all
+the mesh's parts (each section segment runs with the material on its left, from its
+face's normal, and the region is where the winding number is not zero), so overlapping
+parts merge and a hole stays where material surrounds it. ``mesh-silhouette`` is the
+outline of the mesh projected along ``normal`` (the footprint a top-down gripper sees): the
+union of the projected triangles, which needs no closed surface and keeps through-holes.
+Both are repaired as ``regions`` documents (near-duplicate vertices, short edges, tiny
+loops; small gaps of open meshes for sections) and then validated exactly by PolygonShape.
+
+The 2-D frame has its origin at ``origin`` (default: the centre of the mesh's bounding
+box; ``centroid``: trimesh's area-weighted surface centroid), x along ``x_axis``
+(projected into the plane; default: the world axis least aligned with the normal) and
+y = normal x x, so the outline is seen from the side the normal points to.
 """
 
 from __future__ import annotations
@@ -22,7 +34,10 @@ import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.polygon import PolygonShape
 
-from .vectors import _positive_scale, polygon_from_path
+from .regions import choose_bodies, fill, parse_body
+from .vectors import _positive_scale
+
+ORIGINS = ("center", "centroid")
 
 
 def _vec3(v: Any, field: str, source: str, unit: bool = False) -> np.ndarray:
@@ -54,49 +69,120 @@ def plane_frame(origin: np.ndarray, normal: np.ndarray, x_axis: np.ndarray | Non
     return t
 
 
-def mesh_section(
-    file: str,
-    origin: Any = (0.0, 0.0, 0.0),
-    normal: Any = (0.0, 0.0, 1.0),
-    x_axis: Any = None,
-    scale: float = 1.0,
-    body: int | None = None,
-) -> PolygonShape:
-    """The cross-section of the mesh in ``file`` by a plane, as a planar polygon."""
+def load_mesh(file: str) -> Any:
+    """The trimesh.Trimesh in ``file`` (all its geometry as one mesh), or InputError."""
     import trimesh
 
     p = Path(file)
-    source = str(p)
-    o = _vec3(origin, "origin", source)
+    if not p.is_file():
+        raise InputError(f"{p}: mesh file not found")
+    if p.stat().st_size == 0:
+        raise InputError(f"{p}: the file is empty")
+    try:
+        mesh = trimesh.load(str(p), force="mesh")
+    except Exception as exc:  # trimesh raises many types for malformed files
+        raise InputError(f"{p}: cannot read mesh: {exc}".replace("\n", " ")) from None
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise InputError(f"{p}: no triangles in the file")
+    if not np.isfinite(mesh.vertices).all():
+        raise InputError(f"{p}: the mesh has non-finite vertices")
+    return mesh
+
+
+def _options(file, normal, x_axis, scale, body) -> tuple[str, np.ndarray, Any, float, Any]:
+    source = str(Path(file))
     n = _vec3(normal, "normal", source, unit=True)
     x = None if x_axis is None else _vec3(x_axis, "x_axis", source)
     if x is not None and np.linalg.norm(np.cross(x, n)) < 1e-12 * np.linalg.norm(x):
         raise InputError(f"{source}: x_axis must not be parallel to the plane normal")
-    scale = _positive_scale(scale, source)
-    if not p.is_file():
-        raise InputError(f"{source}: mesh file not found")
-    if p.stat().st_size == 0:
-        raise InputError(f"{source}: the file is empty")
-    try:
-        mesh = trimesh.load(str(p), force="mesh")
-    except Exception as exc:  # trimesh raises many types for malformed files
-        raise InputError(f"{source}: cannot read mesh: {exc}".replace("\n", " ")) from None
-    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise InputError(f"{source}: no triangles in the file")
-    if not np.isfinite(mesh.vertices).all():
-        raise InputError(f"{source}: the mesh has non-finite vertices")
-    section = mesh.section(plane_origin=o, plane_normal=n)
-    if section is None or len(section.entities) == 0:
+    return source, n, x, _positive_scale(scale, source), parse_body(body, source)
+
+
+def _origin(mesh: Any, origin: Any, source: str) -> np.ndarray:
+    if origin is None or origin == "center":
+        return mesh.bounds.mean(axis=0)
+    if origin == "centroid":
+        return np.asarray(mesh.centroid, dtype=np.float64)
+    if isinstance(origin, str):
+        raise InputError(f"{source}: origin must be [x, y, z], center or centroid, got {origin!r}")
+    return _vec3(origin, "origin", source)
+
+
+def _to_plane(points: np.ndarray, frame: np.ndarray, scale: float) -> np.ndarray:
+    return (points @ frame[:3, :3].T + frame[:3, 3])[..., :2] * scale
+
+
+def mesh_section(
+    file: str,
+    origin: Any = None,
+    normal: Any = (0.0, 0.0, 1.0),
+    x_axis: Any = None,
+    scale: float = 1.0,
+    body: Any = "largest",
+) -> PolygonShape:
+    """The cross-section of the mesh in ``file`` by a plane, as a planar polygon."""
+    import trimesh
+
+    source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
+    mesh = load_mesh(file)
+    o = _origin(mesh, origin, source)
+    lines, faces = trimesh.intersections.mesh_plane(
+        mesh, plane_normal=n, plane_origin=o, return_faces=True
+    )
+    if len(lines) == 0:
         lo, hi = mesh.bounds
         raise InputError(
             f"{source}: the plane through {o.tolist()} with normal {n.tolist()} misses the "
             f"mesh (bounds {lo.tolist()} .. {hi.tolist()})"
         )
-    planar, _ = section.to_2D(to_2D=plane_frame(o, n, x))
-    planar.apply_scale(scale)
-    return polygon_from_path(planar, f"{source} (section)", p.stem, body)
+    # material on the left: the segment runs along normal x (the face's normal)
+    along = np.cross(n, mesh.face_normals[faces])
+    flip = np.einsum("ij,ij->i", lines[:, 1] - lines[:, 0], along) < 0
+    lines[flip] = lines[flip][:, ::-1]
+    seg = _to_plane(lines, plane_frame(o, n, x), scale)
+    where = f"{source} (section)"
+    region = fill(seg, "nonzero", where)
+    return choose_bodies(region, body, where, Path(file).stem)
+
+
+def mesh_silhouette(
+    file: str,
+    normal: Any = (0.0, 0.0, 1.0),
+    x_axis: Any = None,
+    scale: float = 1.0,
+    body: Any = "largest",
+) -> PolygonShape:
+    """The outline of the mesh in ``file`` projected along ``normal`` (module docstring).
+
+    The triangles are projected and each turned counter-clockwise; edges shared by two of
+    them in opposite directions cancel, and what is left bounds the union (where the
+    winding number is positive). The frame's origin is the bounding-box centre."""
+    source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
+    mesh = load_mesh(file)
+    frame = plane_frame(mesh.bounds.mean(axis=0), n, x)
+    v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)
+    f = np.asarray(mesh.faces, dtype=np.int64)
+    a, b, c = v2[f[:, 0]], v2[f[:, 1]], v2[f[:, 2]]
+    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    f = f[det != 0]  # edge-on triangles cover no area
+    f[det[det != 0] < 0] = f[det[det != 0] < 0][:, ::-1]
+    where = f"{source} (silhouette)"
+    if len(f) == 0:
+        raise InputError(f"{where}: no closed area (every triangle is edge-on)")
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    key = np.sort(edges, axis=1)
+    sign = np.where(edges[:, 0] < edges[:, 1], 1, -1)
+    uniq, inv = np.unique(key, axis=0, return_inverse=True)
+    count = np.bincount(inv.reshape(-1), weights=sign, minlength=len(uniq)).astype(np.int64)
+    left = np.repeat(np.arange(len(uniq)), np.abs(count))
+    e = uniq[left]
+    e[count[left] < 0] = e[count[left] < 0][:, ::-1]
+    seg = np.stack([v2[e[:, 0]], v2[e[:, 1]]], axis=1)
+    region = fill(seg, "positive", where, gaps=False)
+    return choose_bodies(region, body, where, Path(file).stem)
 
 
 @hookimpl
 def register_shapes(register):
     register("mesh-section", mesh_section, "planar cross-section of a 3-D mesh (trimesh)")
+    register("mesh-silhouette", mesh_silhouette, "outline of a 3-D mesh projected along a normal")

@@ -1,0 +1,305 @@
+"""Planar regions from directed boundary segments: fill rule, repair, bodies (shapely/GEOS).
+
+Mesh sections, mesh silhouettes and SVG/DXF drawings all come down to directed segments
+whose winding number says where the material is: a section segment runs with the material
+on its left (from the face normal), a projected triangle is counter-clockwise, an SVG
+subpath runs as drawn. :func:`fill` builds the region (the faces of the segments'
+arrangement, by GEOS noding and polygonize, whose winding number passes the fill rule),
+repairs it, and :func:`choose_bodies` makes the :class:`~fcgrasp.polygon.PolygonShape`
+later stages see, by the ``body`` policy. Exact validation stays with PolygonShape.
+
+Tolerances are relative to the size ``L`` of the input (the diagonal of the bounding box of
+all its segments):
+
+- ``VERTEX_TOL`` (1e-7): segment ends closer than ``VERTEX_TOL * L`` are one vertex (the
+  first of them is kept, no coordinate is made up); edges that become shorter are dropped
+  (zero-length and sliver edges), and so are output vertices that close to the previous one.
+- ``GAP_TOL`` (1e-3): where the boundary is open (a mesh with holes in its surface, an open
+  chain in a DXF), a loose end is joined by a straight edge to the nearest loose start no
+  farther than ``GAP_TOL * L``; loose ends farther apart are an error.
+- ``AREA_TOL`` (1e-7): bodies and holes of area below ``AREA_TOL * L**2`` are dropped.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from fcgrasp import InputError
+from fcgrasp.polygon import PolygonShape, orient_points
+
+VERTEX_TOL = 1e-7
+GAP_TOL = 1e-3
+AREA_TOL = 1e-7
+FILL_RULES = ("nonzero", "evenodd", "positive")
+
+
+@dataclass
+class Region:
+    """The filled region of some segments: its bodies (shapely Polygons, largest area
+    first, ties by lowest then leftmost point) and what the repair did."""
+
+    bodies: list[Any]
+    size: float
+    repairs: dict[str, int] = field(default_factory=dict)
+    max_gap: float = 0.0
+
+
+def size_of(seg: np.ndarray) -> float:
+    """The diagonal of the bounding box of segments (S, 2, 2)."""
+    pts = seg.reshape(-1, 2)
+    return float(np.hypot(*(pts.max(axis=0) - pts.min(axis=0))))
+
+
+def _clusters(points: np.ndarray, radius: float) -> np.ndarray:
+    """Label (P,) of each point: points closer than ``radius`` (transitively) share the
+    label, which is the index of the cluster's first point."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    n = len(points)
+    pairs = cKDTree(points).query_pairs(radius, output_type="ndarray")
+    if len(pairs) == 0:
+        return np.arange(n)
+    g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, comp = connected_components(g, directed=False)
+    first = np.full(comp.max() + 1, n)
+    np.minimum.at(first, comp, np.arange(n))
+    return first[comp]
+
+
+def merge_vertices(seg: np.ndarray, radius: float) -> tuple[np.ndarray, int, int]:
+    """Segments with ends closer than ``radius`` made one vertex (the first one's
+    coordinates), zero-length results dropped. Returns (segments, vertices merged,
+    edges dropped)."""
+    pts = seg.reshape(-1, 2)
+    # exact duplicates first (most shared ends are), then near ones among the distinct
+    uniq, inv = np.unique(pts, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    label = _clusters(uniq, radius) if radius > 0 else np.arange(len(uniq))
+    merged = int(np.count_nonzero(label != np.arange(len(uniq))))
+    out = uniq[label][inv].reshape(seg.shape)
+    keep = np.any(out[:, 0] != out[:, 1], axis=1)
+    return out[keep], merged, int(np.count_nonzero(~keep))
+
+
+def close_gaps(seg: np.ndarray, radius: float) -> tuple[np.ndarray, int, float, int]:
+    """Join each loose end of the directed segments (a vertex with more edges in than out)
+    to the nearest loose start within ``radius``, nearest pairs first. Returns
+    (segments, gaps closed, largest gap closed, loose ends left)."""
+    pts, idx = np.unique(seg.reshape(-1, 2), axis=0, return_inverse=True)
+    idx = idx.reshape(-1, 2)
+    balance = np.bincount(idx[:, 1], minlength=len(pts)) - np.bincount(
+        idx[:, 0], minlength=len(pts)
+    )
+    ends = np.repeat(np.nonzero(balance > 0)[0], balance[balance > 0])
+    starts = np.repeat(np.nonzero(balance < 0)[0], -balance[balance < 0])
+    if len(ends) == 0:
+        return seg, 0, 0.0, 0
+    from scipy.spatial import cKDTree
+
+    near = cKDTree(pts[ends]).sparse_distance_matrix(
+        cKDTree(pts[starts]), radius, output_type="ndarray"
+    )
+    near = near[np.lexsort((near["j"], near["i"], near["v"]))]  # nearest pairs first
+    used_e = np.zeros(len(ends), bool)
+    used_s = np.zeros(len(starts), bool)
+    joins, gap = [], 0.0
+    for e, s, dist in zip(near["i"].tolist(), near["j"].tolist(), near["v"].tolist(), strict=True):
+        if used_e[e] or used_s[s]:
+            continue
+        used_e[e] = used_s[s] = True
+        joins.append((e, s))
+        gap = max(gap, dist)
+    if joins:
+        e, s = np.array(joins).T
+        extra = np.stack([pts[ends[e]], pts[starts[s]]], axis=1)
+        seg = np.concatenate([seg, extra[np.any(extra[:, 0] != extra[:, 1], axis=1)]])
+    return seg, len(joins), gap, int(np.count_nonzero(~used_e))
+
+
+def winding_numbers(points: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Winding number (P,) int64 of the directed segments (S, 2, 2) about each point: the
+    signed count of crossings of the ray from the point towards +x. Candidate segments come
+    from an STR-tree query of the rays; each crossing side is an exact orientation."""
+    import shapely
+
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64)
+    xmax = float(seg[:, :, 0].max()) + 1.0
+    tree = shapely.STRtree(shapely.linestrings(seg))
+    rays = shapely.linestrings(
+        np.stack([points, np.stack([np.full(len(points), xmax), points[:, 1]], 1)], axis=1)
+    )
+    pi, sj = tree.query(rays)
+    a, b, p = seg[sj, 0], seg[sj, 1], points[pi]
+    crosses = (a[:, 1] > p[:, 1]) != (b[:, 1] > p[:, 1])
+    o = orient_points(a, b, p)
+    up = b[:, 1] > a[:, 1]
+    w = np.where(up, o > 0, 0).astype(np.int64) - np.where(~up, o < 0, 0)
+    return np.bincount(pi, weights=w * crosses, minlength=len(points)).astype(np.int64)
+
+
+def _polygons(geom: Any) -> list[Any]:
+    import shapely
+
+    parts = shapely.get_parts(geom)
+    out = []
+    for g in parts:
+        if g.geom_type == "Polygon":
+            out.append(g)
+        elif g.geom_type in ("MultiPolygon", "GeometryCollection"):
+            out.extend(_polygons(g))
+    return out
+
+
+def fill(
+    seg: Any,
+    rule: str,
+    source: str,
+    *,
+    gaps: bool = True,
+    size: float | None = None,
+) -> Region:
+    """The region of directed segments (S, 2, 2) under ``rule`` (nonzero, evenodd, or
+    positive: winding > 0), repaired (module docstring), split into bodies."""
+    import shapely
+
+    if rule not in FILL_RULES:
+        raise InputError(
+            f"{source}: fill rule must be one of {', '.join(FILL_RULES)}, got {rule!r}"
+        )
+    seg = np.asarray(seg, dtype=np.float64).reshape(-1, 2, 2)
+    seg = seg[np.any(seg[:, 0] != seg[:, 1], axis=1)]
+    if len(seg) == 0:
+        raise InputError(f"{source}: no closed area")
+    if not np.isfinite(seg).all():
+        raise InputError(f"{source}: the outline has non-finite coordinates")
+    size = size_of(seg) if size is None else size
+    repairs: dict[str, int] = {}
+    seg, merged, dropped = merge_vertices(seg, VERTEX_TOL * size)
+    repairs["vertices merged"] = merged
+    repairs["short edges dropped"] = dropped
+    max_gap = 0.0
+    if gaps and len(seg):
+        seg, joined, max_gap, loose = close_gaps(seg, GAP_TOL * size)
+        repairs["gaps closed"] = joined
+        if loose:
+            raise InputError(
+                f"{source}: open boundary: {loose} loose end(s) farther than the gap "
+                f"tolerance {GAP_TOL:g} x size ({GAP_TOL * size:.3g}) from any other"
+            )
+    if len(seg) == 0:
+        raise InputError(f"{source}: no closed area")
+    noded = shapely.node(shapely.multilinestrings(shapely.linestrings(seg)))
+    faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
+    faces = faces[shapely.area(faces) > 0]
+    if len(faces) == 0:
+        raise InputError(f"{source}: no closed area")
+    reps = shapely.get_coordinates(shapely.point_on_surface(faces))
+    w = winding_numbers(reps, seg)
+    keep = {"nonzero": w != 0, "evenodd": w % 2 == 1, "positive": w > 0}[rule]
+    if not keep.any():
+        raise InputError(f"{source}: no closed area (nothing is filled by the {rule} rule)")
+    try:
+        region = shapely.coverage_union_all(faces[keep])
+    except shapely.errors.GEOSException:
+        region = shapely.union_all(faces[keep])
+    return _repair(region, size, repairs, max_gap, source)
+
+
+def _repair(region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str):
+    import shapely
+
+    before = shapely.get_num_coordinates(region)
+    region = shapely.remove_repeated_points(region, VERTEX_TOL * size)
+    repairs["vertices merged"] += int(before - shapely.get_num_coordinates(region))
+    if not shapely.is_valid(region):
+        region = shapely.make_valid(region)
+    tiny = AREA_TOL * size * size
+    bodies, small = [], 0
+    for poly in _polygons(region):
+        if poly.area < tiny:
+            small += 1
+            continue
+        holes = [r for r in poly.interiors if shapely.Polygon(r).area >= tiny]
+        small += len(poly.interiors) - len(holes)
+        bodies.append(shapely.Polygon(poly.exterior, holes))
+    repairs["tiny loops dropped"] = small
+    if not bodies:
+        raise InputError(f"{source}: no closed area above the area tolerance")
+    bodies.sort(key=lambda b: (-b.area, b.bounds[1], b.bounds[0]))
+    return Region(bodies, size, repairs, max_gap)
+
+
+def parse_body(body: Any, source: str) -> str | int:
+    """``body``: "largest" (default, also None), "all", or an index (0 = the largest)."""
+    if body is None:
+        return "largest"
+    if body in ("largest", "all"):
+        return body
+    if isinstance(body, bool) or not isinstance(body, int) or body < 0:
+        raise InputError(f"{source}: body must be 'largest', 'all' or an index >= 0, got {body!r}")
+    return body
+
+
+def _canonical(ring: Any) -> np.ndarray:
+    v = np.asarray(ring.coords, dtype=np.float64)[:-1]
+    return np.roll(v, -int(np.lexsort((v[:, 0], v[:, 1]))[0]), axis=0)
+
+
+def choose_bodies(region: Region, body: Any, source: str, name: str) -> PolygonShape:
+    """The PolygonShape of the region's body (or bodies) chosen by the ``body`` policy,
+    with notes on what was found, taken and repaired."""
+    policy = parse_body(body, source)
+    k = len(region.bodies)
+    if policy == "all":
+        taken = list(range(k))
+    elif policy == "largest":
+        taken = [0]
+    elif policy >= k:
+        raise InputError(
+            f"{source}: body {policy} does not exist: {k} bod{'y' if k == 1 else 'ies'} "
+            f"found (0 = the largest .. {k - 1})"
+        )
+    else:
+        taken = [policy]
+    loops: list[np.ndarray] = []
+    parts: list[int] = []
+    for i in taken:
+        poly = region.bodies[i]
+        rings = [_canonical(poly.exterior)] + sorted(
+            (_canonical(r) for r in poly.interiors), key=lambda v: (v[0, 1], v[0, 0])
+        )
+        loops += rings
+        parts.append(len(rings))
+    total = sum(b.area for b in region.bodies)
+    share = sum(region.bodies[i].area for i in taken) / total
+    if k == 1:
+        what = "1 body"
+    elif policy == "all":
+        what = f"{k} bodies, all taken as one rigid object"
+    else:
+        why = "the largest" if taken == [0] else f"body {taken[0]}, by decreasing area"
+        what = f"{k} bodies, took {why} ({share:.1%} of the area)"
+    notes = [f"{source}: {what}"]
+    done = [f"{v} {key}" for key, v in region.repairs.items() if v]
+    if done:
+        gap = f" (largest gap {region.max_gap:.3g})" if region.repairs.get("gaps closed") else ""
+        notes.append(f"{source}: repaired: {', '.join(done)}{gap}")
+    return PolygonShape(loops, name=name, source=source, parts=parts, notes=notes)
+
+
+def segments_of_loops(loops: Sequence[np.ndarray], closed: bool = True) -> np.ndarray:
+    """Directed segments (S, 2, 2) of polylines (m, 2), each closed back to its start."""
+    out = []
+    for v in loops:
+        v = np.asarray(v, dtype=np.float64)
+        if len(v) < 2:
+            continue
+        w = np.roll(v, -1, axis=0) if closed else v[1:]
+        out.append(np.stack([v[: len(w)], w], axis=1))
+    return np.concatenate(out) if out else np.zeros((0, 2, 2))

@@ -1,0 +1,205 @@
+"""Outlines real inputs have: unions of overlapping parts, several bodies, open meshes,
+near-duplicate vertices, mesh silhouettes (fcgrasp_builtin.shapes.regions and meshes).
+
+The real meshes are two of pybullet_data's random_urdfs objects, packaged with the gallery
+(licence: tests/data/LICENSE-pybullet_data.txt).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+import trimesh
+from fcgrasp import InputError, load_config, run_pipeline
+from fcgrasp.config import packaged_config_path
+from fcgrasp.plugins import lookup
+from fcgrasp_builtin.samplers import uniform
+from fcgrasp_builtin.shapes import regions
+from shape_checks import assert_inward
+
+
+def make(kind: str, **params):
+    return lookup("shapes", kind, "object.type").impl(**params)
+
+
+def polygon_area(loops) -> float:
+    """Signed shoelace area of oriented loops (holes clockwise count negative)."""
+    return sum(
+        float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])) / 2
+        for v in loops
+    )
+
+
+def _export(mesh: trimesh.Trimesh, tmp_path: Path, name: str = "part.stl") -> str:
+    f = tmp_path / name
+    mesh.export(str(f))
+    return str(f)
+
+
+def _union_of_boxes(*boxes: tuple[list[float], list[float]]) -> trimesh.Trimesh:
+    """Boxes (extents, centre) concatenated into one mesh without any boolean: overlapping
+    watertight parts, as compound CAD exports and the random_urdfs objects are."""
+    parts = [
+        trimesh.creation.box(extents=e, transform=trimesh.transformations.translation_matrix(c))
+        for e, c in boxes
+    ]
+    return trimesh.util.concatenate(parts)
+
+
+def test_section_of_overlapping_parts_is_their_union(tmp_path: Path) -> None:
+    # a cross of two 4 x 1 bars (area 4 + 4 - 1) and a separate small square far away
+    mesh = _union_of_boxes(
+        ([4, 1, 1], [0, 0, 0]), ([1, 4, 1], [0, 0, 0]), ([0.5, 0.5, 1], [6, 0, 0])
+    )
+    f = _export(mesh, tmp_path)
+    shape = make("mesh-section", file=f, origin=[0, 0, 0], x_axis=[1, 0, 0])
+    (outer,) = shape.vertex_loops()
+    assert len(outer) == 12  # the cross's 12 corners: the overlap is merged away
+    assert polygon_area(shape.loops()) == pytest.approx(7.0)
+    assert "2 bodies, took the largest" in shape.notes[0]
+    assert_inward(uniform(shape, 60))
+    both = make("mesh-section", file=f, origin=[0, 0, 0], body="all")
+    assert both.parts == (1, 1)
+    assert polygon_area(both.loops()) == pytest.approx(7.25)
+    assert "all taken as one rigid object" in both.notes[0]
+    small = make("mesh-section", file=f, origin=[0, 0, 0], body=1)
+    assert polygon_area(small.loops()) == pytest.approx(0.25)
+    with pytest.raises(InputError, match=r"body 2 does not exist: 2 bodies found"):
+        make("mesh-section", file=f, origin=[0, 0, 0], body=2)
+    with pytest.raises(InputError, match=r"body must be 'largest', 'all' or an index"):
+        make("mesh-section", file=f, body="biggest")
+
+
+def test_section_keeps_holes_and_islands_in_them(tmp_path: Path) -> None:
+    # a square frame (outer 6, hole 4) made of four overlapping bars, with a rod in the hole
+    mesh = _union_of_boxes(
+        ([6, 1.2, 1], [0, 2.4, 0]),
+        ([6, 1.2, 1], [0, -2.4, 0]),
+        ([1.2, 6, 1], [2.4, 0, 0]),
+        ([1.2, 6, 1], [-2.4, 0, 0]),
+        ([1, 1, 1], [0, 0, 0]),
+    )
+    f = _export(mesh, tmp_path)
+    frame = make("mesh-section", file=f)
+    assert frame.parts == (2,)
+    assert polygon_area(frame.loops()) == pytest.approx(36 - (6 - 2.4) ** 2)
+    both = make("mesh-section", file=f, body="all")
+    assert both.parts == (2, 1)  # the rod is an island in the frame's hole
+    assert polygon_area(both.loops()) == pytest.approx(36 - 3.6**2 + 1)
+    assert_inward(uniform(both, 90, offset=0.3))
+
+
+def test_origin_defaults_to_the_bounding_box_centre(tmp_path: Path) -> None:
+    # a box far from the world origin: the old default origin (0, 0, 0) missed it
+    box = trimesh.creation.box(
+        extents=[2, 2, 2], transform=trimesh.transformations.translation_matrix([5, 5, 5])
+    )
+    f = _export(box, tmp_path)
+    assert polygon_area(make("mesh-section", file=f).loops()) == pytest.approx(4.0)
+    # a cone: the centroid plane is lower (wider) than the bounding-box centre plane
+    cone = trimesh.creation.cone(radius=1.0, height=2.0, sections=64)
+    g = _export(cone, tmp_path, "cone.stl")
+    centre = polygon_area(make("mesh-section", file=g, origin="center").loops())
+    centroid = polygon_area(make("mesh-section", file=g, origin="centroid").loops())
+    assert centroid > centre
+    z = float(cone.centroid[2])
+    assert centroid == pytest.approx(
+        polygon_area(make("mesh-section", file=g, origin=[0, 0, z]).loops())
+    )
+    with pytest.raises(InputError, match="origin must be"):
+        make("mesh-section", file=g, origin="middle")
+
+
+def test_section_repairs_unwelded_seams_and_closes_small_gaps(tmp_path: Path) -> None:
+    # each face with its own vertices, moved by up to 1e-5 (an unwelded export): the
+    # section's segment ends are near-duplicates and its loops have tiny gaps
+    box = trimesh.creation.box(extents=[2.0, 1.0, 1.0])
+    tri = box.triangles.copy()
+    rng = np.random.default_rng(1)
+    tri += rng.uniform(-1e-5, 1e-5, tri.shape)
+    soup = trimesh.Trimesh(
+        tri.reshape(-1, 3), np.arange(len(tri) * 3).reshape(-1, 3), process=False
+    )
+    f = tmp_path / "soup.ply"
+    soup.export(str(f))
+    shape = make("mesh-section", file=str(f), x_axis=[1, 0, 0])
+    assert polygon_area(shape.loops()) == pytest.approx(2.0, rel=1e-4)
+    (outer,) = shape.vertex_loops()
+    # every vertex within the perturbation of the rectangle's boundary
+    off = np.minimum(np.abs(np.abs(outer[:, 0]) - 1.0), np.abs(np.abs(outer[:, 1]) - 0.5))
+    assert off.max() < 3e-5
+    assert any("repaired:" in n and "gaps closed" in n for n in shape.notes)
+
+
+def test_fill_rules_and_tolerances_on_segments() -> None:
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    inner = square * 0.5 + 0.25
+    twice = regions.segments_of_loops([square, inner])  # both counter-clockwise
+    nonzero = regions.fill(twice, "nonzero", "t")
+    evenodd = regions.fill(twice, "evenodd", "t")
+    assert nonzero.bodies[0].area == pytest.approx(1.0)
+    assert evenodd.bodies[0].area == pytest.approx(0.75)
+    # a loop of area below AREA_TOL * size**2 is dropped
+    speck = square * 1e-5 + 3
+    tiny = regions.fill(regions.segments_of_loops([square, speck]), "nonzero", "t")
+    assert len(tiny.bodies) == 1 and tiny.repairs["tiny loops dropped"] == 1
+    with pytest.raises(InputError, match="no closed area"):
+        regions.fill(regions.segments_of_loops([square[::-1], square]), "nonzero", "t")
+    # an open chain with a gap wider than GAP_TOL is an error naming the loose ends
+    chain = regions.segments_of_loops([square], closed=False)
+    with pytest.raises(InputError, match="open boundary: 1 loose end"):
+        regions.fill(chain, "nonzero", "t")
+
+
+def test_winding_numbers_match_shapely_containment() -> None:
+    rng = np.random.default_rng(3)
+    t = np.sort(rng.uniform(0, 2 * np.pi, 40))
+    r = 1 + 0.4 * rng.uniform(size=40)
+    loop = np.stack([r * np.cos(t), r * np.sin(t)], 1)
+    pts = rng.uniform(-1.5, 1.5, (500, 2))
+    w = regions.winding_numbers(pts, regions.segments_of_loops([loop]))
+    inside = shapely.contains_xy(shapely.Polygon(loop), pts[:, 0], pts[:, 1])
+    assert np.array_equal(w == 1, inside) and set(np.unique(w)) <= {0, 1}
+
+
+def test_silhouette_of_an_open_sheet_keeps_its_through_hole(tmp_path: Path) -> None:
+    # an annulus sheet (no volume, open) tilted out of the projection plane
+    ann = trimesh.creation.annulus(r_min=0.5, r_max=1.0, height=0.2, sections=48)
+    top = ann.faces[ann.face_normals[:, 2] > 0.5]  # only the upper face: an open sheet
+    sheet = trimesh.Trimesh(ann.vertices, top)
+    f = _export(sheet, tmp_path)
+    shape = make("mesh-silhouette", file=f, normal=[0, 0, 1])
+    assert shape.parts == (2,)
+    ring = polygon_area(shape.loops())
+    assert ring == pytest.approx(math.pi * (1 - 0.25), rel=1e-2)
+    # the whole torus from the gallery seen from above: an annulus with its through-hole
+    torus = make("mesh-silhouette", file=str(packaged_config_path("gallery/torus.ply")))
+    assert torus.parts == (2,)
+    assert polygon_area(torus.loops()) == pytest.approx(math.pi * (1.4**2 - 0.6**2), rel=1e-2)
+    assert_inward(uniform(torus, 60, offset=0.3))
+
+
+def test_silhouette_equals_the_union_of_projected_triangles() -> None:
+    f = str(packaged_config_path("gallery/blob807.obj"))
+    mesh = trimesh.load(f, force="mesh")
+    shape = make("mesh-silhouette", file=f, normal=[0, 0, 1], x_axis=[1, 0, 0], body="all")
+    # the frame's origin is the bounding-box centre; x along x, y along y
+    tri = mesh.triangles[:, :, :2] - mesh.bounds.mean(axis=0)[:2]
+    union = shapely.union_all(shapely.polygons(tri))
+    assert polygon_area(shape.loops()) == pytest.approx(union.area, rel=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["mesh-section", "mesh-silhouette"])
+@pytest.mark.parametrize("mesh", ["blob807.obj", "blob099.obj"])
+def test_real_meshes_run_end_to_end(kind: str, mesh: str) -> None:
+    cfg = load_config(packaged_config_path("gallery/i.yaml"))
+    cfg["object"] = {"type": kind, "file": str(packaged_config_path(f"gallery/{mesh}"))}
+    cfg["contacts"]["count"] = 60
+    cfg["closure"] = {"enumerator": "findfg"}
+    result = run_pipeline(cfg)
+    assert len(result.contacts) == 60 and len(result.grasps) > 0
+    assert any("bod" in n for n in result.object_notes)
