@@ -293,7 +293,7 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "fcgrasp.cli", "batch", str(cfg), "--objects", *objs]
     cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5"]
-    env = {**os.environ, "PYTHONPATH": str(TESTS)}
+    env = {**os.environ, "PYTHONPATH": str(TESTS / "plugins")}
     proc = subprocess.Popen(
         cmd, env=env, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
@@ -327,7 +327,7 @@ def ray_session():
         include_dashboard=False,
         log_to_driver=False,
         logging_level="WARNING",
-        runtime_env={"env_vars": {"PYTHONPATH": str(TESTS)}},
+        runtime_env={"env_vars": {"PYTHONPATH": str(TESTS / "plugins")}},
     )
     yield ray
     ray.shutdown()
