@@ -322,6 +322,10 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
 @pytest.fixture(scope="module")
 def ray_session():
     ray = pytest.importorskip("ray")
+    # Ray's memory monitor kills workers when the whole machine is short of memory; the
+    # test machine is shared, and those kills would be the neighbours' doing, not ours
+    saved = os.environ.get("RAY_memory_monitor_refresh_ms")
+    os.environ["RAY_memory_monitor_refresh_ms"] = "0"
     ray.init(
         num_cpus=2,
         include_dashboard=False,
@@ -331,6 +335,10 @@ def ray_session():
     )
     yield ray
     ray.shutdown()
+    if saved is None:
+        os.environ.pop("RAY_memory_monitor_refresh_ms", None)
+    else:
+        os.environ["RAY_memory_monitor_refresh_ms"] = saved
 
 
 def test_ray_gives_the_same_rows_as_local(dataset, local_run, ray_session, tmp_path):

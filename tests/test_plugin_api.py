@@ -15,6 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PLUGIN_API = {
     "fcgrasp",
     "fcgrasp.api",
+    "fcgrasp.batch",
     "fcgrasp.closure",
     "fcgrasp.config",
     "fcgrasp.errors",
