@@ -406,7 +406,8 @@ def _expansion_det3_sign(a0, a1, a2, b0, b1, b2, c0, c1, c2, perm, buf):
     """Exact sign of det[a, b, c] (+1, 0, -1), or 2 when a component is out of range.
 
     perm: the float permanent (stage B's bound); buf: float64 scratch of >= 68 entries.
-    Stage B (double-double) first; the exact expansion when B cannot prove the sign."""
+    A structural zero first (the force columns of rank <= 1, exactly: wrenches of
+    parallel forces), then stage B (double-double), then the exact expansion."""
     if not (
         _in_range(a0)
         and _in_range(a1)
@@ -419,13 +420,13 @@ def _expansion_det3_sign(a0, a1, a2, b0, b1, b2, c0, c1, c2, perm, buf):
         and _in_range(c2)
     ):
         return 2
+    if _zero_minors(a0, a1, b0, b1) and _zero_minors(a0, a1, c0, c1):
+        if _zero_minors(b0, b1, c0, c1):
+            return 0  # the first two columns have rank <= 1 (e.g. parallel forces)
     res = _dd_det3(a0, a1, a2, b0, b1, b2, c0, c1, c2)
     # perm is a float sum of products: (1 + 5u) covers its rounding.
     if abs(res) > _DD_BOUND * (perm * (1.0 + 8.0 * _U)) + _ABS_TINY:
         return 1 if res > 0.0 else -1
-    if _zero_minors(a0, a1, b0, b1) and _zero_minors(a0, a1, c0, c1):
-        if _zero_minors(b0, b1, c0, c1):
-            return 0  # the first two columns have rank <= 1 (e.g. parallel forces)
     m = buf[0:4]
     s0 = buf[4:12]
     s1 = buf[12:20]
@@ -512,50 +513,103 @@ def _key_cmp(table, whole, m, fixed, side, flip, u, v, buf, state):
 
 
 @numba.njit(cache=True)
-def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip, tie, tmp):
-    """Stable merge sort of each range order[starts[g]:ends[g]] by the exact key order.
+def _merge_sort(a, b, n, table, whole, m, f, side, flip, buf, state):
+    """Stable merge sort of a[:n] by the exact key (b: scratch); True if it ends in b."""
+    src, dst = a, b
+    in_b = False
+    w = 1
+    while w < n:
+        for s in range(0, n, 2 * w):
+            i, mid = s, min(s + w, n)
+            j, end = mid, min(s + 2 * w, n)
+            k = s
+            while i < mid and j < end:
+                if _key_cmp(table, whole, m, f, side, flip, src[i], src[j], buf, state) <= 0:
+                    dst[k] = src[i]
+                    i += 1
+                else:
+                    dst[k] = src[j]
+                    j += 1
+                k += 1
+            while i < mid:
+                dst[k] = src[i]
+                i += 1
+                k += 1
+            while j < end:
+                dst[k] = src[j]
+                j += 1
+                k += 1
+        src, dst = dst, src
+        in_b = not in_b
+        w *= 2
+    return in_b
 
+
+@numba.njit(cache=True)
+def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip, tie, tmp):
+    """Sort each range order[starts[g]:ends[g]] by the exact key order; mark the ties.
+
+    Structural ties first: the points whose force part (first two components) is
+    exactly parallel to that of the fixed vector f (or zero), with f's nonzero, form one
+    class of equal keys without any comparison (f, u, v then have force columns of rank
+    1, so det[f u v] = 0). The other points are merge sorted, and that class is placed
+    by a binary search with one representative.
     Returns (comparisons past the float filter, 1 if an entry was out of range)."""
     buf = np.empty(80)
     state = np.zeros(2, dtype=np.int64)
     for g in range(starts.shape[0]):
         lo, hi, f = starts[g], ends[g], fixed[g]
         n = hi - lo
-        src = order[lo:hi]
-        dst = tmp[lo:hi]
-        w = 1
-        in_order = True
-        while w < n:
-            for s in range(0, n, 2 * w):
-                i, mid = s, min(s + w, n)
-                j, end = mid, min(s + 2 * w, n)
-                k = s
-                while i < mid and j < end:
-                    if _key_cmp(table, whole, m, f, side, flip, src[i], src[j], buf, state) <= 0:
-                        dst[k] = src[i]
-                        i += 1
-                    else:
-                        dst[k] = src[j]
-                        j += 1
-                    k += 1
-                while i < mid:
-                    dst[k] = src[i]
-                    i += 1
-                    k += 1
-                while j < end:
-                    dst[k] = src[j]
-                    j += 1
-                    k += 1
-            src, dst = dst, src
-            in_order = not in_order
-            w *= 2
-        if not in_order:
+        run = order[lo:hi]
+        scratch = tmp[lo:hi]
+        f0, f1 = table[f, 0], table[f, 1]
+        npar = 0
+        if f0 != 0.0 or f1 != 0.0:
+            for t in range(n):  # stable partition: parallel ones to scratch's tail
+                u = run[t] % m
+                if _zero_minors(f0, f1, table[u, 0], table[u, 1]):
+                    npar += 1
+        if npar < 2:
+            npar = 0
+        nq = n - npar
+        at = 0
+        if npar:
+            iq, ip = 0, nq
             for t in range(n):
-                order[lo + t] = src[t]
+                u = run[t] % m
+                if _zero_minors(f0, f1, table[u, 0], table[u, 1]):
+                    scratch[ip] = run[t]
+                    ip += 1
+                else:
+                    scratch[iq] = run[t]
+                    iq += 1
+            for t in range(n):
+                run[t] = scratch[t]
+        if _merge_sort(run, scratch, nq, table, whole, m, f, side, flip, buf, state):
+            for t in range(nq):
+                run[t] = scratch[t]
+        if npar:
+            rep = run[nq]
+            top = nq  # at: the first position whose key is >= the class's key
+            while at < top:
+                mid = (at + top) // 2
+                if _key_cmp(table, whole, m, f, side, flip, run[mid], rep, buf, state) < 0:
+                    at = mid + 1
+                else:
+                    top = mid
+            for t in range(npar):
+                scratch[t] = run[nq + t]
+            for t in range(nq - 1, at - 1, -1):
+                run[t + npar] = run[t]
+            for t in range(npar):
+                run[at + t] = scratch[t]
         tie[lo] = False
-        for t in range(lo + 1, hi):
-            c = _key_cmp(table, whole, m, f, side, flip, order[t - 1], order[t], buf, state)
-            tie[t] = c == 0
+        for t in range(1, n):
+            if npar and at < t < at + npar:
+                tie[lo + t] = True
+                continue
+            c = _key_cmp(table, whole, m, f, side, flip, run[t - 1], run[t], buf, state)
+            tie[lo + t] = c == 0
     return state[0], state[1]
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
 from fcgrasp.closure import exact_force_closure
@@ -31,7 +32,7 @@ from fcgrasp.predicates import (
 )
 from fcgrasp.progress import progress
 
-from .dominance import dominance_pairs, overlap_runs, pairs_within
+from .dominance import dominance_pairs, overlap_runs
 
 # Points (anchor, wrench) per batch: bounds the working memory of one batch (~25 MB).
 # Smaller batches fault fewer fresh pages per call: measured in one process, alternating
@@ -216,6 +217,7 @@ class PassResult:
     cand_pairs: list = field(default_factory=list)
     degenerate: list = field(default_factory=list)
     exact_checks: int = 0
+    exact_seconds: float = 0.0  # time in the exact stages (signs past the float filter)
     signs: np.ndarray | None = None  # (n, 2n) int8 exact signs [a1 a2 v] (Case (b) only)
     cone: np.ndarray | None = None  # (n,) id of each contact's pair of edge forces
     # (n, n) uint8 side bits of contact k's wrenches against anchor j's plane (row j, set
@@ -254,9 +256,11 @@ def exact_key_ranks(
     order, starts, ends = overlap_runs(keyed, lo, hi)
     row_of = order[starts] // m
     fixed = 2 * batch.anchors[row_of] + (0 if is_y else 1)  # a1 for Y, a2 for X
+    t0 = time.perf_counter()
     order, tie, checks = sort_by_exact_key(
         flat, order, starts, ends, fixed, sign.reshape(-1), 1 if is_y else -1
     )
+    res.exact_seconds += time.perf_counter() - t0
     res.exact_checks += checks
     pos = np.arange(len(order))
     cls = np.maximum.accumulate(np.where(tie, 0, pos))
@@ -290,18 +294,38 @@ def _tie_candidates(flat, batch, pts, cls, res, index) -> None:
     pts, cls, row, kp = pts[keep], cls[keep], row[keep], kp[keep]
     if len(pts) < 2:
         return
-    s, t = pairs_within(cls)
-    ku, kv = kp[s], kp[t]
-    j = batch.anchors[row[s]]
-    bits, cone = res.sidebits, res.cone
-    ok = ku != kv
-    ok &= (cone[ku] != cone[j]) | (cone[kv] != cone[j])
-    ok &= (bits[j, ku] | bits[j, kv]) == 3
-    ok &= (bits[ku, j] | bits[ku, kv]) == 3
-    ok &= (bits[kv, j] | bits[kv, ku]) == 3
-    h = np.flatnonzero(ok)
-    if len(h):
-        res.cand_ranks.append(index.rank(j[h], ku[h], kv[h]))
+    j = batch.anchors[row]
+    starts = np.flatnonzero(np.append(True, cls[1:] != cls[:-1]))
+    ends = np.append(starts[1:], len(cls))
+    args = (starts, ends, kp, j, res.sidebits, res.cone)
+    count = _class_triples(*args, np.empty((0, 3), dtype=np.int64))
+    if count:
+        out = np.empty((count, 3), dtype=np.int64)
+        _class_triples(*args, out)
+        res.cand_ranks.append(index.rank(out[:, 0], out[:, 1], out[:, 2]))
+
+
+@numba.njit(cache=True)
+def _class_triples(starts, ends, kp, j, bits, cone, out):
+    """The kept candidate triples (j, k, l) of the pairs within each class (see
+    :func:`_tie_candidates`); writes them to out when it has room, returns their count."""
+    count = 0
+    fill = out.shape[0] > 0
+    for g in range(starts.shape[0]):
+        for s in range(starts[g], ends[g]):
+            ku, a = kp[s], j[s]
+            for t in range(s + 1, ends[g]):
+                kv = kp[t]
+                if ku == kv or (cone[ku] == cone[a] and cone[kv] == cone[a]):
+                    continue
+                if (bits[a, ku] | bits[a, kv]) != 3 or (bits[ku, a] | bits[ku, kv]) != 3:
+                    continue
+                if (bits[kv, a] | bits[kv, ku]) != 3:
+                    continue
+                if fill:
+                    out[count, 0], out[count, 1], out[count, 2] = a, ku, kv
+                count += 1
+    return count
 
 
 def exact_anchor_pass(
@@ -328,8 +352,10 @@ def exact_anchor_pass(
     sign = np.sign(side).astype(np.int8)
     unsure = ~(np.abs(side) > side_err) & ~own
     if unsure.any():
+        t0 = time.perf_counter()
         r, c = np.nonzero(unsure)
         sign[r, c] = exact_orient3d(batch.a1[r], batch.a2[r], flat[c])
+        res.exact_seconds += time.perf_counter() - t0
         res.exact_checks += len(r)
     sign[own] = 0
     (x_lo, y_lo), (x_hi, y_hi) = enclosure_keys(
@@ -470,6 +496,7 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
         "unique": int(len(found)),
         "two_finger_pairs": int(len(pairs)),
         "exact_checks": int(res.exact_checks),
+        "seconds_exact": float(res.exact_seconds),
         "case_b_candidates": int(touched),
         "case_b_tested": int(tested),
         "case_b_exclusive": int(exclusive),
