@@ -1,16 +1,22 @@
 # Two commands set up a fresh machine: `make run` and `make test`.
+# Both install the exact versions in constraints.txt (the lock the suite last passed with);
+# `make lock` refreshes that lock from the newest releases, `make test-latest` only tests them.
 PY ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+LOCK := constraints.txt
+# a throw-away venv with the newest releases the registry has (no constraints)
+LATEST ?= .venv-latest
+LBIN := $(LATEST)/bin
+PROJECT := -e '.[dev]' -e tests/example_plugin
 
-.PHONY: run test lint format bench clean
+.PHONY: run test lint format bench clean test-latest lock
 
-$(STAMP): pyproject.toml tests/example_plugin/pyproject.toml
+$(STAMP): pyproject.toml tests/example_plugin/pyproject.toml $(LOCK)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev]'
-	$(BIN)/pip install -q -e tests/example_plugin
+	$(BIN)/pip install -q -c $(LOCK) $(PROJECT)
 	touch $(STAMP)
 
 ## run the main job on the embedded default config
@@ -23,6 +29,24 @@ test: $(STAMP)
 	$(BIN)/ruff format --check .
 	$(BIN)/pytest
 
+## the whole suite in a fresh venv against the newest releases (pyproject's ranges, no lock)
+test-latest:
+	rm -rf $(LATEST)
+	$(PY) -m venv $(LATEST)
+	$(LBIN)/pip install -q --upgrade pip
+	$(LBIN)/pip install -q $(PROJECT)
+	$(LBIN)/ruff check .
+	$(LBIN)/ruff format --check .
+	$(LBIN)/pytest
+
+## refresh the lock: the newest releases, written to constraints.txt only if the suite passes
+lock: test-latest
+	{ echo "# The exact versions \`make test\` last passed with (Python $$($(LBIN)/python -c 'import sys; print("%d.%d" % sys.version_info[:2])'))."; \
+	  echo "# Refreshed by \`make lock\` (README, 'Dependencies'); used by \`make run\` and \`make test\`."; \
+	  $(LBIN)/pip freeze --exclude-editable; } > $(LOCK).tmp
+	mv $(LOCK).tmp $(LOCK)
+	@echo "wrote $(LOCK); commit it"
+
 format: $(STAMP)
 	$(BIN)/ruff format .
 	$(BIN)/ruff check --fix .
@@ -31,4 +55,4 @@ bench: $(STAMP)
 	$(BIN)/fcgrasp bench table --quick
 
 clean:
-	rm -rf $(VENV) build *.egg-info framework/*.egg-info
+	rm -rf $(VENV) $(LATEST) build *.egg-info framework/*.egg-info

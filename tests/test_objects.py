@@ -416,10 +416,9 @@ def test_gallery_config_runs_through_the_pipeline() -> None:
 
 def test_gallery_files_are_packaged() -> None:
     data = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    globs = data["tool"]["setuptools"]["package-data"]["fcgrasp.configs"]
+    globs = data["tool"]["setuptools"]["package-data"]["fcgrasp.configs.gallery"]
     for f in (ROOT / "configs" / "gallery").iterdir():
-        rel = f.relative_to(ROOT / "configs").as_posix()
-        assert any(fnmatch(rel, g) for g in globs), f"{rel} is not covered by package-data"
+        assert any(fnmatch(f.name, g) for g in globs), f"{f.name} is not covered by package-data"
 
 
 def test_gallery_picture_renders(tmp_path: Path) -> None:
