@@ -9,11 +9,11 @@ LOCK := constraints.txt
 # a throw-away venv with the newest releases the registry has (no constraints)
 LATEST ?= .venv-latest
 LBIN := $(LATEST)/bin
-PROJECT := -e '.[dev]' -e tests/example_plugin
+PROJECT := -e '.[dev]' -e tests/plugins/example_plugin
 
 .PHONY: run test lint format bench clean test-latest lock
 
-$(STAMP): pyproject.toml tests/example_plugin/pyproject.toml $(LOCK)
+$(STAMP): pyproject.toml tests/plugins/example_plugin/pyproject.toml $(LOCK)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -c $(LOCK) $(PROJECT)
