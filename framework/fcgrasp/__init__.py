@@ -6,6 +6,7 @@ Public API (stable)::
     grasps = fcgrasp.enumerate_grasps(fans)              # every force-closure triple
     ok = fcgrasp.test_grasps(fans, triples, "exact")     # single queries
     ranked = fcgrasp.rank_grasps(fans, grasps, "triangle-area")
+    for chunk in fcgrasp.iter_grasps(fans, chunk=1 << 20): ...  # the same grasps, chunked
     result = fcgrasp.run_pipeline(config, out="run.mcap")
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
 """
@@ -19,6 +20,7 @@ from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
 from .runlog import read_run
 from .shape import Shape
+from .streaming import iter_grasps, rank_top
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 __version__ = "0.1.0"
@@ -28,6 +30,8 @@ __all__ = [
     "enumerate_grasps",
     "test_grasps",
     "rank_grasps",
+    "iter_grasps",
+    "rank_top",
     "top_k",
     "run_pipeline",
     "read_run",

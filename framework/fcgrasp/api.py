@@ -86,7 +86,14 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
     """
     method = method or DEFAULT_ENUMERATOR
     reg = lookup("enumerators", method, "closure.enumerator")
-    grasps = call_with_options(reg.impl, "closure", method, fans, **options)
+    return checked_grasps(
+        reg, fans, call_with_options(reg.impl, "closure", method, fans, **options)
+    )
+
+
+def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
+    """An enumerator's result, checked against ``fans``; its ``proven`` mark is kept only
+    when the enumerator ``reg`` (a :class:`~fcgrasp.plugins.Registered`) is our own."""
     if not isinstance(grasps, Grasps):
         raise bad_result(reg, f"returned {type(grasps).__name__}, not Grasps")
     if (grasps.n is not None and grasps.n != len(fans)) or (

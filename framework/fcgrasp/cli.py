@@ -113,9 +113,11 @@ def summary(result: RunResult) -> str:
     """The end-of-run summary: sizes, time per stage, the top grasps and their scores."""
     g = result.grasps
     n = len(result.contacts)
+    kept = g.stats.get("keep") == "top"  # only the top grasps are held; K is counted
     lines = [
         f"run {result.config.get('name', 'run')}: n = {n} contacts, "
-        f"K = {len(g)} force-closure grasps of C(n,3) = {n * (n - 1) * (n - 2) // 6}",
+        f"K = {g.stats['unique'] if kept else len(g)} force-closure grasps of "
+        f"C(n,3) = {n * (n - 1) * (n - 2) // 6}" + (f" ({len(g)} kept: keep top)" if kept else ""),
     ]
     if g.pairs is not None:
         lines.append(f"two-finger force-closure pairs: {len(g.pairs)}")

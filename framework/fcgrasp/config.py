@@ -9,7 +9,8 @@ as options to the chosen implementation, which rejects the ones it does not acce
     contacts: {sampler: uniform, count: 200, seed: 0, ...options}
     fans:     {builder: coulomb, friction: "1120/6351", ...options}
     closure:  {enumerator: findfg, ...options}
-    rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}}}
+    rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}},
+               keep: all | top, chunk: 1048576}
     log:      {output: PATH | null, force: false}
     plugins:  [module.name, ...]           # extra plugin modules to import
 
@@ -40,7 +41,14 @@ _SCHEMA: dict[str, tuple[dict[str, tuple[type, ...]], bool]] = {
     "fans": ({"builder": (str,), "friction": (str, int, float)}, True),
     "closure": ({"enumerator": (str,)}, True),
     "rank": (
-        {"metric": (str,), "metrics": (dict,), "top": (int,), "options": (dict,)},
+        {
+            "metric": (str,),
+            "metrics": (dict,),
+            "top": (int,),
+            "keep": (str,),
+            "chunk": (int,),
+            "options": (dict,),
+        },
         False,
     ),
     "log": ({"output": (str, type(None)), "force": (bool,)}, False),
@@ -128,6 +136,10 @@ def resolve_config(
         raise ConfigError(f"{source}: contacts.count: need at least 3 contacts")
     if "top" in rank and rank["top"] < 0:
         raise ConfigError(f"{source}: rank.top: must be >= 0")
+    if rank.get("keep", "all") not in ("all", "top"):
+        raise ConfigError(f"{source}: rank.keep: expected 'all' or 'top', got {rank['keep']!r}")
+    if "chunk" in rank and rank["chunk"] < 1:
+        raise ConfigError(f"{source}: rank.chunk: must be >= 1")
 
     if base is ...:
         base = default_config()

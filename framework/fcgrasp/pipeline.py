@@ -17,6 +17,7 @@ from .errors import ConfigError
 from .events import running
 from .plugins import bad_result, get_plugin_manager, load_plugin_modules, lookup, problems
 from .shape import Shape
+from .streaming import DEFAULT_CHUNK, iter_grasps, rank_top
 from .types import Contacts, RunResult
 
 __all__ = ["Run", "run_pipeline", "check_config", "build_shape", "sample_contacts", "STAGES"]
@@ -119,15 +120,24 @@ def run_pipeline(
             "fans", lambda: build_fans_for(contacts, friction, bname or "coulomb", **fopts)
         )
         (ename,), eopts = _split(cfg["closure"], "enumerator")
-        grasps = stage("closure", lambda: _enumerate(fans, ename or DEFAULT_ENUMERATOR, **eopts))
+        ename = ename or DEFAULT_ENUMERATOR
         rank = cfg.get("rank") or {}
-        ranked = stage(
-            "rank", lambda: rank_grasps(fans, grasps, _rank_spec(rank), rank.get("options"))
-        )
-        top = top_k(
-            ranked.scores if ranked.scores is not None else np.zeros(len(ranked)),
-            rank.get("top", 10),
-        )
+        spec, ropts, k = _rank_spec(rank), rank.get("options"), rank.get("top", 10)
+        if rank.get("keep", "all") == "top":  # chunk by chunk: only the top k are held
+            chunks = iter_grasps(fans, ename, rank.get("chunk", DEFAULT_CHUNK), **eopts)
+            with running(run):
+                kept = rank_top(fans, chunks, spec, ropts, k)
+            ranked, top = kept.grasps, kept.top
+            for name, secs, res in (
+                ("closure", kept.closure_seconds, ranked.replace(scores=None)),
+                ("rank", kept.rank_seconds, ranked),
+            ):
+                timings[name] = secs
+                hook.fcgrasp_stage_finished(run=run, stage=name, result=res, seconds=secs)
+        else:
+            grasps = stage("closure", lambda: _enumerate(fans, ename, **eopts))
+            ranked = stage("rank", lambda: rank_grasps(fans, grasps, spec, ropts))
+            top = top_k(ranked.scores if ranked.scores is not None else np.zeros(len(ranked)), k)
         result = RunResult(cfg, contacts, fans, ranked, top, dict(timings), run.out)
     except BaseException as exc:
         hook.fcgrasp_run_failed(run=run, error=exc)

@@ -16,6 +16,7 @@ entry of flat arrays, grouped by anchor. See docs/findfg.md.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,7 @@ from fcgrasp.predicates import (
     quotient_interval,
 )
 from fcgrasp.progress import progress
+from fcgrasp.types import index_dtype
 
 from .dominance import (
     dominance_pairs,
@@ -46,6 +48,10 @@ from .dominance import (
 _BATCH_POINTS = 1 << 15
 # Two-finger pairs expanded to triples at once (each gives n - 2 ranks).
 _PAIR_CHUNK = 1 << 12
+# Dedup bitmap: one byte per triple up to this many triples (n <= 1817), one bit beyond.
+_BYTE_BITMAP_LIMIT = 1 << 30
+# Ranks turned into triples at once when the whole set is built.
+_UNRANK_CHUNK = 1 << 22
 
 
 # ---------------------------------------------------------------- triple indexing / dedup
@@ -80,14 +86,14 @@ class TripleIndex:
         mid = i + j + k - lo - hi
         return self.base[lo * self.n + mid] + hi
 
-    def unrank(self, idx: np.ndarray) -> np.ndarray:
-        """(K, 3) int64 triples of strictly increasing ranks idx (K,), in O(K + n^2).
+    def unrank(self, idx: np.ndarray, dtype: type = np.int64) -> np.ndarray:
+        """(K, 3) triples (of ``dtype``) of strictly increasing ranks idx (K,), in O(K + n^2).
 
         The rows of one first index i, and of one (i, j), are consecutive: their counts come
         from searchsorted over the n + C(n, 2) block boundaries, the rows from repeats.
         """
         n = self.n
-        out = np.empty((len(idx), 3), dtype=np.int64)
+        out = np.empty((len(idx), 3), dtype=dtype)
         if len(idx) == 0:
             return out
         i_of, j_of = np.triu_indices(n, k=1)  # every (i, j), lexicographic
@@ -121,39 +127,101 @@ class TripleIndex:
 class RankSet:
     """A set of triple ranks in [0, total), filled batch by batch.
 
-    Ranks are kept as arrays while few; once they hold more than total / 32 (an eighth of
-    the bitmap's bytes) they go into a bitmap (one byte per triple, ``total`` bytes), and
-    later batches mark it directly. So memory is O(min(found, C(n, 3))) and the result
-    comes out sorted either way.
+    Ranks are kept as arrays while few; once they hold more than total / 32 ranks they go
+    into a bitmap, and later batches mark it directly. The bitmap is one byte per triple
+    up to ``byte_limit`` triples (a plain scatter, the fastest), one bit per triple beyond
+    (``total / 8`` bytes: at large n the bitmap is what bounds memory). So memory is
+    O(min(found, C(n, 3))), and the ranks come out sorted either way, whole or in chunks.
     """
 
-    def __init__(self, total: int) -> None:
+    def __init__(self, total: int, byte_limit: int = _BYTE_BITMAP_LIMIT) -> None:
         self.total = total
         self.parts: list[np.ndarray] = []
         self.size = 0
-        self.seen: np.ndarray | None = None
+        self.seen: np.ndarray | None = None  # bool (total,) or uint8 bits (ceil(total / 8),)
+        self.bits = total > byte_limit
         self.added = 0
+        self.merged = True  # array mode: parts is [] or one sorted, duplicate-free array
 
     def add(self, ranks: np.ndarray) -> None:
         self.added += len(ranks)
         if self.seen is not None:
-            self.seen[ranks] = True
+            self._mark(ranks)
             return
         self.parts.append(ranks)
+        self.merged = False
         self.size += len(ranks)
         if 32 * self.size > self.total:
-            self.seen = np.zeros(self.total, dtype=bool)
+            if self.bits:
+                self.seen = np.zeros((self.total + 7) // 8, dtype=np.uint8)
+            else:
+                self.seen = np.zeros(self.total, dtype=bool)
             for part in self.parts:
-                self.seen[part] = True
+                self._mark(part)
             self.parts = []
 
+    def _mark(self, ranks: np.ndarray) -> None:
+        if not self.bits:
+            self.seen[ranks] = True
+        elif len(ranks):
+            np.bitwise_or.at(self.seen, ranks >> 3, _BIT[ranks & 7])
+
+    def contains(self, ranks: np.ndarray) -> np.ndarray:
+        """(len(ranks),) bool: which of ``ranks`` are in the set."""
+        ranks = np.asarray(ranks, dtype=np.int64)
+        if self.seen is None:
+            have = self.sorted()
+            at = np.minimum(np.searchsorted(have, ranks), max(len(have) - 1, 0))
+            return have[at] == ranks if len(have) else np.zeros(len(ranks), dtype=bool)
+        if not self.bits:
+            return self.seen[ranks]
+        return (self.seen[ranks >> 3] & _BIT[ranks & 7]) != 0
+
+    def __len__(self) -> int:
+        if self.seen is None:
+            return len(self.sorted())
+        if not self.bits:
+            return int(np.count_nonzero(self.seen))
+        step = 1 << 24
+        return int(
+            sum(
+                int(_POPCOUNT[self.seen[s : s + step]].sum())
+                for s in range(0, len(self.seen), step)
+            )
+        )
+
     def sorted(self) -> np.ndarray:
-        """The distinct ranks, increasing, int64."""
+        """The distinct ranks, increasing, int64 (in array mode the parts are merged once)."""
         if self.seen is not None:
-            return np.flatnonzero(self.seen)
+            return np.concatenate([np.zeros(0, dtype=np.int64), *self.chunks(1 << 62)])
         if not self.parts:
             return np.zeros(0, dtype=np.int64)
-        return sorted_unique(np.concatenate(self.parts)).astype(np.int64)
+        if not self.merged:
+            self.parts = [sorted_unique(np.concatenate(self.parts)).astype(np.int64)]
+            self.size, self.merged = len(self.parts[0]), True
+        return self.parts[0]
+
+    def chunks(self, size: int) -> Iterator[np.ndarray]:
+        """The distinct ranks, increasing, as int64 arrays of about ``size`` (bitmap: one
+        block of the bitmap at a time, so no array of every rank is built)."""
+        if self.seen is None:
+            have = self.sorted()
+            for s in range(0, len(have), size):
+                yield have[s : s + size]
+            return
+        block = max(8, min(size, 1 << 26) // 8 * 8)  # triples per bitmap block
+        for s in range(0, self.total, block):
+            if self.bits:
+                part = np.unpackbits(self.seen[s // 8 : (s + block) // 8], bitorder="little")
+                idx = np.flatnonzero(part[: self.total - s])
+            else:
+                idx = np.flatnonzero(self.seen[s : s + block])
+            if len(idx):
+                yield idx + s
+
+
+_BIT = (1 << np.arange(8)).astype(np.uint8)
+_POPCOUNT = np.array([bin(i).count("1") for i in range(256)], dtype=np.int64)
 
 
 def sorted_unique(a: np.ndarray) -> np.ndarray:
@@ -416,10 +484,23 @@ def _cat(parts: list, width: int | None = None) -> np.ndarray:
     return np.concatenate(parts).astype(np.int64)
 
 
-def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -> Grasps:
-    """Every force-closure triple of ``fans`` (exact); ``case_b=False`` gives Lemma 5.5 only.
+@dataclass
+class Enumerated:
+    """What :func:`enumerate_findfg` found: the triple ranks (a RankSet), pairs and stats."""
 
-    batch_points: (anchor, wrench) points processed together; bounds the working memory.
+    index: TripleIndex
+    found: RankSet
+    pairs: np.ndarray
+    stats: dict
+
+
+def enumerate_findfg(
+    fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS
+) -> Enumerated:
+    """The anchor passes, two-finger pairs and Case (b): every force-closure triple's rank.
+
+    The ranks stay in their deduplicating RankSet (a bitmap once many), so callers can
+    turn them into triples all at once (:func:`findfg`) or chunk by chunk (:func:`iter_findfg`).
     """
     w = np.asarray(fans.wrenches, dtype=np.float64)
     n = len(w)
@@ -436,10 +517,10 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
     t1 = time.perf_counter()
     pairs = _cat(res.pairs, 2)
     pairs = unique_pairs(pairs[:, 0], pairs[:, 1], n) if len(pairs) else pairs
+    found = res.found
     for s in range(0, len(pairs), _PAIR_CHUNK):
-        res.found.add(index.with_pair(pairs[s : s + _PAIR_CHUNK]))
-    found, reported = res.found.sorted(), res.found.added
-    res.found = None  # free the bitmap before the result is built
+        found.add(index.with_pair(pairs[s : s + _PAIR_CHUNK]))
+    reported = found.added
     t2 = time.perf_counter()
     touched = tested = exclusive = 0
     if case_b and n >= 3:
@@ -456,40 +537,83 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
         for s in range(0, len(both), _PAIR_CHUNK):
             cands.add(index.with_pair(both[s : s + _PAIR_CHUNK]))
         cand = cands.sorted()
-        at = np.searchsorted(found, cand)
-        known = found[np.minimum(at, len(found) - 1)] == cand if len(found) else at < 0
-        cand, at = cand[~known], at[~known]
+        del cands
+        cand = cand[~found.contains(cand)]
         touched = len(cand)
         tri = index.unrank(cand)
         keep = splits_every_anchor(res.signs, tri, deg)
-        cand, at, tri = cand[keep], at[keep], tri[keep]
+        cand, tri = cand[keep], tri[keep]
         tested = len(cand)
         if tested:
             fc = exact_force_closure(w, tri)
             exclusive = int(fc.sum())
-            found = np.insert(found, at[fc], cand[fc])
+            found.add(cand[fc].astype(index.dtype))
     t3 = time.perf_counter()
-    triples = index.unrank(found)
     stats = {
         "method": "findfg" if case_b else "findfg-no-case-b",
         "found": int(reported),
-        "unique": int(len(found)),
+        "unique": len(found),
         "two_finger_pairs": int(len(pairs)),
         "exact_checks": int(res.exact_checks),
         "case_b_candidates": int(touched),
         "case_b_tested": int(tested),
         "case_b_exclusive": int(exclusive),
+        "dedup_bytes": int(found.seen.nbytes if found.seen is not None else found.size * 8),
         "seconds_anchor_passes": t1 - t0,
         "seconds_dedup": t2 - t1,
         "seconds_case_b": t3 - t2,
-        "seconds": time.perf_counter() - t0,
     }
-    return Grasps(triples, n=n, pairs=pairs, stats=stats, proven=True)
+    stats["seconds"] = time.perf_counter() - t0
+    return Enumerated(index, found, pairs, stats)
+
+
+def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -> Grasps:
+    """Every force-closure triple of ``fans`` (exact); ``case_b=False`` gives Lemma 5.5 only.
+
+    batch_points: (anchor, wrench) points processed together; bounds the working memory.
+    The triples are written chunk by chunk into one array of the compact index dtype.
+    """
+    t0 = time.perf_counter()
+    e = enumerate_findfg(fans, case_b, batch_points)
+    n = len(fans)
+    triples = np.empty((e.stats["unique"], 3), dtype=index_dtype(max(n, 1)))
+    at = 0
+    for ranks in e.found.chunks(_UNRANK_CHUNK):
+        triples[at : at + len(ranks)] = e.index.unrank(ranks, triples.dtype)
+        at += len(ranks)
+    e.found = None  # free the bitmap before the result is built
+    stats = {**e.stats, "seconds": time.perf_counter() - t0}
+    return Grasps(triples, n=n, pairs=e.pairs, stats=stats, proven=True)
+
+
+def iter_findfg(
+    fans: Fans, chunk: int = 1 << 20, case_b: bool = True, batch_points: int = _BATCH_POINTS
+) -> Iterator[Grasps]:
+    """:func:`findfg`'s triples as lexicographic chunks of at most about ``chunk`` rows.
+
+    The enumeration runs to its end before the first chunk (every chunk carries the same
+    stats, whose "unique" is the whole count K); then only the deduplication bitmap and one
+    chunk are held, never all K triples.
+    """
+    e = enumerate_findfg(fans, case_b, batch_points)
+    dtype = index_dtype(max(len(fans), 1))
+    for ranks in e.found.chunks(max(1, int(chunk))):
+        tri = e.index.unrank(ranks, dtype)
+        yield Grasps(tri, n=len(fans), pairs=e.pairs, stats=e.stats, proven=True)
 
 
 def findfg_no_case_b(fans: Fans) -> Grasps:
     """Lemma 5.5 only: exactly the triples holding a positively spanning four-wrench subset."""
     return findfg(fans, case_b=False)
+
+
+def iter_findfg_no_case_b(fans: Fans, chunk: int = 1 << 20) -> Iterator[Grasps]:
+    """:func:`findfg_no_case_b` in chunks (see :func:`iter_findfg`)."""
+    return iter_findfg(fans, chunk, case_b=False)
+
+
+findfg.chunks = iter_findfg  # type: ignore[attr-defined]
+findfg_no_case_b.chunks = iter_findfg_no_case_b  # type: ignore[attr-defined]
 
 
 # ---------------------------------------------------------------- dense float baseline

@@ -1,0 +1,121 @@
+"""Grasps in chunks: ``iter_grasps`` and the ``keep: top`` ranking that holds only the best.
+
+A dense contact sampling has far more force-closure grasps than anyone looks at; most
+users want the count K, the best grasps and the statistics. ``iter_grasps`` yields the
+grasp set as lexicographic chunks, and :func:`rank_top` scores chunk by chunk and keeps
+only the ``top`` best, so memory is one chunk plus what the enumerator needs for itself
+(for ``findfg`` its deduplication bitmap), never all K triples and scores.
+
+An enumerator streams when its registered function has a ``chunks`` attribute,
+``chunks(fans, chunk=..., **options) -> Iterator[Grasps]`` (the built-in ``findfg`` and
+``findfg-no-case-b`` do); any other is enumerated whole, then sliced.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .api import DEFAULT_ENUMERATOR, call_with_options, checked_grasps, rank_grasps, top_k
+from .plugins import lookup
+from .types import Fans, Grasps
+
+__all__ = ["iter_grasps", "rank_top", "TopResult", "DEFAULT_CHUNK"]
+
+DEFAULT_CHUNK = 1 << 20  # grasps per chunk: about 6 MB of int16 triples and 8 MB of scores
+
+
+def iter_grasps(
+    fans: Fans, method: str | None = None, chunk: int = DEFAULT_CHUNK, **options: Any
+) -> Iterator[Grasps]:
+    """The force-closure grasps of ``fans`` as lexicographic chunks of at most ``chunk`` rows.
+
+    Each chunk is a :class:`Grasps` whose ``stats`` are the whole run's (``stats["unique"]``
+    is the total count K). Chained, the chunks are exactly ``enumerate_grasps(fans, method)``.
+    """
+    method = method or DEFAULT_ENUMERATOR
+    chunk = int(chunk)
+    if chunk < 1:
+        raise ValueError(f"chunk must be >= 1, got {chunk}")
+    reg = lookup("enumerators", method, "closure.enumerator")
+    stream = getattr(reg.impl, "chunks", None)
+    if stream is None:
+        whole = checked_grasps(
+            reg, fans, call_with_options(reg.impl, "closure", method, fans, **options)
+        )
+        for s in range(0, len(whole), chunk):
+            yield whole.replace(triples=whole.triples[s : s + chunk], scores=None)
+        return
+    for part in call_with_options(stream, "closure", method, fans, chunk=chunk, **options):
+        yield checked_grasps(reg, fans, part)
+
+
+@dataclass(frozen=True)
+class TopResult:
+    """What :func:`rank_top` kept.
+
+    grasps: the kept grasps (at most ``top``), lexicographic, scored; ``stats["unique"]``
+            is the count K of all grasps, ``stats["kept"]`` how many are held.
+    top:    (k,) row indices into ``grasps`` best first (ties: the lexicographically lower).
+    closure_seconds, rank_seconds: time spent enumerating and scoring, summed over chunks.
+    """
+
+    grasps: Grasps
+    top: np.ndarray
+    closure_seconds: float
+    rank_seconds: float
+
+
+def rank_top(
+    fans: Fans,
+    chunks: Iterator[Grasps],
+    metric: str | Mapping[str, float] = "epsilon",
+    options: Mapping[str, Mapping[str, Any]] | None = None,
+    top: int = 10,
+) -> TopResult:
+    """Score every chunk and keep the ``top`` best grasps: the same K, grasps and scores as
+    ranking the whole set and taking :func:`~fcgrasp.top_k` (ties keep the lower row).
+
+    The kept rows are held in lexicographic (= global row) order, so the concatenation of
+    the kept rows and a new chunk is in global order and ``top_k``'s lower-index tie rule
+    is the whole set's.
+    """
+    top = max(0, int(top))
+    kept_t = np.zeros((0, 3), dtype=np.int64)
+    kept_s = np.zeros(0)
+    last: Grasps | None = None
+    t_closure = t_rank = 0.0
+    total = 0
+    it = iter(chunks)
+    while True:
+        t0 = time.perf_counter()
+        part = next(it, None)
+        t1 = time.perf_counter()
+        t_closure += t1 - t0
+        if part is None:
+            break
+        last = part
+        total += len(part)
+        scores = rank_grasps(fans, part, metric, options).scores
+        t_all = np.concatenate([kept_t, part.triples.astype(kept_t.dtype)])
+        s_all = np.concatenate([kept_s, scores])
+        pick = np.sort(top_k(s_all, top))
+        kept_t, kept_s = t_all[pick], s_all[pick]
+        t_rank += time.perf_counter() - t1
+    stats = dict(last.stats) if last is not None else {}
+    if "unique" in stats and int(stats["unique"]) != total:
+        raise RuntimeError(f"chunks held {total} grasps, their stats say {stats['unique']}")
+    stats.update(unique=total, kept=len(kept_t), keep="top")
+    grasps = Grasps(
+        kept_t,
+        n=len(fans),
+        scores=kept_s,
+        pairs=last.pairs if last is not None else None,
+        stats=stats,
+        proven=bool(last is not None and last.proven),
+    )
+    return TopResult(grasps, top_k(kept_s, top), t_closure, t_rank)
