@@ -119,6 +119,7 @@ def summary(result: RunResult) -> str:
         f"K = {g.stats['unique'] if kept else len(g)} force-closure grasps of "
         f"C(n,3) = {n * (n - 1) * (n - 2) // 6}" + (f" ({len(g)} kept: keep top)" if kept else ""),
     ]
+    lines += [f"object: {note}" for note in result.object_notes]
     if g.pairs is not None:
         lines.append(f"two-finger force-closure pairs: {len(g.pairs)}")
     lines.append(

@@ -138,7 +138,9 @@ def run_pipeline(
             grasps = stage("closure", lambda: _enumerate(fans, ename, **eopts))
             ranked = stage("rank", lambda: rank_grasps(fans, grasps, spec, ropts))
             top = top_k(ranked.scores if ranked.scores is not None else np.zeros(len(ranked)), k)
-        result = RunResult(cfg, contacts, fans, ranked, top, dict(timings), run.out)
+        result = RunResult(
+            cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
+        )
     except BaseException as exc:
         hook.fcgrasp_run_failed(run=run, error=exc)
         if run.state.get("failure_note"):  # e.g. what became of the log; the CLI prints it
