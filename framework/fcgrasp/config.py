@@ -9,7 +9,8 @@ as options to the chosen implementation, which rejects the ones it does not acce
     contacts: {sampler: uniform, count: 200, seed: 0, ...options}
     fans:     {builder: coulomb, friction: "1120/6351", ...options}
     closure:  {enumerator: findfg, ...options}
-    rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}}}
+    rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}},
+               keep: all | top, chunk: 1048576}
     log:      {output: PATH | null, force: false}
     batch:    {objects: [PATTERN, ...], out: DIR, executor: local, workers: N, timeout: S,
                max_file_mb: M, force: false, address: ray://..., options: {...}}
@@ -43,7 +44,14 @@ _SCHEMA: dict[str, tuple[dict[str, tuple[type, ...]], bool]] = {
     "fans": ({"builder": (str,), "friction": (str, int, float)}, True),
     "closure": ({"enumerator": (str,)}, True),
     "rank": (
-        {"metric": (str,), "metrics": (dict,), "top": (int,), "options": (dict,)},
+        {
+            "metric": (str,),
+            "metrics": (dict,),
+            "top": (int,),
+            "keep": (str,),
+            "chunk": (int,),
+            "options": (dict,),
+        },
         False,
     ),
     "log": ({"output": (str, type(None)), "force": (bool,)}, False),
@@ -155,6 +163,10 @@ def resolve_config(
         raise ConfigError(f"{source}: contacts.count: need at least 3 contacts")
     if "top" in rank and rank["top"] < 0:
         raise ConfigError(f"{source}: rank.top: must be >= 0")
+    if rank.get("keep", "all") not in ("all", "top"):
+        raise ConfigError(f"{source}: rank.keep: expected 'all' or 'top', got {rank['keep']!r}")
+    if "chunk" in rank and rank["chunk"] < 1:
+        raise ConfigError(f"{source}: rank.chunk: must be >= 1")
     _check_batch(data.get("batch") or {}, source)
 
     if base is ...:
