@@ -23,6 +23,7 @@ import pytest
 import trimesh
 from fcgrasp.batch import COLUMNS, read_summary
 from fcgrasp.cli import main
+from fcgrasp.config import packaged_config_path
 
 TESTS = Path(__file__).parent
 DATA = TESTS / "data" / "batch"
@@ -375,3 +376,23 @@ def test_ray_isolates_a_crashed_worker_and_a_timeout(dataset, ray_session, tmp_p
     assert rows["slow.job"]["error"] == "timed out after 4 s (batch.timeout)"
     assert rows["stuck.job"]["error"] == "timed out after 4 s (batch.timeout)"
     assert rows["quick.job"]["error"].endswith("quick.job: the script ran to its end")
+
+
+def test_template_type_follows_the_file_where_it_must():
+    from fcgrasp import load_config
+    from fcgrasp.batch import object_config
+
+    cfg = load_config(packaged_config_path("gallery/i.yaml"))  # mesh-section, origin, normal
+    mesh = object_config(cfg, "/d/part.stl", "/o/part.mcap")
+    assert mesh["object"] == {**cfg["object"], "file": "/d/part.stl"}
+    assert mesh["log"]["output"] == "/o/part.mcap" and mesh["name"] == "gallery-i-part"
+    svg = object_config({**cfg, "object": {**cfg["object"], "scale": 0.5}}, "/d/k.svg", "/o/k")
+    assert svg["object"] == {"type": "vector", "file": "/d/k.svg", "scale": 0.5}
+    csv = object_config(cfg, "/d/p.csv", "/o/p")["object"]
+    assert csv == {"type": "polygon", "file": "/d/p.csv"}
+    sil = {**cfg, "object": {"type": "mesh-silhouette", "file": "x.obj", "normal": [0, 1, 0]}}
+    assert object_config(sil, "/d/a.ply", "/o/a")["object"] == {
+        "type": "mesh-silhouette",
+        "file": "/d/a.ply",
+        "normal": [0, 1, 0],
+    }

@@ -1,9 +1,10 @@
 """The objects of a batch: file patterns matched, and one pipeline config per file.
 
 The config's ``object:`` section is a template: its ``file`` is replaced by each matched
-file. When the template's type is one of the built-in file sources, the type follows the
-file's extension (a mesh goes to ``mesh-section``, SVG/DXF to ``vector``, CSV to
-``polygon``); the template's other options carry over where that type accepts them. Any
+file. When the template's type is one of the built-in file sources and does not read the
+file's extension, the type follows the extension (a mesh goes to ``mesh-section``, SVG/DXF
+to ``vector``, CSV to ``polygon``) and the template's other options carry over where that
+type accepts them; a ``mesh-silhouette`` template keeps its type for every mesh. Any
 other type (a plugin's) keeps the template as it is, with only ``file`` replaced.
 """
 
@@ -22,14 +23,22 @@ from ..config import resolve_config
 from ..errors import ConfigError
 from ..plugins import lookup
 
-__all__ = ["FILE_TYPES", "match_objects", "object_config", "log_name"]
+__all__ = ["FILE_TYPES", "READS", "match_objects", "object_config", "log_name"]
 
-# file extension -> the built-in shape source that reads it
+MESH_EXTENSIONS = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
+# file extension -> the built-in shape source a batch gives it by default
 FILE_TYPES: dict[str, str] = {
-    **dict.fromkeys((".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf"), "mesh-section"),
+    **dict.fromkeys(MESH_EXTENSIONS, "mesh-section"),
     ".svg": "vector",
     ".dxf": "vector",
     ".csv": "polygon",
+}
+# built-in file sources -> the extensions each reads (a template of one keeps its type for them)
+READS: dict[str, frozenset[str]] = {
+    "mesh-section": frozenset(MESH_EXTENSIONS),
+    "mesh-silhouette": frozenset(MESH_EXTENSIONS),
+    "vector": frozenset((".svg", ".dxf")),
+    "polygon": frozenset((".csv",)),
 }
 
 
@@ -70,9 +79,10 @@ def _accepted(shape_type: str) -> set[str] | None:
 def object_section(template: Mapping[str, Any], file: str, source: str) -> dict[str, Any]:
     """The ``object:`` section for ``file`` from the template (see the module docstring)."""
     ttype = template.get("type")
-    builtin = set(FILE_TYPES.values())
+    builtin = set(READS)
+    ext = Path(file).suffix.lower()
     if ttype in builtin:
-        otype = FILE_TYPES.get(Path(file).suffix.lower(), ttype)
+        otype = ttype if ext in READS[ttype] else FILE_TYPES.get(ext, ttype)
     else:
         otype = ttype
         accepted = _accepted(ttype)
