@@ -20,6 +20,8 @@ __all__ = [
     "rank_grasps",
     "top_k",
     "call_with_options",
+    "metric_context",
+    "METRIC_CONTEXT",
 ]
 
 DEFAULT_ENUMERATOR = "findfg"
@@ -130,6 +132,7 @@ def rank_grasps(
     for name, weight in weights.items():
         impl = lookup("metrics", name, "rank.metric").impl
         opts = dict((options or {}).get(name, {}))
+        opts.update(metric_context(impl, name, fans, grasps, opts))
         s = np.asarray(
             call_with_options(impl, f"rank.options.{name}", name, fans, grasps.triples, **opts),
             dtype=np.float64,
@@ -138,6 +141,29 @@ def rank_grasps(
             raise TypeError(f"metric {name!r} returned shape {s.shape}, expected ({len(grasps)},)")
         total += float(weight) * s
     return grasps.replace(scores=total)
+
+
+# Keyword parameters a metric may declare to receive more than (fans, triples): the whole
+# grasp set being ranked, and the contacts (``fans.contacts``). Not config options.
+METRIC_CONTEXT = ("grasps", "contacts")
+
+
+def metric_context(
+    impl: Callable[..., Any], name: str, fans: Fans, grasps: Grasps, options: Mapping[str, Any]
+) -> dict[str, Any]:
+    """The context keywords ``impl`` declares (METRIC_CONTEXT), to pass beside its options."""
+    for key in METRIC_CONTEXT:
+        if key in options:
+            raise ConfigError(
+                f"rank.options.{name}.{key}: not an option; the ranking passes it to the metric"
+            )
+    params = inspect.signature(impl).parameters
+    ctx: dict[str, Any] = {}
+    if "grasps" in params:
+        ctx["grasps"] = grasps
+    if "contacts" in params:
+        ctx["contacts"] = fans.contacts
+    return ctx
 
 
 def top_k(scores: np.ndarray, k: int) -> np.ndarray:

@@ -83,6 +83,18 @@ def register_metrics(register: Any) -> None:
 
     ``metric(fans, triples, **options) -> np.ndarray``: (K,) float64 scores, higher is
     better, for the (K, 3) triples. Used by :func:`fcgrasp.rank_grasps`.
+
+    A metric that needs more than the triples it scores declares it with keyword
+    parameters of these names (``fcgrasp.api.METRIC_CONTEXT``), which the ranking fills in
+    and which are never config options:
+
+    * ``grasps``: the :class:`fcgrasp.Grasps` being ranked, i.e. the complete enumerated
+      force-closure set (its ``triples`` are the ``triples`` argument); e.g. ``icr``.
+    * ``contacts``: ``fans.contacts`` (None for fans built from raw wrenches).
+
+    Metrics without these parameters are called exactly as before. A metric called
+    directly (not through the ranking) gets its defaults, so give them a fallback (``icr``
+    enumerates the set itself when ``grasps`` is None).
     """
 
 

@@ -284,6 +284,16 @@ class PolygonShape(Shape):
     def perimeter(self) -> float:
         return float(self._cum[-1])
 
+    def loop_lengths(self) -> np.ndarray:
+        sizes = np.array([len(v) for v in self._vertex_loops])
+        ends = np.cumsum(sizes)
+        return self._cum[ends] - self._cum[ends - sizes]
+
+    def edge_loops(self) -> np.ndarray:
+        """Index (E,) int64 of the loop of each edge (edge e starts at vertex e)."""
+        sizes = [len(v) for v in self._vertex_loops]
+        return np.repeat(np.arange(len(sizes)), sizes).astype(np.int64)
+
     def edge_at(self, s: np.ndarray) -> np.ndarray:
         """Index (m,) of the edge holding arc length s (m,) (half-open [start, end))."""
         s = np.mod(np.asarray(s, dtype=np.float64), self.perimeter)
@@ -320,8 +330,8 @@ class PolygonShape(Shape):
         return bool(np.all(v == np.round(v)) and np.all(np.abs(v) < 2.0**52))
 
     def lattice_contacts(
-        self, corners: str = "none", step: int = 1
-    ) -> tuple[np.ndarray, np.ndarray]:
+        self, corners: str = "none", step: int = 1, return_loops: bool = False
+    ) -> tuple[np.ndarray, ...]:
         """Integer contacts along the edges of an integer polygon, in boundary order.
 
         Every ``step``-th lattice point strictly inside an edge gets the edge's primitive
@@ -329,7 +339,8 @@ class PolygonShape(Shape):
         its components). corners="bisector" adds each vertex with the bisector of its two
         edge normals: an integer vector when both primitive normals have the same length
         (then their sum bisects exactly), else the float unit bisector.
-        Returns float64 points (m, 2) and normals (m, 2) holding integer values.
+        Returns float64 points (m, 2) and normals (m, 2) holding integer values, and with
+        ``return_loops`` the loop index (m,) int64 of each contact.
         """
         if corners not in CORNER_POLICIES:
             want = ", ".join(CORNER_POLICIES)
@@ -357,6 +368,8 @@ class PolygonShape(Shape):
         if with_corner:
             at = np.nonzero(t == 0)[0]
             nrm[at] = self._corner_normals(prim)[e[at]]
+        if return_loops:
+            return pts, nrm, self.edge_loops()[e]
         return pts, nrm
 
     def _corner_normals(self, prim: np.ndarray) -> np.ndarray:

@@ -67,6 +67,9 @@ _PB_MESSAGES: dict[str, list[tuple[str, int, int, bool, str | None]]] = {
         ("has_outline", 4, _F.TYPE_BOOL, False, None),
         ("outline", 5, _F.TYPE_MESSAGE, True, "Polyline"),
         ("meta_json", 6, _F.TYPE_STRING, False, None),
+        ("has_loops", 7, _F.TYPE_BOOL, False, None),
+        ("loop", 8, _F.TYPE_UINT32, True, None),
+        ("order", 9, _F.TYPE_UINT32, True, None),
     ],
     "Fans": [
         ("count", 1, _F.TYPE_UINT32, False, None),
@@ -323,7 +326,11 @@ class RunLogWriter:
             normals=c.normals.ravel().tolist(),
             has_outline=c.outline is not None,
             meta_json=json.dumps(jsonable(c.meta)),
+            has_loops=c.loop is not None,
         )
+        if c.loop is not None:
+            msg.loop.extend(c.loop.tolist())
+            msg.order.extend(c.order.tolist())
         msg.outline.extend(_polyline(lp) for lp in c.outline or ())
         self._write("/fcgrasp/contacts", msg)
 
@@ -631,6 +638,8 @@ def read_run_log(path: str | Path) -> RunLog:
             np.array(contacts_msg.normals, dtype=np.float64).reshape(-1, 2),
             outline=_loops(contacts_msg.outline) if contacts_msg.has_outline else None,
             meta=json.loads(contacts_msg.meta_json or "{}"),
+            loop=np.array(contacts_msg.loop, dtype=np.int64) if contacts_msg.has_loops else None,
+            order=np.array(contacts_msg.order, dtype=np.int64) if contacts_msg.has_loops else None,
         )
     fans = None
     if fans_msg is not None:

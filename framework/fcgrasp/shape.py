@@ -31,6 +31,17 @@ class Shape:
         """Points (m, 2) and unit inward normals (m, 2) at arc lengths s (m,) in [0, perimeter)."""
         raise NotImplementedError
 
+    def loop_lengths(self) -> np.ndarray:
+        """Arc length (L,) of each loop in arc-length order (outer boundary first); they sum
+        to :attr:`perimeter`. The default is one loop."""
+        return np.array([self.perimeter])
+
+    def loop_at(self, s: np.ndarray) -> np.ndarray:
+        """Index (m,) int64 of the loop holding each arc length s (m,) in [0, perimeter)."""
+        ends = np.cumsum(self.loop_lengths())
+        s = np.mod(np.asarray(s, dtype=np.float64), self.perimeter)
+        return np.minimum(np.searchsorted(ends, s, side="right"), len(ends) - 1).astype(np.int64)
+
     def corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Where the boundary has no normal: arc lengths (c,), points (c, 2) and unit bisector
         inward normals (c, 2) of its corners, sorted by arc length; a loop's closing corner

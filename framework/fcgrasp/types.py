@@ -94,12 +94,19 @@ class Contacts:
     outline: optional tuple of (m, 2) float64 closed polylines for display and for
              object-relative metrics; the first loop is the outer boundary, the rest holes.
     meta:    free-form description of the source (object name, sampler, ...).
+    loop:    optional (n,) int64: the boundary loop each contact lies on (0 the outer
+             boundary, then the holes, as in ``outline``).
+    order:   optional (n,) int64: each contact's position along its loop, 0..m-1 over the m
+             contacts of that loop, in the loop's direction (material on the left); the last
+             and the first are neighbours. Given together with ``loop`` or not at all.
     """
 
     points: np.ndarray
     normals: np.ndarray
     outline: tuple[np.ndarray, ...] | None = None
     meta: Mapping[str, Any] = field(default_factory=dict)
+    loop: np.ndarray | None = None
+    order: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         pts = _frozen(self.points, np.float64, "points", (2,))
@@ -119,9 +126,43 @@ class Contacts:
                 _check_finite(loop, f"outline[{k}]")
             object.__setattr__(self, "outline", loops)
         object.__setattr__(self, "meta", MappingProxyType(dict(self.meta)))
+        if (self.loop is None) != (self.order is None):
+            raise InputError("loop and order: give both (each contact's loop and position) or none")
+        if self.loop is not None:
+            lp, od = _loop_order(self.loop, self.order, len(pts))
+            object.__setattr__(self, "loop", lp)
+            object.__setattr__(self, "order", od)
 
     def __len__(self) -> int:
         return int(self.points.shape[0])
+
+
+def _loop_order(loop: Any, order: Any, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Validated read-only loop and order arrays: within each loop, order is 0..m-1."""
+    out = []
+    for name, a in (("loop", loop), ("order", order)):
+        arr = np.asarray(a)
+        if arr.shape != (n,) or (n and not np.issubdtype(arr.dtype, np.integer)):
+            raise InputError(f"{name}: expected ({n},) integers, got {arr.dtype} {arr.shape}")
+        arr = np.array(arr, dtype=np.int64, copy=True)
+        if n and arr.min() < 0:
+            raise InputError(f"{name}[{int(np.argmin(arr))}] is negative")
+        arr.setflags(write=False)
+        out.append(arr)
+    lp, od = out
+    if n:
+        key = np.lexsort((od, lp))
+        sl, so = lp[key], od[key]
+        first = np.r_[True, sl[1:] != sl[:-1]]
+        start = np.maximum.accumulate(np.where(first, np.arange(n), 0))
+        bad = so != np.arange(n) - start
+        if bad.any():
+            i = int(key[np.argmax(bad)])
+            raise InputError(
+                f"order[{i}] = {int(od[i])}: the orders of loop {int(lp[i])}'s contacts must be "
+                "0, 1, ..., m-1, each once"
+            )
+    return lp, od
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,11 @@
 """Contact samplers over a Shape's boundary: ``uniform``, ``random`` and ``lattice``.
 
 Every sampler returns contacts in boundary order (arc length over the loops, outer
-boundary first) with inward normals. A shape's corners (``Shape.corners()``, e.g. polygon
-vertices) have no normal: a contact never lands on one unless ``corners: bisector`` asks
-for the bisector of the two edge normals there.
+boundary first) with inward normals, each with its loop and its position along that loop
+(``Contacts.loop``, ``Contacts.order``: the neighbourhoods of the ``icr`` metric). A
+shape's corners (``Shape.corners()``, e.g. polygon vertices) have no normal: a contact
+never lands on one unless ``corners: bisector`` asks for the bisector of the two edge
+normals there.
 """
 
 from __future__ import annotations
@@ -33,15 +35,45 @@ def _check_corners(corners: str) -> None:
         )
 
 
-def _contacts(shape: Shape, pts: np.ndarray, nrm: np.ndarray, meta: dict) -> Contacts:
-    """Contacts after checking that the points are distinct (the count fits the boundary)."""
+def loop_order(loop: np.ndarray, position: np.ndarray | None = None) -> np.ndarray:
+    """Position (n,) of each contact along its loop: the rank of ``position`` (default: the
+    contact index, for contacts in boundary order) among the contacts of the same loop."""
+    loop = np.asarray(loop, dtype=np.int64)
+    n = len(loop)
+    pos = np.arange(n) if position is None else np.asarray(position)
+    key = np.lexsort((pos, loop))
+    sl = loop[key]
+    first = np.r_[True, sl[1:] != sl[:-1]] if n else np.zeros(0, dtype=bool)
+    idx = np.arange(n)
+    order = np.empty(n, dtype=np.int64)
+    order[key] = idx - np.maximum.accumulate(np.where(first, idx, 0))
+    return order
+
+
+def _contacts(
+    shape: Shape,
+    pts: np.ndarray,
+    nrm: np.ndarray,
+    meta: dict,
+    loop: np.ndarray,
+    position: np.ndarray | None = None,
+) -> Contacts:
+    """Contacts after checking that the points are distinct (the count fits the boundary),
+    with each contact's loop and its position along it."""
     uniq = len(np.unique(pts, axis=0)) if len(pts) else 0
     if uniq < len(pts):
         raise InputError(
             f"contacts.count: {len(pts)} contacts do not fit on object {shape.name!r} as "
             f"distinct points (only {uniq} are distinct): use a smaller count"
         )
-    return Contacts(pts, nrm, outline=shape.loops(), meta={"object": shape.name, **meta})
+    return Contacts(
+        pts,
+        nrm,
+        outline=shape.loops(),
+        meta={"object": shape.name, **meta},
+        loop=loop,
+        order=loop_order(loop, position),
+    )
 
 
 def sample_arclength(shape: Shape, s: np.ndarray, corners: str, sampler: str) -> tuple:
@@ -93,7 +125,8 @@ def uniform(
     s = (np.arange(count) + float(offset)) * step
     pts, nrm = sample_arclength(shape, s, corners, "uniform")
     meta = {"sampler": "uniform", "count": count, "offset": offset, "corners": corners}
-    return _contacts(shape, pts, nrm, meta)
+    meta["spacing"] = step  # arc length between neighbours along a loop (see docs/ranking.md)
+    return _contacts(shape, pts, nrm, meta, shape.loop_at(s), np.mod(s, shape.perimeter))
 
 
 def random(shape: Shape, count: int, seed: int | None = 0, corners: str = "none") -> Contacts:
@@ -103,7 +136,8 @@ def random(shape: Shape, count: int, seed: int | None = 0, corners: str = "none"
     rng = np.random.default_rng(seed)
     s = np.sort(rng.uniform(0.0, shape.perimeter, count))
     pts, nrm = sample_arclength(shape, s, corners, "random")
-    return _contacts(shape, pts, nrm, {"sampler": "random", "count": count, "seed": seed})
+    meta = {"sampler": "random", "count": count, "seed": seed}
+    return _contacts(shape, pts, nrm, meta, shape.loop_at(s))
 
 
 def lattice(
@@ -123,7 +157,7 @@ def lattice(
             f"contacts.sampler: lattice needs a polygon with integer vertices; object "
             f"{shape.name!r} is not a polygon (use uniform or random)"
         )
-    pts, nrm = shape.lattice_contacts(corners, step)
+    pts, nrm, loop = shape.lattice_contacts(corners, step, return_loops=True)
     m = len(pts)
     if count > m:
         raise InputError(
@@ -132,7 +166,7 @@ def lattice(
         )
     keep = (np.arange(count, dtype=np.int64) * m) // count
     meta = {"sampler": "lattice", "count": count, "corners": corners, "step": step}
-    return _contacts(shape, pts[keep], nrm[keep], meta)
+    return _contacts(shape, pts[keep], nrm[keep], meta, loop[keep])
 
 
 @hookimpl
