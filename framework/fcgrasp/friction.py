@@ -42,6 +42,7 @@ HALF_PI = np.pi / 2
 # as much rounding as friction.
 _CLUSTER = 1e-13
 _FLOOR = 1e-2
+_TINY_ANGLE = 1e-6  # below: alpha* refined by bisection with the oracle
 _CHUNK = 1 << 15  # triples per block: bounds the (K, 24) work arrays
 # The binary cubic is rotated by one of these angles so that its leading coefficient (its
 # value in the direction pi/2 + theta) is far from zero: a non-zero binary cubic vanishes in
@@ -236,7 +237,24 @@ def _search(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
             ok[test] = closure_at(points[ta], normals[ta], sample[test])
         hi[act[ok]] = mid[ok]
         lo[act[~ok]] = mid[~ok] + 1
-    return cand[rows, lo]
+    out = cand[rows, lo]
+    # Tiny alpha* (near-antipodal float contacts): the float candidates are only good to
+    # about 1e-16 rad there, so bisect between the samples either side with the oracle.
+    tiny = np.flatnonzero((out > 0) & (out < _TINY_ANGLE))
+    if len(tiny):
+        k = lo[tiny]
+        up = 0.5 * (cand[tiny, k] + right[tiny, k])
+        prev = np.maximum(k - 1, 0)
+        down = np.where(k > 0, 0.5 * (cand[tiny, prev] + right[tiny, prev]), 0.0)
+        p, nrm = points[tiny], normals[tiny]
+        for _ in range(80):
+            if not np.any(up - down > 1e-12 * up):
+                break
+            mid = 0.5 * (up + down)
+            ok = closure_at(p, nrm, mid)
+            up, down = np.where(ok, mid, up), np.where(ok, down, mid)
+        out[tiny] = up
+    return out
 
 
 def critical_friction(contacts: Contacts | Any, triples: Any) -> np.ndarray:
