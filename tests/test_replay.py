@@ -11,6 +11,7 @@ from pathlib import Path
 import fcgrasp
 import numpy as np
 import pytest
+from fcgrasp import rank_grasps
 from fcgrasp.cli import main
 from fcgrasp.pipeline import STAGES
 from fcgrasp.replay import hull_triangles
@@ -61,8 +62,8 @@ def test_replay_saves_verified_rrd_with_expected_entities(logged, tmp_path, caps
     n, g = len(result.contacts), result.grasps
     k = min(100, len(g))
     assert len(t["/object/contacts"]["Points2D:positions"][0]) == n
-    assert len(t["/object/normals"]["Arrows2D:vectors"][0]) == n
-    assert len(t["/object/cones"]["LineStrips2D:strips"][0]) == n
+    assert len(t["/object/all/normals"]["Arrows2D:vectors"][0]) == n
+    assert len(t["/object/all/cones"]["LineStrips2D:strips"][0]) == n
     assert len(t["/object/outline"]["LineStrips2D:strips"][0]) == len(result.contacts.outline)
     assert len(t["/wrench_space/fans"]["Mesh3D:triangle_indices"][0]) == n
     assert len(t["/wrench_space/fan_edges"]["LineStrips3D:strips"][0]) == n
@@ -79,9 +80,19 @@ def test_replay_saves_verified_rrd_with_expected_entities(logged, tmp_path, caps
     assert np.array_equal(scores, np.sort(g.scores)[::-1][:k])
     (hist,) = t["/plots/score_histogram"]["BarChart:values"][0]  # a tensor
     assert sum(hist["buffer"]) == len(g)
-    (timings,) = t["/plots/stage_timings"]["BarChart:values"][0]
-    assert timings["shape"] == [len(STAGES)]
-    assert f"K = {len(g)}" in t["/summary"]["TextDocument:text"][0][0]
+    bars = t["/plots/stage_timings"]["Boxes2D:labels"][0]
+    assert [b.split(":")[0] for b in bars] == list(STAGES)  # labelled by stage name
+    summary = t["/summary"]["TextDocument:text"][0][0]
+    assert f"K = {len(g)}" in summary
+    # the selected grasp's robustness: its margin in the summary, its regions on the outline
+    best_row = result.top[0]
+    margin = rank_grasps(result.fans, g, "friction-margin").scores[best_row]
+    assert f"friction margin {np.degrees(margin):.4f} deg" in summary
+    icr = rank_grasps(result.fans, g, "icr").scores[g.triples.tolist().index(best.tolist())]
+    assert f"independent contact regions: {int(icr)} contact steps" in summary
+    regions = t["/object/grasp/regions"]
+    assert regions["rank"] == list(range(k)) and len(regions["LineStrips2D:strips"][0]) == 3
+    assert [len(s) for s in regions["LineStrips2D:strips"][0]] == [2 * int(icr) + 1] * 3
     doc = (Path(__file__).parents[1] / "docs" / "replay.md").read_text()
     for entity in t:
         if not entity.startswith("/__"):

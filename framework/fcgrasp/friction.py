@@ -30,7 +30,7 @@ import numpy as np
 
 from .closure import positively_spans
 from .errors import InputError
-from .types import Contacts
+from .types import Contacts, Friction
 
 __all__ = ["critical_friction", "friction_angle", "candidate_angles"]
 
@@ -70,9 +70,13 @@ def _rotation_matrices() -> np.ndarray:
 _ROT = _rotation_matrices()
 
 
-def friction_angle(mu: float) -> float:
-    """The Coulomb half-angle (radians) of friction coefficient ``mu = tan(alpha)``."""
-    return float(np.arctan(mu))
+def friction_angle(friction: Friction | float | str) -> float:
+    """The Coulomb half-angle alpha (radians) of a friction spec: atan(mu), or atan2(p, q)
+    for an exact "p/q"."""
+    f = Friction.parse(friction)
+    if f.ratio is not None:
+        return float(np.arctan2(f.ratio.numerator, f.ratio.denominator))
+    return float(np.arctan(f.mu))
 
 
 def _frame(points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

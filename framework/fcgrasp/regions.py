@@ -23,7 +23,13 @@ import numpy as np
 from .errors import InputError
 from .types import Contacts
 
-__all__ = ["contact_regions", "region_windows", "loop_neighbours", "MAX_DENSE_CONTACTS"]
+__all__ = [
+    "contact_regions",
+    "region_windows",
+    "windows_of",
+    "loop_neighbours",
+    "MAX_DENSE_CONTACTS",
+]
 
 MAX_DENSE_CONTACTS = 1024  # building the grid takes n^3 bytes (1 GiB at this n)
 
@@ -69,6 +75,34 @@ def region_windows(contacts: Contacts, triple: np.ndarray, r: int) -> list[np.nd
         _, first = np.unique(seq, return_index=True)  # a short loop: each contact once
         out.append(np.asarray(seq, dtype=np.int64)[np.sort(first)])
     return out
+
+
+def windows_of(
+    contacts: Contacts, triples: np.ndarray, radii: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The windows of many grasps at once: grasp g's three windows at radius radii[g]
+    (negative: 0), as flat contact indices (each window in loop order, as
+    :func:`region_windows`) and the (3 K,) window sizes."""
+    c = _require_loops(contacts)
+    n = len(c)
+    key = np.lexsort((c.order, c.loop))
+    lp = c.loop[key]
+    first = np.r_[True, lp[1:] != lp[:-1]]
+    seg = np.cumsum(first) - 1
+    start = np.flatnonzero(first)[seg]  # canonical start of each canonical contact's loop
+    size = np.bincount(seg)[seg]
+    label = np.empty(n, dtype=np.int64)
+    label[key] = np.arange(n)
+    f = label[np.asarray(triples, dtype=np.int64).reshape(-1, 3)].ravel()  # (3K,) canonical
+    r = np.repeat(np.maximum(np.asarray(radii, dtype=np.int64), 0), 3)
+    lo = -r
+    hi = np.minimum(r, size[f] - 1 - r)  # a window never holds a contact twice
+    sizes = hi - lo + 1
+    offs = np.arange(int(sizes.sum())) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    owner = np.repeat(np.arange(len(f)), sizes)
+    pos = f[owner] - start[f[owner]] + lo[owner] + offs
+    canon = start[f[owner]] + pos % size[f[owner]]
+    return key[canon], sizes
 
 
 def _erode_rows(x: np.ndarray, axis: int, segments: list[tuple[int, int]]) -> None:

@@ -3,12 +3,16 @@
 The log is read completely first (:func:`fcgrasp.runlog.read_run_log`), so a bad file is an
 error before anything is written or spawned. Entities (see ``docs/replay.md``):
 
-    /object/{outline,contacts,normals,cones}       static 2-D scene
+    /object/{outline,contacts}                      static 2-D scene
+    /object/all/{normals,cones}                     every contact's normal and cone (hidden;
+                                                    toggle it in the blueprint panel)
     /object/grasp/{triangle,contacts,cones}         selected grasp, on the ``rank`` timeline
+    /object/grasp/regions{,/contacts}               its independent contact regions
     /wrench_space/{axes,fans,fan_edges}             static 3-D wrench space (unit edges)
     /wrench_space/grasp/{wrenches,hull}             selected grasp, on the ``rank`` timeline
     /plots/score_by_rank                            score of the grasp at each rank
-    /plots/score_histogram, /plots/stage_timings    bar charts
+    /plots/score_histogram                          bar chart
+    /plots/stage_timings                            labelled bars (ms per stage)
     /summary, /log                                  text
 
 Geometry here is display only: no force-closure decision is made from it.
@@ -29,13 +33,16 @@ import numpy as np
 
 from .api import top_k
 from .errors import FcgraspError, InputError
+from .friction import critical_friction, friction_angle
 from .pipeline import STAGES
+from .regions import MAX_DENSE_CONTACTS, contact_regions, windows_of
 from .runlog import RunLog, read_run_log
 
 __all__ = ["replay", "ranked_rows", "blueprint", "log_to_rerun", "DEFAULT_RANKED"]
 
 DEFAULT_RANKED = 100  # grasps put on the rank timeline unless told otherwise
 _GREY, _BLUE, _ORANGE, _RED = (160, 160, 160), (70, 130, 230), (255, 150, 40), (230, 60, 60)
+_GREEN = (40, 190, 90)
 _TRIANGLES = np.array(list(itertools.combinations(range(6), 3)), dtype=np.int64)  # (20, 3)
 
 
@@ -86,14 +93,20 @@ def blueprint(with_log: bool = True) -> Any:
     plots = [
         rrb.TimeSeriesView(name="Score by rank", origin="/plots/score_by_rank"),
         rrb.BarChartView(name="Score distribution", origin="/plots/score_histogram"),
-        rrb.BarChartView(name="Stage timings (ms, in run order)", origin="/plots/stage_timings"),
+        rrb.Spatial2DView(name="Stage timings (ms, in run order)", origin="/plots/stage_timings"),
     ]
     if with_log:
         plots.append(rrb.TextLogView(name="Log", origin="/log"))
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.Spatial2DView(name="Object, contacts, friction cones", origin="/object"),
+                rrb.Spatial2DView(
+                    name="Object, contacts, selected grasp",
+                    origin="/object",
+                    # every contact's cone drowns the selected grasp's at n = 200: hidden,
+                    # one click in the blueprint panel shows them
+                    overrides={"/object/all": rrb.EntityBehavior(visible=False)},
+                ),
                 rrb.TextDocumentView(name="Run summary", origin="/summary"),
                 row_shares=[3, 2],
             ),
@@ -113,7 +126,43 @@ def blueprint(with_log: bool = True) -> Any:
     )
 
 
-def _summary_text(log: RunLog, ranked: np.ndarray) -> str:
+def robust_of_ranked(log: RunLog, ranked: np.ndarray) -> dict[str, Any]:
+    """Critical friction, friction margin and icr of the ranked grasps, from the log.
+
+    Returns ``alpha`` (the fans' friction angle or None), ``alpha_star``, ``margin`` (m,)
+    radians (None without contacts), ``icr`` (m,) int64 or None, ``max_steps`` and
+    ``notes``: why a value is missing (no loops in an older log, a partial grasp set, ...).
+    """
+    c, f, g = log.contacts, log.fans, log.grasps
+    out: dict[str, Any] = {"alpha": None, "alpha_star": None, "margin": None, "icr": None}
+    opts = ((log.config.get("rank") or {}).get("options") or {}).get("icr") or {}
+    steps = opts.get("max_steps", 16)
+    out["max_steps"] = steps if isinstance(steps, int) and not isinstance(steps, bool) else 16
+    out["notes"] = []
+    if c is None or g is None or len(ranked) == 0:
+        return out
+    t = g.triples[ranked]
+    out["alpha_star"] = critical_friction(c, t)
+    if f is not None and f.friction is not None:
+        out["alpha"] = friction_angle(f.friction)
+        out["margin"] = out["alpha"] - out["alpha_star"]
+    unique = g.stats.get("unique") if g.stats else None
+    if c.loop is None:
+        out["notes"].append("icr: the log's contacts carry no loops (an older log)")
+    elif len(c) > MAX_DENSE_CONTACTS:
+        out["notes"].append(f"icr: n > {MAX_DENSE_CONTACTS} contacts, not computed")
+    elif isinstance(unique, int) and unique > len(g):
+        out["notes"].append("icr: the log holds only the top grasps, not the whole set")
+    else:
+        out["icr"] = contact_regions(c, g.triples, t, out["max_steps"])
+    return out
+
+
+def _deg(x: float) -> str:
+    return f"{np.degrees(x):.4f}"
+
+
+def _summary_text(log: RunLog, ranked: np.ndarray, robust: dict[str, Any] | None = None) -> str:
     g = log.grasps
     n = 0 if log.contacts is None else len(log.contacts)
     friction = "?" if log.fans is None or log.fans.friction is None else log.fans.friction.text
@@ -132,12 +181,47 @@ def _summary_text(log: RunLog, ranked: np.ndarray) -> str:
         "| --- | ---: |",
         *(f"| {s} | {t * 1e3:.2f} |" for s, t in log.timings.items()),
     ]
+    rb = robust or {}
+    margin, icr, astar = rb.get("margin"), rb.get("icr"), rb.get("alpha_star")
     if g is not None and len(ranked):
-        lines += ["", "| rank | i | j | k | score |", "| ---: | ---: | ---: | ---: | ---: |"]
+        i, j, k = g.triples[ranked[0]]
+        best = [f"- selected grasp (rank 0): ({i}, {j}, {k})"]
+        if margin is not None:
+            best.append(
+                f"  - friction margin {_deg(margin[0])} deg: critical friction "
+                f"{_deg(astar[0])} deg of the fans' {_deg(rb['alpha'])} deg"
+            )
+        elif astar is not None:
+            best.append(f"  - critical friction {_deg(astar[0])} deg")
+        if icr is not None:
+            spacing = log.contacts.meta.get("spacing") if log.contacts is not None else None
+            arc = (
+                f" (arc length {icr[0] * spacing:.6g})"
+                if isinstance(spacing, int | float) and icr[0] >= 0
+                else ""
+            )
+            best.append(
+                f"  - independent contact regions: {icr[0]} contact steps per finger{arc}, "
+                f"cap {rb['max_steps']}"
+            )
+        best += [f"  - {note}" for note in rb.get("notes", [])]
+        lines += ["", *best]
+        head = "| rank | i | j | k | score |"
+        rule = "| ---: | ---: | ---: | ---: | ---: |"
+        if margin is not None:
+            head, rule = head + " margin deg |", rule + " ---: |"
+        if icr is not None:
+            head, rule = head + " icr |", rule + " ---: |"
+        lines += ["", head, rule]
         for r, row in enumerate(ranked[:10]):
             i, j, k = g.triples[row]
             s = "" if g.scores is None else f"{g.scores[row]:.6g}"
-            lines.append(f"| {r} | {i} | {j} | {k} | {s} |")
+            line = f"| {r} | {i} | {j} | {k} | {s} |"
+            if margin is not None:
+                line += f" {_deg(margin[r])} |"
+            if icr is not None:
+                line += f" {icr[r]} |"
+            lines.append(line)
     return "\n".join(lines)
 
 
@@ -174,7 +258,7 @@ def log_to_rerun(rec: Any, log: RunLog, ranked: np.ndarray) -> dict[str, int]:
             static=True,
         )
         rec.log(
-            "/object/normals",
+            "/object/all/normals",
             rr.Arrows2D(
                 origins=c.points, vectors=arrow * _unit(c.normals), colors=_BLUE, radii=radius / 3
             ),
@@ -185,7 +269,7 @@ def log_to_rerun(rec: Any, log: RunLog, ranked: np.ndarray) -> dict[str, int]:
         cone_dirs = _unit(f.wrenches[:, :, :2])  # (n, 2, 2) force directions of l and r
         if c is not None:
             rec.log(
-                "/object/cones",
+                "/object/all/cones",
                 rr.LineStrips2D(
                     _cone_strips(c.points, cone_dirs, arrow), colors=_ORANGE, radii=radius / 3
                 ),
@@ -226,25 +310,45 @@ def log_to_rerun(rec: Any, log: RunLog, ranked: np.ndarray) -> dict[str, int]:
                 static=True,
             )
             rec.log("/plots/score_by_rank", rr.SeriesLines(names="score"), static=True)
-        _send_ranked(rec, log, ranked, cone_dirs, arrow, radius)
+    robust = robust_of_ranked(log, ranked)
+    if g is not None and len(g):
+        _send_ranked(rec, log, ranked, cone_dirs, arrow, radius, robust)
         counts["ranked"] = len(ranked)
 
     rec.reset_time()
-    stage_ms = [log.timings.get(s, 0.0) * 1e3 for s in STAGES]
-    rec.log(
-        "/plots/stage_timings",
-        rr.BarChart(np.array(stage_ms), abscissa=np.arange(len(STAGES), dtype=np.float64)),
-        static=True,
-    )
+    _log_stage_timings(rec, log.timings)
     rec.log(
         "/summary",
-        rr.TextDocument(_summary_text(log, ranked), media_type="text/markdown"),
+        rr.TextDocument(_summary_text(log, ranked, robust), media_type="text/markdown"),
         static=True,
     )
     for level, message in log.messages:
         rec.log("/log", rr.TextLog(message, level=level.upper()))
     counts["log_messages"] = len(log.messages)
     return counts
+
+
+def _log_stage_timings(rec: Any, timings: dict[str, float]) -> None:
+    """Milliseconds per stage as horizontal bars, one row per stage in run order, each
+    labelled with the stage's name and time (a bar chart cannot label its bars)."""
+    import rerun as rr
+
+    names = [s for s in STAGES if s in timings] + [s for s in timings if s not in STAGES]
+    if not names:
+        return
+    ms = np.array([timings[s] * 1e3 for s in names])
+    width = 4.0 * ms / (ms.max() if ms.max() > 0 else 1.0)  # bars up to 4 rows long
+    rec.log(
+        "/plots/stage_timings",
+        rr.Boxes2D(
+            mins=np.stack([np.zeros(len(ms)), -np.arange(len(ms), dtype=float) - 0.4], 1),
+            sizes=np.stack([np.maximum(width, 0.02), np.full(len(ms), 0.8)], 1),
+            labels=[f"{s}: {t:.2f} ms" for s, t in zip(names, ms, strict=True)],
+            colors=_BLUE,
+            show_labels=True,
+        ),
+        static=True,
+    )
 
 
 def _send_ranked(
@@ -254,6 +358,7 @@ def _send_ranked(
     cone_dirs: np.ndarray | None,
     arrow: float,
     radius: float,
+    robust: dict[str, Any] | None = None,
 ) -> None:
     """The selected grasp at every rank, as columns on the ``rank`` timeline (one
     ``send_columns`` per entity, so even every grasp of a big run replays quickly)."""
@@ -276,8 +381,13 @@ def _send_ranked(
         return [_RED] * (k * m)
 
     scores = None if g.scores is None else g.scores[ranked]
+    rb = robust or {}
+    margin, icr = rb.get("margin"), rb.get("icr")
     labels = [
-        f"rank {r}: ({i}, {j}, {k})" + ("" if scores is None else f" score {scores[r]:.6g}")
+        f"rank {r}: ({i}, {j}, {k})"
+        + ("" if scores is None else f" score {scores[r]:.6g}")
+        + ("" if margin is None else f", margin {np.degrees(margin[r]):.3f} deg")
+        + ("" if icr is None else f", icr {icr[r]}")
         for r, (i, j, k) in enumerate(t.tolist())
     ]
     if c is not None:
@@ -300,6 +410,8 @@ def _send_ranked(
                 labels=[str(i) for i in t.ravel().tolist()],
             ).partition(each(3)),
         )
+        if icr is not None:
+            _send_regions(send, c, t, icr, radius)
         if cone_dirs is not None:
             strips = _cone_strips(p.reshape(-1, 2), cone_dirs[t.ravel()], 1.6 * arrow)
             send(
@@ -328,6 +440,32 @@ def _send_ranked(
         )
     if scores is not None:
         send("/plots/score_by_rank", rr.Scalars.columns(scalars=scores))
+
+
+def _send_regions(send: Any, c: Any, t: np.ndarray, icr: np.ndarray, radius: float) -> None:
+    """Each ranked grasp's three windows of radius icr: thick strips through the window
+    contacts along the outline, and the window contacts themselves."""
+    import rerun as rr
+
+    idx, sizes = windows_of(c, t, icr)
+    m = len(t)
+    pts = c.points[idx]
+    per_rank = sizes.reshape(m, 3).sum(axis=1)
+    send(
+        "/object/grasp/regions",
+        rr.LineStrips2D.columns(
+            strips=np.split(pts, np.cumsum(sizes)[:-1]),
+            colors=[_GREEN] * (3 * m),
+            radii=np.full(3 * m, 2.5 * radius),
+            labels=[f"icr {r}" for r in icr.tolist() for _ in range(3)],
+        ).partition(np.full(m, 3, dtype=np.int64)),
+    )
+    send(
+        "/object/grasp/regions/contacts",
+        rr.Points2D.columns(
+            positions=pts, colors=[_GREEN] * len(pts), radii=np.full(len(pts), 2.2 * radius)
+        ).partition(per_rank),
+    )
 
 
 def _cone_strips(points: np.ndarray, dirs: np.ndarray, length: float) -> np.ndarray:

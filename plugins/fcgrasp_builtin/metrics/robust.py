@@ -12,7 +12,7 @@ import numpy as np
 from fcgrasp import ConfigError, Contacts, Fans, Grasps, InputError, hookimpl
 from fcgrasp.api import enumerate_grasps
 from fcgrasp.closure import positively_spans
-from fcgrasp.friction import critical_friction
+from fcgrasp.friction import critical_friction, friction_angle
 from fcgrasp.regions import contact_regions
 
 from .wrench_space import TINY, contact_points
@@ -38,10 +38,7 @@ def fans_angle(fans: Fans) -> float:
     """The fans' friction half-angle (radians): atan(mu) of their friction, else half the
     angle between each fan's two edges, which must then be the same for every fan."""
     if fans.friction is not None:
-        if fans.friction.ratio is not None:
-            r = fans.friction.ratio
-            return float(np.arctan2(r.numerator, r.denominator))
-        return float(np.arctan(fans.friction.mu))
+        return friction_angle(fans.friction)
     f = fans.wrenches[:, :, :2]
     cross = f[:, 0, 0] * f[:, 1, 1] - f[:, 0, 1] * f[:, 1, 0]
     dot = (f[:, 0] * f[:, 1]).sum(axis=1)
