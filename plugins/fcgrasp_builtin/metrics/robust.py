@@ -51,16 +51,19 @@ def fans_angle(fans: Fans) -> float:
     return float(half[0]) if len(half) else 0.0
 
 
-def friction_margin(fans: Fans, triples: np.ndarray) -> np.ndarray:
+def friction_margin(fans: Fans, triples: np.ndarray, proven: bool = False) -> np.ndarray:
     """alpha - alpha*: the fans' friction angle minus each triple's critical friction angle.
 
     Gated by the exact oracle on the fans' own wrenches, so that it is > 0 exactly on the
     force-closure triples (at least TINY there, at most 0 elsewhere), whatever the rounding
-    of alpha* near alpha.
+    of alpha* near alpha. proven: every triple is known force closure (set by the host for
+    a proven grasp set), the oracle is skipped.
     """
     t = _triples(triples)
     alpha = fans_angle(fans)
     out = alpha - critical_friction(fans_contacts(fans), t)
+    if proven:
+        return np.maximum(out, TINY)
     for s in range(0, len(t), _CHUNK):
         part = t[s : s + _CHUNK]
         fc = positively_spans(fans.wrenches[part].reshape(len(part), 6, 3))
