@@ -6,6 +6,7 @@ Public API (stable)::
     grasps = fcgrasp.enumerate_grasps(fans)              # every force-closure triple
     ok = fcgrasp.test_grasps(fans, triples, "exact")     # single queries
     ranked = fcgrasp.rank_grasps(fans, grasps, "triangle-area")
+    alpha_star = fcgrasp.critical_friction(contacts, triples)  # least closing friction
     result = fcgrasp.run_pipeline(config, out="run.mcap")
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
 """
@@ -15,6 +16,7 @@ from __future__ import annotations
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
 from .errors import ConfigError, FcgraspError, InputError, PluginError
+from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
 from .runlog import read_run
@@ -29,6 +31,7 @@ __all__ = [
     "test_grasps",
     "rank_grasps",
     "top_k",
+    "critical_friction",
     "run_pipeline",
     "read_run",
     "load_config",
