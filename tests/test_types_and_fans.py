@@ -1,4 +1,4 @@
-"""Data types and fan construction (ALGORITHM.md section 1)."""
+"""Data types and fan construction (docs/algorithm.md section 1)."""
 
 from __future__ import annotations
 

@@ -55,7 +55,7 @@ def build_fans(
 ) -> Fans:
     """Contact wrench fans of contacts ``points`` (n, 2) with inward ``normals`` (n, 2).
 
-    friction: a float ``mu = tan(alpha)`` or an exact string ``"p/q"`` (ALGORITHM.md
+    friction: a float ``mu = tan(alpha)`` or an exact string ``"p/q"`` (docs/algorithm.md
     section 1). Returns :class:`Fans` with wrenches (n, 2, 3).
     """
     contacts = points if isinstance(points, Contacts) else Contacts(points, normals)

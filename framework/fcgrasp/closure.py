@@ -1,4 +1,4 @@
-"""The exact single-query force-closure test (ALGORITHM.md section 2): the oracle.
+"""The exact single-query force-closure test (docs/algorithm.md section 2): the oracle.
 
 A set S of wrenches positively spans R^3 iff some pair of S is independent and, for every
 pair a, b of S with a x b != 0, the values [a b c] over c in S take both a strictly

@@ -748,7 +748,7 @@ def sort_by_exact_key(
 
     The key of a point u (a row of ``table``, given as ``u % len(table)``) against a fixed
     vector f compares as ``sign(key(u) - key(v)) = flip * [f u v] * side[u] * side[v]``:
-    the FINDFG keys X (f = a2, flip = -1) and Y (f = a1, flip = +1) of ALGORITHM.md
+    the FINDFG keys X (f = a2, flip = -1) and Y (f = a1, flip = +1) of docs/algorithm.md
     section 3, with side the exact signs of ``[a1 a2 u]`` (nonzero).
     order: int64 point ids; each range ``order[starts[g]:ends[g]]`` is sorted (stably) by
     the exact key with fixed vector ``table[fixed[g]]``. Returns (sorted order, tie,

@@ -1,4 +1,4 @@
-"""The ``exact`` reference tester: ALGORITHM.md section 2, float filter + exact fallback."""
+"""The ``exact`` reference tester: docs/algorithm.md section 2, float filter + exact fallback."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The ``coulomb`` fan builder (ALGORITHM.md section 1)."""
+"""The ``coulomb`` fan builder (docs/algorithm.md section 1)."""
 
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ from fcgrasp import hookimpl
 from . import bm, gjk, liu, llc, lp, nsc, zw
 
 TESTERS = {
-    "nsc": (nsc.nsc, "force/torque decomposition (ALGORITHM.md section 2), vectorised float"),
+    "nsc": (nsc.nsc, "force/torque decomposition (docs/algorithm.md section 2), vectorised float"),
     "bm": (bm.bm, "convex hull by Qhull (scipy), origin strictly inside every facet"),
     "llc": (llc.llc, "Li-Liu-Cai 2003 planar force-focus condition, vectorised float"),
     "gjk": (gjk.gjk, "GJK distance origin-to-hull, penetration depth on the boundary"),

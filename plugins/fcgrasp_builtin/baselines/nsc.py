@@ -1,7 +1,7 @@
-"""``nsc``: force/torque decomposition test (ALGORITHM.md section 2), vectorised, in float.
+"""``nsc``: force/torque decomposition test (docs/algorithm.md section 2), vectorised, in float.
 
 The seed's Table 5.1 column NSC is defined in a chapter we do not have; this tester is the
-force/torque decomposition of ALGORITHM.md section 2 under that name. Six wrenches
+force/torque decomposition of docs/algorithm.md section 2 under that name. Six wrenches
 ``(f, tau)`` positively span R^3 iff
 
 (i)  the six forces f positively span R^2 (their directions leave no angular gap >= pi), and
@@ -91,7 +91,7 @@ def nsc_spans(w: np.ndarray) -> np.ndarray:
 
 
 def nsc(fans: Fans, triples: np.ndarray) -> np.ndarray:
-    """Force closure by the force/torque decomposition (ALGORITHM.md section 2), in float.
+    """Force closure by the force/torque decomposition (docs/algorithm.md section 2), in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
     Method, reference, tolerance, measured cost and disagreements: the module docstring.

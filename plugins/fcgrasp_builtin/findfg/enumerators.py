@@ -2,7 +2,7 @@
 
 Enumerators registered here:
 
-- ``findfg``: anchor passes (ALGORITHM.md section 3, Lemma 5.5 as 2-D dominance) plus the
+- ``findfg``: anchor passes (docs/algorithm.md section 3, Lemma 5.5 as 2-D dominance) plus the
   complete Case (b) of section 4. Returns exactly the set of the ``exact`` tester.
 - ``findfg-no-case-b``: the anchor passes only: exactly the triples holding a positively
   spanning four-wrench subset (the seed's "modified version").
@@ -177,7 +177,7 @@ class AnchorBatch:
 
     anchors: (B,) contact of each row; a1, a2, e: (B, 3) its edges and the frame vector
     e = +-fl(a1 x a2) chosen with [a1 a2 e] > 0 (any e with [a1 a2 e] != 0 gives the key
-    identities of ALGORITHM.md section 3). degenerate: anchors without a frame
+    identities of docs/algorithm.md section 3). degenerate: anchors without a frame
     ([a1 a2 e] = 0: parallel edges), which get no row.
     """
 
