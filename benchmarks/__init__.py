@@ -1,4 +1,4 @@
-"""``fcgrasp bench``: the seed's Tables 5.1-5.3 and Figure 5.6, and the issues' targets.
+"""``fcgrasp bench``: the seed's Tables 5.1-5.3 and Figure 5.6, and the speed targets.
 
 This package (``fcgrasp_bench``, in the repository's ``benchmarks/``) is a plugin like any
 other: its ``bench`` entry point in the ``fcgrasp`` group adds the command through the
@@ -8,8 +8,8 @@ Suites (each writes ``<suite>.md``, CSV tables and ``<suite>_machine.json`` to `
 
     fcgrasp bench table     Tables 5.1-5.3 on the nine gallery objects, n = 200
     fcgrasp bench scaling   Figure 5.6: time against n on object (d), crossover, exponents
-    fcgrasp bench findfg    issue 3's speed and memory targets, PASS/FAIL
-    fcgrasp bench rank      issue 7's target: epsilon over 500,000 grasps
+    fcgrasp bench findfg    findfg's speed and memory targets, PASS/FAIL
+    fcgrasp bench rank      the ranking target: epsilon over 500,000 grasps
     fcgrasp bench all       the four in turn
 
 Every method is looked up by registered name; a missing one is reported "not registered"
@@ -115,14 +115,16 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     s.add_argument("--low-ns", type=_ints, help="n of the low-friction curve (100:1600:100)")
     s.add_argument("--low-friction", default="349/10000", help="about 2 degrees (349/10000)")
     s.add_argument("--tester", help="brute-force tester (default: the fastest by a pilot)")
-    f = suites.add_parser("findfg", parents=[common], help="issue 3 targets, PASS/FAIL")
+    f = suites.add_parser(
+        "findfg", parents=[common], help="findfg speed and memory targets, PASS/FAIL"
+    )
     f.add_argument("-n", "--contacts", type=int, default=200, help="contacts (200)")
     f.add_argument("--n-large", type=int, default=1000, help="the memory run's n (1000)")
     f.add_argument("--lattice-side", type=int, default=51, help="lattice square side (51)")
     f.add_argument(
         "--low-ns", type=_ints, help="output-sensitivity n (100:1600:100; quick 100,200,400)"
     )
-    r = suites.add_parser("rank", parents=[common], help="issue 7 target: epsilon speed")
+    r = suites.add_parser("rank", parents=[common], help="ranking target: epsilon speed")
     r.add_argument("--grasps", type=int, default=500_000, help="grasps to score (500000)")
     r.add_argument(
         "--metrics", type=_names, help="metrics to time (default: every registered; quick: epsilon)"

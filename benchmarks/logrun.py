@@ -3,7 +3,7 @@
 The benchmarks time bare API calls; for looking at what they measured, ``--log`` runs
 :func:`fcgrasp.run_pipeline` once on the same object, contact count and friction (the
 enumerator ``findfg`` if registered) with ``out=FILE``, so an installed logging plugin
-(MCAP, issue 6) writes the run. Without such a plugin nothing is written, and the report
+(MCAP) writes the run. Without such a plugin nothing is written, and the report
 says so.
 """
 

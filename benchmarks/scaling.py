@@ -35,7 +35,7 @@ __all__ = ["run_scaling", "Point", "output_sensitivity", "FULL_NS", "QUICK_NS"]
 FULL_NS = tuple(range(50, 1501, 50))  # the seed's grid
 QUICK_NS = (50, 100, 200, 300, 400, 600)
 LOW_FRICTION = "349/10000"  # arctan(0.0349) ~ 1.9996 degrees
-FULL_LOW_NS = tuple(range(100, 1601, 100))  # issue 3's range
+FULL_LOW_NS = tuple(range(100, 1601, 100))  # the output-sensitivity range of the findfg targets
 QUICK_LOW_NS = (100, 200, 400)
 ENUMERATORS = ("findfg-no-case-b", "findfg")
 
@@ -74,7 +74,7 @@ def nonneg_fit(columns: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def output_sensitivity(report: Report, points: list[Point], name: str) -> None:
-    """Fit time against n^2 log n + K and state the growth target (issue 3).
+    """Fit time against n^2 log n + K and state the growth target.
 
     Growth exponents p are log-log least-squares slopes over the measured n. The target
     "grows no faster than n^2 log n + K" is judged by the exponent of the normalised cost

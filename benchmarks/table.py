@@ -32,7 +32,7 @@ from .seed import seed_tables
 
 __all__ = ["run_table", "FOUND_KEYS", "UNIQUE_KEYS", "CASE_B_KEYS"]
 
-# Grasps.stats keys read (first present wins), as issue 3's enumerators may name them
+# Grasps.stats keys read (first present wins), as enumerators may name them
 FOUND_KEYS = ("found", "found_with_repeats", "reported", "found_total")
 UNIQUE_KEYS = ("unique",)
 CASE_B_KEYS = ("case_b_exclusive", "case_b_only")

@@ -1,6 +1,6 @@
-"""``fcgrasp bench findfg`` and ``fcgrasp bench rank``: the issues' speed and memory targets.
+"""``fcgrasp bench findfg`` and ``fcgrasp bench rank``: speed and memory targets.
 
-findfg (issue 3), default object, friction "1120/6351":
+findfg, default object, friction "1120/6351":
   - n = 200: fans to sorted unique triples, median <= 0.1 s;
   - brute force with the fastest registered tester, same run: >= 10 times slower;
   - ``dense-float`` (plain dense float baseline), same run: not faster than findfg;
@@ -8,7 +8,7 @@ findfg (issue 3), default object, friction "1120/6351":
   - Case (b) overhead over ``findfg-no-case-b``: <= 15 % on generic curved objects
     (the default object and a star), <= 3 times on a lattice square with 50 contacts a side;
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
-rank (issue 7): ``epsilon`` over 500,000 force-closure grasps in <= 1 s.
+rank: ``epsilon`` over 500,000 force-closure grasps in <= 1 s.
 """
 
 from __future__ import annotations
@@ -64,7 +64,7 @@ def run_findfg(
     low_ns: Sequence[int] = (),
     plugins: Sequence[str] = (),
 ) -> None:
-    """The issue 3 targets; ``plugins`` are modules the n-large child process must load."""
+    """The findfg targets; ``plugins`` are modules the n-large child process must load."""
     t = Table(
         "findfg", "Measurements (times from Fans)", ["measurement", "input", "n", "time", "K"]
     )

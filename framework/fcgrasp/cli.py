@@ -1,8 +1,10 @@
 """The ``fcgrasp`` command line: run, replay, validate, plugins, and plugins' commands.
 
 Plugins add subcommands through the ``register_commands`` hook (``fcgrasp bench`` is one,
-from the ``fcgrasp_bench`` package in ``benchmarks/``). Errors print one line
-``fcgrasp: error: ...`` on stderr and exit 2 (``--debug`` shows the traceback instead).
+from the ``fcgrasp_bench`` package in ``benchmarks/``). fcgrasp's own errors
+(:class:`fcgrasp.FcgraspError`: bad config, bad input, plugin problems) and I/O errors
+print one line ``fcgrasp: error: ...`` on stderr and exit 2 (``--debug`` shows the
+traceback instead); any other exception is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -282,7 +284,7 @@ def _main(argv: Sequence[str] | None) -> int:
     handler = COMMANDS.get(args.command) or PLUGIN_COMMANDS[args.command].handler
     try:
         return handler(args)
-    except (FcgraspError, ValueError, OSError) as exc:
+    except (FcgraspError, OSError) as exc:  # user errors and I/O; anything else is a bug
         if args.debug:
             raise
         msg = str(exc).replace("\n", " ") or type(exc).__name__

@@ -2,8 +2,9 @@
 
 One module per tester; each takes ``(fans, triples (K, 3) int64) -> (K,) bool`` and decides
 by its own float method and tolerance (none calls another tester or ``exact``). What each
-computes, its reference, its measured cost and its disagreements with ``exact`` on
-degenerate lattice inputs are in its module docstring and in docs/testers.md.
+computes, its reference and its tolerance are in its module docstring; its cost and its
+disagreements with ``exact`` on degenerate lattice inputs are in docs/testers.md (written
+from the runs of ``docs/scripts/measure_testers.py``).
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """Many small independent linear programs solved as one block-diagonal HiGHS LP.
 
-One scipy.optimize.linprog call costs 1-2 ms here (docs/testers.md), far more than the
-arithmetic of a six-constraint LP, so solving the LPs of the ``liu`` and ``lp`` testers
-one triple at a time dominated their cost. Here ``B`` LPs of the same shape are stacked
-into ONE sparse LP whose constraint matrix is block-diagonal and whose objective is the
+The overhead of one scipy.optimize.linprog call is far larger than the arithmetic of a
+six-constraint LP (docs/testers.md has the figures), so solving the LPs of the ``liu`` and
+``lp`` testers one triple at a time dominated their cost. Here ``B`` LPs of the same shape
+are stacked into ONE sparse LP whose constraint matrix is block-diagonal and whose objective is the
 sum of the blocks' objectives. The blocks share no variable and no constraint, so the
 stacked LP is optimal iff every block is at its own optimum (its feasible set is the
 product of the blocks' sets, its objective separable): each block's optimal value is

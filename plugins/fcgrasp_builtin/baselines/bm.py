@@ -11,12 +11,8 @@ largest wrench norm). A flat set (Qhull cannot build a 3-D hull) is not force cl
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Measured (docs/testers.md). Cost at n = 200: 35.94 us per query, 81.7 x ``exact``, in one
-run of ``.venv/bin/python docs/scripts/measure_testers.py cost`` (star, friction
-1120/6351; the same run as the table there). Disagreements with ``exact`` on the degenerate lattice
-inputs of ``.venv/bin/python docs/scripts/measure_testers.py lattice``: none (0 false
-positives, 0 false negatives over the table's triples, every 8th one on inputs of more
-than 5,000, 44,905 of them force closure).
+Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+from the runs of ``docs/scripts/measure_testers.py``.
 """
 
 from __future__ import annotations
@@ -44,6 +40,6 @@ def bm(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by Qhull: the origin strictly inside every hull facet, in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference, tolerance, measured cost and disagreements: the module docstring.
+    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
     return per_triple(bm_spans, fans, triples)

@@ -26,14 +26,9 @@ Tolerance (float method): z* < 1 - 1e-9; HiGHS's own feasibility tolerances appl
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Measured (docs/testers.md). Cost at n = 200: 50.31 us per query, 114.4 x ``exact``, in one
-run of ``.venv/bin/python docs/scripts/measure_testers.py cost`` (star, friction
-1120/6351, 328,350 triples). The former code (one linprog call per triple) took
-1217.9 us against 46.1 us stacked, 26.4 x more, in one run of
-``.venv/bin/python docs/scripts/compare_lp_batching.py``. Disagreements with
-``exact`` on the degenerate lattice inputs of ``.venv/bin/python
-docs/scripts/measure_testers.py lattice``: none (0 false positives, 0 false negatives
-over all 164,802 triples of the table, 44,905 of them force closure).
+Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+from the runs of ``docs/scripts/measure_testers.py``. Its LPs are solved stacked, many per
+linprog call (``_lp``).
 """
 
 from __future__ import annotations
@@ -73,7 +68,7 @@ def liu(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by Liu's ray-shooting LP from the wrench centroid, in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference, tolerance, measured cost and disagreements: the module docstring.
+    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
     z = liu_exit(conditioned(triple_wrenches(fans, triples)))
     return np.isfinite(z) & (z < 1 - TOL)

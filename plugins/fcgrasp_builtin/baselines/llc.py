@@ -30,13 +30,9 @@ the normalised sum exceeds 1e-10.
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Measured (docs/testers.md). Cost at n = 200: 24.71 us per query, 56.2 x ``exact``, in one
-run of ``.venv/bin/python docs/scripts/measure_testers.py cost`` (star, friction
-1120/6351; the same run as the table there). Disagreements with ``exact`` on the degenerate lattice
-inputs of ``.venv/bin/python docs/scripts/measure_testers.py lattice``: 104 false
-negatives, 0 false positives, all on the input whose contacts are each given twice
-(coincident contact points leave the force-focus geometry undefined); none elsewhere
-(164,802 triples, 44,905 force closure).
+Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+from the runs of ``docs/scripts/measure_testers.py``. Coincident contact points leave its
+force-focus geometry undefined, and there it can answer wrongly.
 """
 
 from __future__ import annotations
@@ -105,6 +101,6 @@ def llc(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by the Li-Liu-Cai force-focus condition, decided for the whole batch.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference, tolerance, measured cost and disagreements: the module docstring.
+    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
     return blockwise(llc_spans, fans, triples, block=1024)

@@ -23,14 +23,9 @@ The LPs of a batch are solved ``_lp.BATCH`` at a time as one block-diagonal HiGH
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Measured (docs/testers.md). Cost at n = 200: 94.48 us per query, 214.9 x ``exact``, in one
-run of ``.venv/bin/python docs/scripts/measure_testers.py cost`` (star, friction
-1120/6351, 328,350 triples). The former code (one linprog call per triple) took
-1072.0 us against 79.4 us stacked, 13.5 x more, in one run of
-``.venv/bin/python docs/scripts/compare_lp_batching.py``. Disagreements with
-``exact`` on the degenerate lattice inputs of ``.venv/bin/python
-docs/scripts/measure_testers.py lattice``: none (0 false positives, 0 false negatives
-over all 164,802 triples of the table, 44,905 of them force closure).
+Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+from the runs of ``docs/scripts/measure_testers.py``. Its LPs are solved stacked, many per
+linprog call (``_lp``).
 """
 
 from __future__ import annotations
@@ -78,7 +73,7 @@ def lp(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by the textbook positive-combination LP, in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference, tolerance, measured cost and disagreements: the module docstring.
+    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
     t = lp_margin(conditioned(triple_wrenches(fans, triples)))
     return np.isfinite(t) & (t > TOL)

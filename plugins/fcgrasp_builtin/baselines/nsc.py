@@ -1,7 +1,7 @@
 """``nsc``: force/torque decomposition test (docs/algorithm.md section 2), vectorised, in float.
 
-The seed's Table 5.1 column NSC is defined in a chapter we do not have; this tester is the
-force/torque decomposition of docs/algorithm.md section 2 under that name. Six wrenches
+The seed's Table 5.1 has a column NSC; this tester is the force/torque decomposition of
+docs/algorithm.md section 2, under that name. Six wrenches
 ``(f, tau)`` positively span R^3 iff
 
 (i)  the six forces f positively span R^2 (their directions leave no angular gap >= pi), and
@@ -19,11 +19,8 @@ Tolerance (float method): angular gap < pi - 1e-10; a cross product counts as ze
 antiparallel, triple weight) when below 1e-10 of the product of the norms; torques must
 exceed 1e-10 times the set's largest wrench norm.
 
-Measured (docs/testers.md). Cost at n = 200: 5.38 us per query, 12.2 x ``exact``, in one
-run of ``.venv/bin/python docs/scripts/measure_testers.py cost`` (star, friction
-1120/6351; the same run as the table there). Disagreements with ``exact`` on the degenerate lattice
-inputs of ``.venv/bin/python docs/scripts/measure_testers.py lattice``: none (0 false
-positives, 0 false negatives over 164,802 triples, 44,905 of them force closure).
+Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+from the runs of ``docs/scripts/measure_testers.py``.
 """
 
 from __future__ import annotations
@@ -94,6 +91,6 @@ def nsc(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by the force/torque decomposition (docs/algorithm.md section 2), in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference, tolerance, measured cost and disagreements: the module docstring.
+    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
     return blockwise(nsc_spans, fans, triples)

@@ -23,11 +23,8 @@ force closure iff ``-d_Q = min_q t(q)`` exceeds 1e-9.
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Measured (docs/testers.md). Cost at n = 200: 96.07 us per query, 218.5 x ``exact``, in one
-run of ``.venv/bin/python docs/scripts/measure_testers.py cost`` (star, friction 1120/6351;
-the same run as the table there). Disagreements with ``exact`` on the degenerate lattice inputs of
-``.venv/bin/python docs/scripts/measure_testers.py lattice``: none (0 false positives, 0
-false negatives over 164,802 triples, 44,905 of them force closure).
+Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+from the runs of ``docs/scripts/measure_testers.py``.
 """
 
 from __future__ import annotations
@@ -93,6 +90,6 @@ def zw(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by the sign of Zhu and Wang's Q distance, in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference, tolerance, measured cost and disagreements: the module docstring.
+    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
     return blockwise(zw_spans, fans, triples, block=2048)
