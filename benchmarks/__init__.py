@@ -9,8 +9,9 @@ Suites (each writes ``<suite>.md``, CSV tables and ``<suite>_machine.json`` to `
     fcgrasp bench table     Tables 5.1-5.3 on the nine gallery objects, n = 200
     fcgrasp bench scaling   Figure 5.6: time against n on object (d), crossover, exponents
     fcgrasp bench findfg    issue 3's speed and memory targets, PASS/FAIL
-    fcgrasp bench rank      issue 7's target: epsilon over 500,000 grasps
-    fcgrasp bench all       the four in turn
+    fcgrasp bench rank      issue 7's and 14's target: epsilon over 500,000 grasps
+    fcgrasp bench keep      issue 14: rank / closure, keep: all vs keep: top growth to n = 2000
+    fcgrasp bench all       the five in turn
 
 Every method is looked up by registered name; a missing one is reported "not registered"
 and its column or target skipped, a missing gallery config falls back to the default
@@ -34,7 +35,7 @@ from .report import Report
 
 __all__ = ["add_bench_arguments", "register_commands", "run_bench", "preset"]
 
-SUITES = ("table", "scaling", "findfg", "rank")
+SUITES = ("table", "scaling", "findfg", "rank", "keep")
 
 
 def preset(quick: bool, args: argparse.Namespace | None = None) -> Settings:
@@ -127,7 +128,12 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     r.add_argument(
         "--metrics", type=_names, help="metrics to time (default: every registered; quick: epsilon)"
     )
-    suites.add_parser("all", parents=[common], help="table, scaling, findfg, rank in turn")
+    k = suites.add_parser("keep", parents=[common], help="issue 14: keep: all vs keep: top")
+    k.add_argument("--ratio-ns", type=_ints, help="n of the rank / closure ratio (200,700)")
+    k.add_argument("--ns-all", type=_ints, help="keep: all growth n (200,400,700,1000,1500)")
+    k.add_argument("--ns-top", type=_ints, help="keep: top growth n (... 1500,2000)")
+    k.add_argument("--top", type=int, default=100, help="grasps kept by keep: top (100)")
+    suites.add_parser("all", parents=[common], help="table, scaling, findfg, rank, keep in turn")
 
 
 def _command(args: argparse.Namespace, suite: str) -> str:
@@ -182,6 +188,20 @@ def _suite_runner(suite: str, args: argparse.Namespace) -> Callable[[Report, Set
             get("lattice_side", 51),
             get("low_ns", QUICK_LOW_NS if quick else FULL_LOW_NS),
             args.plugins,
+        )
+    if suite == "keep":
+        from .keep import FULL_ALL_NS, FULL_TOP_NS, QUICK_ALL_NS, QUICK_TOP_NS, run_keep
+
+        return lambda rep, st: run_keep(
+            rep,
+            st,
+            friction,
+            get("ratio_ns", (100,) if quick else (200, 700)),
+            get("ns_all", QUICK_ALL_NS if quick else FULL_ALL_NS),
+            get("ns_top", QUICK_TOP_NS if quick else FULL_TOP_NS),
+            get("top", 100),
+            2000,
+            out,
         )
     metrics = get("metrics", ("epsilon",) if quick else None)
     return lambda rep, st: run_rank(rep, st, get("grasps", 500_000), friction, metrics)

@@ -6,6 +6,11 @@ the method once on ``warmup_n`` contacts of the same input (imports, first calls
 timed runs exclude it. Prints one JSON line: seconds of each timed run (fans to sorted
 unique triples), K, the resident set size after the imports and the process's peak
 (``getrusage(RUSAGE_SELF).ru_maxrss``, KiB on Linux).
+
+With ``"pipeline": {config}`` instead of an input and method, the child runs
+``run_pipeline`` on that config (``contacts.count`` set to ``n``; the warm-up on
+``warmup_n`` contacts) and reports the closure and rank stage times of each timed run,
+K (``stats["unique"]``) and the grasps held.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ def main(argv: list[str]) -> int:
     from fcgrasp_bench.inputs import make_input
 
     load_plugin_modules(spec.get("plugins") or [])
+    if "pipeline" in spec:
+        return _pipeline(spec)
     friction, method, opts = spec["friction"], spec["method"], spec.get("options") or {}
     if spec.get("warmup_n"):
         enumerate_grasps(make_input(spec["input"], spec["warmup_n"], friction).fans, method, **opts)
@@ -36,6 +43,35 @@ def main(argv: list[str]) -> int:
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     out = {"seconds": seconds, "K": k, "n": len(fans), "rss_before_kib": before}
     print(json.dumps({**out, "peak_rss_kib": peak}))
+    return 0
+
+
+def _pipeline(spec: dict) -> int:
+    from fcgrasp.pipeline import run_pipeline
+
+    def config(n: int) -> dict:
+        cfg = dict(spec["pipeline"])
+        cfg["contacts"] = {**cfg.get("contacts", {}), "count": n}
+        cfg["log"] = {"output": None}
+        return cfg
+
+    if spec.get("warmup_n"):
+        run_pipeline(config(spec["warmup_n"]))
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    runs = []
+    for _ in range(int(spec.get("repeats", 1))):
+        t0 = time.perf_counter()
+        r = run_pipeline(config(spec["n"]))
+        total = time.perf_counter() - t0
+        g = r.grasps
+        runs.append(
+            {**{k: r.timings[k] for k in ("closure", "rank")}, "total": total, "held": len(g)}
+        )
+        k = int(g.stats.get("unique", len(g)))
+        del r, g
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    out = {"runs": runs, "K": k, "n": spec["n"], "rss_before_kib": before, "peak_rss_kib": peak}
+    print(json.dumps(out))
     return 0
 
 

@@ -8,7 +8,8 @@ findfg (issue 3), default object, friction "1120/6351":
   - Case (b) overhead over ``findfg-no-case-b``: <= 15 % on generic curved objects
     (the default object and a star), <= 3 times on a lattice square with 50 contacts a side;
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
-rank (issue 7): ``epsilon`` over 500,000 force-closure grasps in <= 1 s.
+rank (issues 7, 14): ``epsilon`` over 500,000 force-closure grasps in <= 0.25 s (the
+grasps keep findfg's proven mark; the time without it is reported too).
 """
 
 from __future__ import annotations
@@ -292,7 +293,7 @@ def run_rank(
     for m in names:
         if not is_registered("metrics", m):
             t.rows.append([m, NOT_REGISTERED, "-"])
-            report.target("epsilon over 500,000 grasps", NOT_REGISTERED, "<= 1 s median", None)
+            report.target("epsilon over 500,000 grasps", NOT_REGISTERED, "<= 0.25 s median", None)
             continue
         say(f"rank: metric {m}")
         timing, _ = time_call(lambda m=m: rank_grasps(inp.fans, grasps, m), settings)
@@ -307,7 +308,15 @@ def run_rank(
             report.target(
                 "epsilon over 500,000 grasps",
                 measured,
-                "<= 1 s median",
-                (timing.median <= 1.0) if full else None,
+                "<= 0.25 s median",
+                (timing.median <= 0.25) if full else None,
             )
+            # the same grasps without the proven mark: the exact oracle re-decides closure
+            say("rank: metric epsilon on grasps not marked proven")
+            bare = grasps.replace(proven=False)
+            timing, _ = time_call(lambda b=bare: rank_grasps(inp.fans, b, "epsilon"), settings)
+            t.rows.append(
+                ["epsilon (not proven)", timing.cell(), fmt_seconds(timing.median / len(grasps))]
+            )
+            t.records.append({"metric": "epsilon-unproven", "grasps": len(grasps), **timing.row()})
     report.add(t)

@@ -281,3 +281,16 @@ def test_seed_figures_are_self_consistent():
     # the seed averaged unrounded values: its avg row is the mean of the rows to rounding
     assert rows.mean(axis=0) == pytest.approx(TABLE_5_1["avg"], rel=1e-4, abs=0.006)
     assert TABLE_5_2["(a)"][0] == pytest.approx(TABLE_5_1["(a)"][0], abs=0.005)
+
+
+def test_keep_suite(tmp_path, capsys):
+    argv = ["bench", "keep", "--quick", "--ratio-ns", "40", "--ns-all", "40", "--ns-top", "40"]
+    out = _run([*argv, "--top", "5", "--repeats", "1", "--out", str(tmp_path)], capsys)
+    ratio = read_csv(tmp_path / "keep_ratio.csv")
+    growth = {r["mode"]: r for r in read_csv(tmp_path / "keep_growth.csv")}
+    k = len(enumerate_grasps(inputs.make_input("default", 40, "1120/6351").fans))
+    assert int(ratio[0]["K"]) == k
+    assert int(growth["all"]["K"]) == int(growth["top"]["K"]) == k
+    assert int(growth["all"]["held"]) == k and int(growth["top"]["held"]) == 5
+    assert int(growth["top"]["peak_rss_bytes"]) > 10 * 2**20
+    assert (tmp_path / "keep.png").stat().st_size > 1000 and "keep.png" in out
