@@ -38,6 +38,8 @@ def test_keep_top_same_count_grasps_and_scores_as_keep_all(metric, tmp_path):
     assert np.array_equal(g_top.scores[top.top], g_all.scores[all_.top])
     assert len(np.unique(g_all.scores[all_.top])) < 25  # ties were exercised
     assert set(top.timings) == set(all_.timings)
+    if metric == "epsilon":  # the proven upper bound spared most exact scores
+        assert g_top.stats["scored"] < len(g_all) // 2
     logged = read_run(str(out))
     assert len(logged.grasps) == 25 and logged.grasps.stats["unique"] == len(g_all)
     assert np.array_equal(logged.grasps.triples, g_top.triples)

@@ -121,3 +121,20 @@ def test_triples_are_compact():
     assert fcgrasp.types.index_dtype(2**31 + 1) == np.int64
     big = Grasps(np.array([[0, 1, 40000]]), n=40001)
     assert big.triples.dtype == np.int32 and big.triples.tolist() == [[0, 1, 40000]]
+
+
+@pytest.mark.parametrize("name", ["h", "e"])
+def test_epsilon_upper_bound_is_never_below_the_score(name):
+    fans = _gallery_fans(name, 90)
+    g = fcgrasp.enumerate_grasps(fans)
+    eps = M.epsilon(fans, g.triples, proven=True)
+    best = g.triples[np.argsort(-eps)[:50]]
+    for hint in (None, best):
+        ub = M.epsilon_upper_bound(fans, g.triples, hint=hint)
+        assert (ub >= eps).all()
+    # a bound worth having: hinted with the best grasps, it rules most out of the top 50
+    assert np.mean(ub > np.sort(eps)[-50]) < 0.2
+    pts, nrm = lattice_square(4)
+    lat = fcgrasp.build_fans(pts, nrm, "1/3")
+    tri = np.array(list(combinations(range(len(lat)), 3)))
+    assert (M.epsilon_upper_bound(lat, tri) >= M.epsilon(lat, tri)).all()

@@ -70,6 +70,21 @@ class TopResult:
     rank_seconds: float
 
 
+def _bound(
+    metric: str | Mapping[str, float], options: Mapping[str, Mapping[str, Any]] | None
+) -> tuple[Any, float, dict[str, Any]] | None:
+    """The single metric's ``upper_bound`` (an attribute of its registered function, a
+    proven bound of its score per triple), its weight and options; None if there is none."""
+    weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
+    if len(weights) != 1:
+        return None
+    ((name, weight),) = weights.items()
+    fn = getattr(lookup("metrics", name, "rank.metric").impl, "upper_bound", None)
+    if fn is None or not float(weight) > 0:
+        return None
+    return fn, float(weight), dict((options or {}).get(name, {}))
+
+
 def rank_top(
     fans: Fans,
     chunks: Iterator[Grasps],
@@ -82,14 +97,18 @@ def rank_top(
 
     The kept rows are held in lexicographic (= global row) order, so the concatenation of
     the kept rows and a new chunk is in global order and ``top_k``'s lower-index tie rule
-    is the whole set's.
+    is the whole set's. When the (single) metric's function has an ``upper_bound``
+    attribute (``epsilon`` has), a full set of kept rows prunes each later chunk: only rows
+    whose proven bound exceeds the lowest kept score are scored (``stats["scored"]``).
     """
     top = max(0, int(top))
+    bound = _bound(metric, options)
     kept_t = np.zeros((0, 3), dtype=np.int64)
     kept_s = np.zeros(0)
     last: Grasps | None = None
     t_closure = t_rank = 0.0
-    total = 0
+    total = scored = 0
+    first_pairs = None
     it = iter(chunks)
     while True:
         t0 = time.perf_counter()
@@ -99,7 +118,16 @@ def rank_top(
         if part is None:
             break
         last = part
+        if first_pairs is None:
+            first_pairs = part.pairs
         total += len(part)
+        if bound is not None and top and len(kept_s) == top:
+            # Rows scoring <= the k-th kept score cannot enter (kept rows come first in
+            # row order, so they win ties): exact scores only where the bound is above it.
+            fn, weight, opts = bound
+            ub = weight * fn(fans, part.triples, hint=kept_t, proven=part.proven, **opts)
+            part = part.replace(triples=part.triples[ub > kept_s.min()], pairs=None)
+        scored += len(part)
         scores = rank_grasps(fans, part, metric, options).scores
         t_all = np.concatenate([kept_t, part.triples.astype(kept_t.dtype)])
         s_all = np.concatenate([kept_s, scores])
@@ -109,12 +137,12 @@ def rank_top(
     stats = dict(last.stats) if last is not None else {}
     if "unique" in stats and int(stats["unique"]) != total:
         raise RuntimeError(f"chunks held {total} grasps, their stats say {stats['unique']}")
-    stats.update(unique=total, kept=len(kept_t), keep="top")
+    stats.update(unique=total, kept=len(kept_t), keep="top", scored=scored)
     grasps = Grasps(
         kept_t,
         n=len(fans),
         scores=kept_s,
-        pairs=last.pairs if last is not None else None,
+        pairs=first_pairs,
         stats=stats,
         proven=bool(last is not None and last.proven),
     )

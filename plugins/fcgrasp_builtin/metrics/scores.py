@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from fcgrasp import Fans, hookimpl
+from fcgrasp import Fans, InputError, hookimpl
 
 from . import compiled
 from . import wrench_space as ws
@@ -53,6 +53,61 @@ def epsilon(
     if not np.issubdtype(t.dtype, np.integer):
         t = _triples(t)
     return ws.map_triples(compiled.kernel(), w, t, None if proven else fans.wrenches)
+
+
+# Triangles the upper bound always uses (the two "one edge of each contact" triangles of
+# like edges, the minimisers most often found on smooth objects), plus those minimising
+# epsilon for the hint grasps, up to _BOUND_TRIANGLES in all.
+_BOUND_BASE = (5, 14)  # (0, 2, 4) and (1, 3, 5) in combinations(range(6), 3) order
+_BOUND_TRIANGLES = 6
+
+
+def epsilon_upper_bound(
+    fans: Fans,
+    triples: np.ndarray,
+    centroid: Sequence[float] | None = None,
+    length: float | None = None,
+    *,
+    hint: np.ndarray | None = None,
+    proven: bool = False,
+) -> np.ndarray:
+    """A proven upper bound of :func:`epsilon` per triple, several times cheaper.
+
+    epsilon is the minimum of 20 candidate values (one per triangle of the six wrenches);
+    the minimum over a subset of them, computed by the same operations, is >= it in
+    floating point too. The subset: fixed triangles plus the minimisers of the ``hint``
+    grasps (e.g. the best kept so far, whose minimisers resemble those of the grasps that
+    can still beat them). For a ranking that keeps the top k: grasps whose bound is not
+    above the k-th score so far need no exact score. Never below TINY (a non-closure
+    grasp scores 0 <= bound), so ``proven`` changes nothing.
+    """
+    del proven  # the bound holds with or without closure
+    w = ws.metric_wrenches(fans, ws.object_frame(fans, centroid, length, "epsilon"))
+    t = np.asarray(triples).reshape(-1, 3)
+    if not np.issubdtype(t.dtype, np.integer):
+        t = _triples(t)
+    qs = list(_BOUND_BASE)
+    if hint is not None and len(hint):
+        h = np.ascontiguousarray(np.asarray(hint).reshape(-1, 3))
+        arg = np.empty(len(h), dtype=np.int64)
+        compiled.l1_epsilon_subset(w, h, np.arange(20), np.empty(len(h)), arg)
+        counts = np.bincount(arg[arg >= 0], minlength=20)
+        for q in np.argsort(-counts, kind="stable"):
+            if len(qs) >= _BOUND_TRIANGLES or counts[q] == 0:
+                break
+            if q not in qs:
+                qs.append(int(q))
+    out = np.empty(len(t))
+    if len(t) and (t.min() < 0 or t.max() >= len(w)):
+        raise InputError(f"triples: contact indices outside 0..{len(w) - 1}")
+    if len(t):
+        arg = np.empty(len(t), dtype=np.int64)
+        compiled.l1_epsilon_subset(w, t, np.array(qs, dtype=np.int64), out, arg)
+        np.maximum(out, ws.TINY, out=out)
+    return out
+
+
+epsilon.upper_bound = epsilon_upper_bound  # type: ignore[attr-defined]
 
 
 def epsilon_linf(
