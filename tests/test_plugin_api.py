@@ -8,7 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fcgrasp.triples import all_triples, triple_keys, triples_in_chunks, unique_rows
+from fcgrasp.triples import (
+    TripleIndex,
+    all_triples,
+    sorted_unique,
+    triple_keys,
+    triples_in_chunks,
+    unique_rows,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -69,3 +76,17 @@ def test_triples_generate_key_and_deduplicate() -> None:
     shuffled = np.concatenate([t[::-1], t[:4]])
     assert np.array_equal(unique_rows(shuffled), t)
     assert all_triples(2).shape == (0, 3) and unique_rows(np.zeros((0, 3))).shape == (0, 3)
+    assert sorted_unique(np.array([5, 1, 5, 3, 1])).tolist() == [1, 3, 5]
+
+
+def test_triple_index_ranks_in_the_generation_order() -> None:
+    n = 11
+    t = all_triples(n)
+    index = TripleIndex(n)
+    assert index.total == len(t)
+    ranks = index.rank(t[:, 2], t[:, 0], t[:, 1])  # any order of the three indices
+    assert np.array_equal(ranks, np.arange(len(t)))
+    assert np.array_equal(index.unrank(np.arange(len(t))), t)
+    with_pair = np.sort(index.with_pair(np.array([[3, 7]])))
+    expected = [r for r, row in enumerate(t.tolist()) if 3 in row and 7 in row]
+    assert with_pair.tolist() == expected
