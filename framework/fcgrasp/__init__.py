@@ -7,6 +7,7 @@ Public API (stable)::
     ok = fcgrasp.test_grasps(fans, triples, "exact")     # single queries
     ranked = fcgrasp.rank_grasps(fans, grasps, "triangle-area")
     for chunk in fcgrasp.iter_grasps(fans, chunk=1 << 20): ...  # the same grasps, chunked
+    alpha_star = fcgrasp.critical_friction(contacts, triples)  # least closing friction
     result = fcgrasp.run_pipeline(config, out="run.mcap")
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
 from .errors import ConfigError, FcgraspError, InputError, PluginError
+from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
 from .runlog import read_run
@@ -33,6 +35,7 @@ __all__ = [
     "iter_grasps",
     "rank_top",
     "top_k",
+    "critical_friction",
     "run_pipeline",
     "read_run",
     "load_config",
