@@ -289,3 +289,23 @@ def test_contacts_loop_order_validation():
         Contacts(p, n, loop=[0, 0, 0, 0], order=[0, 1, 1, 2])
     with pytest.raises(InputError, match="loop"):
         Contacts(p, n, loop=[0, 0, 0], order=[0, 1, 2])
+
+
+def test_keep_top_icr_is_an_error_friction_margin_works():
+    base = {"contacts": {"count": 30}, "log": {"output": None}}
+    with pytest.raises(ConfigError, match="rank.keep: all"):
+        fcgrasp.run_pipeline({**base, "rank": {"metric": "icr", "keep": "top", "chunk": 200}})
+    spec = {"metrics": {"friction-margin": 1.0, "triangle-area": 0.1}, "top": 7}
+    top = fcgrasp.run_pipeline({**base, "rank": {**spec, "keep": "top", "chunk": 200}})
+    full = fcgrasp.run_pipeline({**base, "rank": spec})
+    assert np.array_equal(top.grasps.scores[top.top], full.grasps.scores[full.top])
+
+
+@pytest.mark.parametrize("name,make", INPUTS[:1] + INPUTS[4:6], ids=["star", "square6", "lattice1"])
+def test_compiled_candidates_equal_numpy(name, make):
+    from fcgrasp.friction import candidate_angles, candidate_angles_numpy
+
+    c = make()
+    t = _random_triples(len(c), 2000, seed=9)
+    p, n = c.points[t], c.normals[t]
+    np.testing.assert_allclose(candidate_angles(p, n), candidate_angles_numpy(p, n), atol=1e-12)

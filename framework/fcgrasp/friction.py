@@ -183,7 +183,21 @@ def _pair_angles(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
 
 def candidate_angles(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Sorted candidate angles (K, 24) of triples' contacts points (K, 3, 2), normals (K, 3, 2):
-    0, the pair and focus events, and pi/2 (NaN events become pi/2)."""
+    0, the pair and focus events, and pi/2 (NaN events become pi/2). Compiled
+    (:mod:`fcgrasp._friction_kernel`); :func:`candidate_angles_numpy` is the same in numpy."""
+    from ._friction_kernel import candidates
+
+    out = np.empty((len(points), 24))
+    return candidates(
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(normals, dtype=np.float64),
+        _ROT,
+        out,
+    )
+
+
+def candidate_angles_numpy(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """:func:`candidate_angles` in numpy (the reference the compiled kernel is tested on)."""
     a, b = _frame(points, normals)
     cand = np.concatenate(
         [
