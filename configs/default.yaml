@@ -1,5 +1,7 @@
-# The default pipeline: `fcgrasp run` with no argument runs this.
+# The default pipeline: `fcgrasp run` with no argument runs this. Every default of the
+# pipeline lives here: a config file's sections are merged over these (docs/config.md).
 name: default
+plugins: []
 object:
   type: ellipse
   a: 1.0
@@ -16,5 +18,7 @@ closure:
 rank:
   metric: epsilon   # Ferrari-Canny L1 (docs/ranking.md)
   top: 10
+  options: {}      # per-metric options: {metric: {option: value}}
 log:
   output: null
+  force: false

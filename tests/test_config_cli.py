@@ -42,12 +42,15 @@ def test_default_config_is_packaged_and_mirrors_the_repository_copy() -> None:
 @pytest.mark.parametrize(
     "data,match",
     [
-        ({"objekt": {}}, r"unknown key 'objekt'"),
+        ({"objekt": {}}, r"objekt: unknown key \(known: closure, contacts"),
         ({"contacts": {"count": "many"}}, r"contacts.count: expected an integer"),
-        ({"contacts": {"count": 2}}, r"contacts.count: need at least 3"),
+        ({"contacts": {"count": 2}}, r"contacts.count: must be >= 3, got int 2"),
         ({"fans": {"friction": [1]}}, r"fans.friction: expected"),
         ({"log": {"colour": True}}, r"log.colour: unknown key"),
-        ({"rank": {"metric": "x", "metrics": {"y": 1}}}, r"either 'metric' or 'metrics'"),
+        (
+            {"rank": {"metric": "x", "metrics": {"y": 1}}},
+            r"rank: give exactly one of 'metric' or 'metrics'",
+        ),
         ("[1, 2]", r"a config must be a mapping"),
         ("a: [1,", r"not valid YAML"),
     ],
@@ -109,7 +112,8 @@ def test_run_events_reach_plugins() -> None:
     from fcgrasp.plugins import get_plugin_manager
 
     get_plugin_manager().register(Listener(), name="listener")
-    res = fcgrasp.run_pipeline({**SMALL, "name": "ev"})
+    small = {**SMALL, "name": "ev"}
+    res = fcgrasp.run_pipeline(small)
     assert [s[0] for s in seen] == [
         "start",
         "object",
@@ -121,9 +125,13 @@ def test_run_events_reach_plugins() -> None:
     ]
     assert seen[-1][1] == len(res.grasps) and seen[2] == ("contacts", "Contacts")
     seen.clear()
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"config: fans.wobble: unknown option of 'coulomb'"):
         fcgrasp.run_pipeline({**SMALL, "fans": {"friction": "1/2", "wobble": 3}})
-    assert seen[-1] == ("failed", "ConfigError")
+    assert seen == []  # options are checked before the run starts
+    flat = {"type": "polygon", "vertices": [[0, 0], [1, 1], [2, 2]]}
+    with pytest.raises(fcgrasp.InputError):
+        fcgrasp.run_pipeline({**small, "object": flat})
+    assert seen == [("start", "ev"), ("failed", "InputError")]
 
 
 def test_plugins_named_in_yaml_and_duplicate_names(tmp_path: Path) -> None:

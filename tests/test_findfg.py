@@ -163,9 +163,9 @@ def test_non_finite_wrenches_name_the_index(bad: float) -> None:
 
 
 def test_stats_and_default() -> None:
-    from fcgrasp.api import DEFAULT_ENUMERATOR
+    from fcgrasp.config import default_config
 
-    assert DEFAULT_ENUMERATOR == "findfg"
+    assert default_config()["closure"]["enumerator"] == "findfg"  # the one default
     p, nrm = lattice_square(6)
     fans = fcgrasp.build_fans(p, nrm, "1/1")
     g = fcgrasp.enumerate_grasps(fans)

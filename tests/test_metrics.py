@@ -261,10 +261,11 @@ def test_options_length_and_centroid() -> None:
     same = rank_grasps(fans, g, "epsilon", {"epsilon": {"length": 1.0, "centroid": [0, 0]}})
     np.testing.assert_allclose(same.scores, rank_grasps(fans, g, "epsilon").scores, atol=1e-12)
     for bad, msg in [
-        ({"length": -1.0}, "length: must be positive"),
-        ({"length": "big"}, "length: expected a number"),
-        ({"centroid": [1.0]}, "centroid: expected two finite numbers"),
-        ({"radius": 1.0}, "unknown option"),
+        ({"length": -1.0}, r"rank.options.epsilon.length: must be > 0, got float -1.0"),
+        ({"length": "big"}, r"rank.options.epsilon.length: expected a number, got str 'big'"),
+        ({"centroid": [1.0]}, r"rank.options.epsilon.centroid: too few items"),
+        ({"centroid": [1.0, float("nan")]}, r"epsilon.centroid\[1\]: expected a finite number"),
+        ({"radius": 1.0}, "rank.options.epsilon.radius: unknown option"),
     ]:
         with pytest.raises(ConfigError, match=msg):
             rank_grasps(fans, g, "epsilon", {"epsilon": bad})

@@ -13,7 +13,7 @@ import pytest
 import tomllib
 import trimesh
 import yaml
-from fcgrasp import InputError
+from fcgrasp import ConfigError, InputError
 from fcgrasp.cli import main
 from fcgrasp.config import load_config, packaged_config_path
 from fcgrasp.plugins import lookup
@@ -83,18 +83,28 @@ def test_analytic_perimeters_match_closed_forms() -> None:
 @pytest.mark.parametrize(
     "type_,params,message",
     [
-        ("ellipse", {"a": float("nan")}, "a must be a positive number"),
-        ("ellipse", {"center": [0.0, float("nan")]}, "center must be finite"),
-        ("circle", {"r": -1}, "r must be a positive number"),
-        ("star", {"a": 1.2}, "a must be a number in [0, 1)"),
-        ("star", {"k": 2.5}, "k must be a positive integer"),
-        ("superellipse", {"p": 1.0}, "p must be > 1"),
-        ("fourier", {"cos": [1.5]}, "must stay positive"),
-        ("fourier", {"sin": [float("nan")]}, "must be finite"),
-        ("rounded-rectangle", {"width": 1, "height": 1, "radius": 0.6}, "exceeds half"),
+        ("ellipse", {"a": float("nan")}, "object.a: must be > 0, got float nan"),
+        ("ellipse", {"center": [0.0, float("nan")]}, "object.center[1]: expected a finite"),
+        ("circle", {"r": -1}, "object.r: must be > 0, got int -1"),
+        ("star", {"a": 1.2}, "object.a: must be < 1, got float 1.2"),
+        ("star", {"k": 2.5}, "object.k: expected an integer, got float 2.5"),
+        ("superellipse", {"p": 1.0}, "object.p: must be > 1, got float 1.0"),
+        ("fourier", {"sin": [float("nan")]}, "object.sin[0]: expected a finite number"),
     ],
 )
 def test_analytic_bad_parameters(type_, params, message) -> None:
+    with pytest.raises(ConfigError, match=_re(message)):
+        make(type_, **params)
+
+
+@pytest.mark.parametrize(
+    "type_,params,message",
+    [
+        ("fourier", {"cos": [1.5]}, "must stay positive"),
+        ("rounded-rectangle", {"width": 1, "height": 1, "radius": 0.6}, "exceeds half"),
+    ],
+)
+def test_analytic_bad_shapes(type_, params, message) -> None:
     with pytest.raises(InputError, match=f"object {type_}: .*" + _re(message)):
         make(type_, **params)
 
@@ -219,7 +229,7 @@ def test_regular_polygon() -> None:
     hexagon = make("regular-polygon", sides=6, r=1.0)
     assert math.isclose(hexagon.perimeter, 6.0)
     assert len(hexagon.corners()[0]) == 7  # six corners, the first listed again at the end
-    with pytest.raises(InputError, match="sides must be an integer >= 3"):
+    with pytest.raises(ConfigError, match=r"object.sides: must be >= 3, got int 2"):
         make("regular-polygon", sides=2)
 
 
@@ -354,8 +364,8 @@ def test_mesh_section_with_hole_from_the_gallery_torus() -> None:
         ("empty", "the file is empty"),
         ("garbage", "cannot read mesh|no triangles"),
         ("missing", "mesh file not found"),
-        ("zero-normal", "normal must not be zero"),
-        ("nan-origin", "origin must be finite"),
+        ("zero-normal", r"object.normal: must not be zero"),
+        ("nan-origin", r"object.origin\[1\]: expected a finite number"),
     ],
 )
 def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None:
@@ -378,6 +388,10 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
         f.write_bytes(b"solid nonsense\nfacet what\n")
     if case == "missing":
         f.unlink()
+    if message.startswith("object."):  # the declared option types, before the file is read
+        with pytest.raises(ConfigError, match=message):
+            make("mesh-section", **params)
+        return
     with pytest.raises(InputError, match=f"{_re(str(f))}.*({message})"):
         make("mesh-section", **params)
 

@@ -99,7 +99,7 @@ def test_replay_all_ranked_and_no_overwrite(small_logged, tmp_path, capsys) -> N
 
 
 def test_replay_of_failed_run_shows_what_was_logged(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_for", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(fcgrasp.pipeline, "build_fans", lambda *a, **k: 1 / 0)
     log = tmp_path / "failed.mcap"
     with pytest.raises(ZeroDivisionError):
         fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(log))

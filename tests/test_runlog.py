@@ -113,7 +113,7 @@ def test_failed_run_leaves_valid_partial_log(tmp_path, monkeypatch, capsys) -> N
     def broken(*args, **kwargs):
         raise RuntimeError("metric exploded")
 
-    monkeypatch.setattr(fcgrasp.pipeline, "rank_grasps", broken)
+    monkeypatch.setattr(fcgrasp.pipeline, "score", broken)
     out = tmp_path / "run.mcap"
     with pytest.raises(RuntimeError, match="exploded") as e:
         fcgrasp.run_pipeline(SMALL, out=str(out))

@@ -7,7 +7,7 @@ import math
 import fcgrasp
 import numpy as np
 import pytest
-from fcgrasp import InputError
+from fcgrasp import ConfigError, InputError
 from fcgrasp.polygon import PolygonShape
 from fcgrasp.testing import lattice_polygon_contacts, random_lattice_polygon
 from fcgrasp_builtin.samplers import lattice, random, uniform
@@ -55,7 +55,7 @@ def test_uniform_contact_on_a_corner_is_an_error_unless_bisector() -> None:
     corner = np.all(c.points == [6.0, 6.0], axis=1)
     assert corner.sum() == 1
     assert np.allclose(c.normals[corner], [[-math.sqrt(0.5), -math.sqrt(0.5)]])
-    with pytest.raises(InputError, match="contacts.corners: expected one of none, bisector"):
+    with pytest.raises(ConfigError, match="contacts.corners: expected one of none, bisector"):
         uniform(sq, 8, corners="round")
 
 
@@ -168,12 +168,12 @@ def test_count_larger_than_distinct_points_is_an_error() -> None:
 
 @pytest.mark.parametrize("count", [0, -3, 2.5, True])
 def test_bad_counts(count) -> None:
-    with pytest.raises(InputError, match="contacts.count: must be a positive integer"):
+    with pytest.raises(ConfigError, match="contacts.count: (must be > 0|expected an integer)"):
         uniform(circle(1.0), count)
 
 
 def test_uniform_bad_offset() -> None:
-    with pytest.raises(InputError, match="contacts.offset: must be a finite number"):
+    with pytest.raises(ConfigError, match="contacts.offset: expected a finite number"):
         uniform(circle(1.0), 10, offset=float("nan"))
 
 
@@ -188,5 +188,5 @@ def test_samplers_run_from_yaml_through_the_pipeline() -> None:
         assert len(result.contacts) == 12 and result.contacts.meta["sampler"] == sampler
         assert_inward(result.contacts)
     bad = {**base, "contacts": {"sampler": "lattice", "count": 12, "step": 0}}
-    with pytest.raises(InputError, match="step: must be a positive integer"):
+    with pytest.raises(ConfigError, match=r"config: contacts.step: must be > 0, got int 0"):
         fcgrasp.run_pipeline(bad)

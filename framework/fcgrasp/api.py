@@ -2,18 +2,19 @@
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
+from pydantic import TypeAdapter, ValidationError
 
+from .config import default_config
 from .errors import ConfigError, InputError
+from .options import Weights, format_validation_error, validate_options
 from .plugins import lookup
 from .types import Contacts, Fans, Friction, Grasps
 
 __all__ = [
-    "DEFAULT_ENUMERATOR",
     "build_fans",
     "enumerate_grasps",
     "test_grasps",
@@ -22,49 +23,41 @@ __all__ = [
     "call_with_options",
 ]
 
-DEFAULT_ENUMERATOR = "findfg"
+_WEIGHTS = TypeAdapter(Weights)
 
 
 def call_with_options(
     fn: Callable[..., Any], field: str, name: str, /, *args: Any, **options: Any
 ) -> Any:
-    """Call ``fn(*args, **options)``, turning an unknown option into a ConfigError.
+    """Call ``fn(*args, **options)`` with ``options`` checked against the option model
+    derived from ``fn``'s signature (:func:`fcgrasp.options.options_model`).
 
     ``field`` names the config section (e.g. "closure") and ``name`` the implementation,
-    so the message reads "closure.foo: unknown option of enumerator 'bruteforce' ...".
+    so a message reads "closure.foo: unknown option of 'bruteforce' ...".
     """
-    sig = inspect.signature(fn)
-    params = sig.parameters
-    if not any(p.kind is p.VAR_KEYWORD for p in params.values()):
-        accepted = [
-            p.name
-            for p in list(params.values())[len(args) :]
-            if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
-        ]
-        for key in options:
-            if key not in accepted:
-                raise ConfigError(
-                    f"{field}.{key}: unknown option of {name!r} "
-                    f"(accepted: {', '.join(accepted) or 'none'})"
-                )
-    return fn(*args, **options)
+    return fn(*args, **validate_options(fn, len(args), options, field, name))
 
 
 def build_fans(
-    points: Any, normals: Any, friction: float | str | Friction, builder: str = "coulomb"
+    points: Any, normals: Any, friction: float | str | Friction, builder: str | None = None
 ) -> Fans:
     """Contact wrench fans of contacts ``points`` (n, 2) with inward ``normals`` (n, 2).
 
     friction: a float ``mu = tan(alpha)`` or an exact string ``"p/q"`` (ALGORITHM.md
-    section 1). Returns :class:`Fans` with wrenches (n, 2, 3).
+    section 1). builder: a registered fan builder (default: the default config's).
+    Returns :class:`Fans` with wrenches (n, 2, 3).
     """
     contacts = points if isinstance(points, Contacts) else Contacts(points, normals)
     return build_fans_for(contacts, friction, builder)
 
 
 def build_fans_for(
-    contacts: Contacts, friction: float | str | Friction, builder: str = "coulomb", **options: Any
+    contacts: Contacts,
+    friction: float | str | Friction,
+    builder: str | None = None,
+    **options: Any,
 ) -> Fans:
+    builder = builder or default_config()["fans"]["builder"]
     impl = lookup("fan_builders", builder, "fans.builder").impl
     fans = call_with_options(impl, "fans", builder, contacts, Friction.parse(friction), **options)
     if not isinstance(fans, Fans):
@@ -73,8 +66,9 @@ def build_fans_for(
 
 
 def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> Grasps:
-    """Every force-closure triple of ``fans``, by the registered enumerator ``method``."""
-    method = method or DEFAULT_ENUMERATOR
+    """Every force-closure triple of ``fans``, by the registered enumerator ``method``
+    (default: the default config's ``closure.enumerator``)."""
+    method = method or default_config()["closure"]["enumerator"]
     impl = lookup("enumerators", method, "closure.enumerator").impl
     grasps = call_with_options(impl, "closure", method, fans, **options)
     if not isinstance(grasps, Grasps):
@@ -115,17 +109,24 @@ test_grasps.__test__ = False  # not a pytest test, despite its name
 def rank_grasps(
     fans: Fans,
     grasps: Grasps,
-    metric: str | Mapping[str, float] = "epsilon",
+    metric: str | Mapping[str, float] | None = None,
     options: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> Grasps:
     """Score every grasp; returns ``grasps`` with ``scores`` (K,) set (higher is better).
 
-    metric: a registered metric name, or a mapping ``{name: weight}`` for a weighted sum.
+    metric: a registered metric name, or a mapping ``{name: weight}`` for a weighted sum
+    (finite weights, at least one non-zero); default: the default config's.
     options: per-metric keyword options, ``{name: {option: value}}``.
     """
+    if metric is None:
+        rank = default_config()["rank"]
+        metric = rank.get("metric") or rank["metrics"]
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
-    if not weights:
-        raise ConfigError("rank.metrics: at least one metric is needed")
+    try:
+        weights = _WEIGHTS.validate_python(weights)
+    except ValidationError as exc:
+        msg = format_validation_error(exc, weights, source="", prefix="rank.metrics")
+        raise ConfigError(msg.removeprefix(": ")) from None
     total = np.zeros(len(grasps))
     for name, weight in weights.items():
         impl = lookup("metrics", name, "rank.metric").impl

@@ -15,12 +15,13 @@ import numpy as np
 
 from . import __version__
 from .bench import add_bench_parser, run_bench
+from .budget import check_memory, format_bytes
 from .config import load_config
 from .errors import FcgraspError
-from .pipeline import check_config, run_pipeline
+from .pipeline import build_shape, check_config, run_pipeline
 from .plugins import REGISTRIES, get_plugin_manager, load_plugin_modules, registry
 from .progress import set_quiet
-from .runlog import default_log_path
+from .runlog import check_log_target, default_log_path
 from .types import RunResult
 
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {}
@@ -66,7 +67,13 @@ def _run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     # the CLI always logs: --out, else log.output, else runs/<name>-<timestamp>.mcap
     out = args.out or (cfg.get("log") or {}).get("output") or default_log_path(cfg["name"])
-    result = run_pipeline(cfg, out=str(out), force=args.force)
+    source = args.config or "default.yaml"
+    try:  # before any work: a log that cannot be written is known now
+        check_log_target(out, args.force, probe=True)
+    except FcgraspError as exc:
+        field = "--out" if args.out else f"{source}: log.output"
+        raise FcgraspError(f"{field} {exc}") from None
+    result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
     print(summary(result))
     return 0
 
@@ -92,8 +99,13 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
-    check_config(cfg)
-    print(f"{args.config}: ok")
+    check_config(cfg, args.config)
+    shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
+    peak = check_memory(cfg, args.config, force=args.force)
+    print(
+        f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
+        f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
+    )
     return 0
 
 
@@ -127,7 +139,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--out", help="MCAP log file to write (default: runs/<name>-<UTC timestamp>.mcap)"
     )
-    r.add_argument("--force", action="store_true", help="overwrite an existing log file")
+    r.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite an existing log file; run even if the memory estimate exceeds memory",
+    )
     r.add_argument("--quiet", action="store_true", help="no progress display")
     rp = sub.add_parser("replay", help="replay a run log (MCAP) in the rerun viewer")
     rp.add_argument("log", help="run log written by `fcgrasp run` (.mcap)")
@@ -141,6 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--force", action="store_true", help="overwrite an existing --save file")
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
+    v.add_argument(
+        "--force", action="store_true", help="accept a memory estimate above the machine's memory"
+    )
     pl = sub.add_parser("plugins", help="list registered implementations by stage")
     pl.add_argument("config", nargs="?", help="also load the plugins a config names")
     add_bench_parser(sub)

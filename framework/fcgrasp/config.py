@@ -19,6 +19,7 @@ A relative ``object.file`` in a config file is relative to that file's directory
 from __future__ import annotations
 
 import copy
+import functools
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -27,31 +28,9 @@ from typing import Any
 import yaml
 
 from .errors import ConfigError, read_input_file
+from .options import SECTIONS, validate_sections
 
 __all__ = ["load_config", "resolve_config", "default_config", "packaged_config_path"]
-
-# section -> (keys with their types; whether other keys are implementation options)
-_SCHEMA: dict[str, tuple[dict[str, tuple[type, ...]], bool]] = {
-    "object": ({"type": (str,)}, True),
-    "contacts": ({"sampler": (str,), "count": (int,), "seed": (int, type(None))}, True),
-    "fans": ({"builder": (str,), "friction": (str, int, float)}, True),
-    "closure": ({"enumerator": (str,)}, True),
-    "rank": (
-        {"metric": (str,), "metrics": (dict,), "top": (int,), "options": (dict,)},
-        False,
-    ),
-    "log": ({"output": (str, type(None)), "force": (bool,)}, False),
-}
-_TOP = {"name": (str,), "plugins": (list,), **{k: (dict,) for k in _SCHEMA}}
-_TYPE_NAMES = {
-    str: "a string",
-    int: "an integer",
-    float: "a number",
-    bool: "true/false",
-    dict: "a mapping",
-    list: "a list",
-    type(None): "null",
-}
 
 
 def packaged_config_path(name: str = "default.yaml") -> Path:
@@ -59,31 +38,78 @@ def packaged_config_path(name: str = "default.yaml") -> Path:
     return Path(str(resources.files("fcgrasp.configs").joinpath(name)))
 
 
+def _duplicate_keys(node: yaml.Node, path: str, source: str) -> None:
+    """ConfigError for a mapping that repeats a key (YAML would silently keep the last)."""
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else None
+            where = f"{path}.{key}" if path else str(key)
+            if key is not None and key in seen:
+                raise ConfigError(
+                    f"{source}: {where}: duplicate key (lines {seen[key]} and "
+                    f"{key_node.start_mark.line + 1}; YAML would silently keep the last)"
+                )
+            if key is not None:
+                seen[key] = key_node.start_mark.line + 1
+            _duplicate_keys(value_node, where, source)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _duplicate_keys(item, f"{path}[{i}]", source)
+
+
 def _read_yaml(path: Path) -> Any:
     text = read_input_file(path, "config file", error=ConfigError)
+    loader = yaml.SafeLoader(text)
     try:
-        return yaml.safe_load(text)
+        node = loader.get_single_node()
+        if node is None:
+            raise ConfigError(
+                f"{path}: the config file is empty (write at least one section; "
+                "'{}' runs the default)"
+            )
+        _duplicate_keys(node, "", str(path))
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: not valid YAML: {exc}".replace("\n", " ")) from None
+    finally:
+        loader.dispose()
 
 
-def default_config() -> dict[str, Any]:
-    """The embedded default config, resolved."""
+@functools.lru_cache(maxsize=1)
+def _default() -> dict[str, Any]:
     return resolve_config(_read_yaml(packaged_config_path()), source="default.yaml", base=None)
 
 
-def _type_ok(value: Any, types: tuple[type, ...]) -> bool:
-    if isinstance(value, bool) and bool not in types:
-        return False
-    if float in types and isinstance(value, int):
-        return True
-    return isinstance(value, types)
+def default_config() -> dict[str, Any]:
+    """The embedded default config (``configs/default.yaml``), resolved: the one place every
+    default of the pipeline lives."""
+    return copy.deepcopy(_default())
 
 
-def _expect(value: Any, types: tuple[type, ...], where: str) -> None:
-    if not _type_ok(value, types):
-        want = " or ".join(_TYPE_NAMES.get(t, t.__name__) for t in types)
-        raise ConfigError(f"{where}: expected {want}, got {type(value).__name__} {value!r}")
+def _merge(base: Mapping[str, Any], data: Mapping[str, Any]) -> dict[str, Any]:
+    """``data``'s sections over ``base``'s. ``object`` is replaced whole; another sampler or
+    enumerator drops the base's options for the old one; a metric replaces the metrics."""
+    out: dict[str, Any] = copy.deepcopy(dict(base))
+    for key, value in data.items():
+        old = out.get(key)
+        if key in SECTIONS and key != "object" and isinstance(old, Mapping):
+            if not isinstance(value, Mapping):
+                out[key] = copy.deepcopy(value)  # the check names the section
+                continue
+            merged = dict(old)
+            if key == "rank" and ("metric" in value or "metrics" in value):
+                merged.pop("metric", None)
+                merged.pop("metrics", None)
+            if key == "closure" and "enumerator" in value:
+                merged = {}  # options of another enumerator do not carry over
+            if key == "contacts" and "sampler" in value and value["sampler"] != old.get("sampler"):
+                merged = {k: v for k, v in merged.items() if k in ("count", "seed")}
+            merged.update(copy.deepcopy(dict(value)))
+            out[key] = merged
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
 
 
 def resolve_config(
@@ -91,64 +117,21 @@ def resolve_config(
     source: str = "<config>",
     base: Mapping[str, Any] | None = ...,  # type: ignore[assignment]
 ) -> dict[str, Any]:
-    """Validate a config mapping and fill missing sections from ``base``.
+    """Merge a config mapping over ``base`` and check it against the declared sections
+    (:class:`fcgrasp.options.PipelineConfig`).
 
-    ``base`` defaults to the embedded default config; pass None to validate on its own.
-    Raises ConfigError naming ``source`` and the field.
+    ``base`` defaults to the embedded default config; pass None to check ``data`` on its
+    own. Raises ConfigError naming ``source`` and the full field.
     """
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
         raise ConfigError(f"{source}: a config must be a mapping, got {type(data).__name__}")
-    for key, value in data.items():
-        if key not in _TOP:
-            raise ConfigError(f"{source}: unknown key {key!r} (known: {', '.join(sorted(_TOP))})")
-        _expect(value, _TOP[key], f"{source}: {key}")
-    for section, (fields, open_options) in _SCHEMA.items():
-        for key, value in (data.get(section) or {}).items():
-            if not isinstance(key, str):
-                raise ConfigError(f"{source}: {section}: keys must be strings, got {key!r}")
-            if key in fields:
-                _expect(value, fields[key], f"{source}: {section}.{key}")
-            elif not open_options:
-                raise ConfigError(
-                    f"{source}: {section}.{key}: unknown key (known: {', '.join(sorted(fields))})"
-                )
-    for i, mod in enumerate(data.get("plugins") or []):
-        _expect(mod, (str,), f"{source}: plugins[{i}]")
-    rank = data.get("rank") or {}
-    if "metric" in rank and "metrics" in rank:
-        raise ConfigError(f"{source}: rank: give either 'metric' or 'metrics', not both")
-    for name, w in (rank.get("metrics") or {}).items():
-        _expect(w, (float,), f"{source}: rank.metrics.{name}")
-    if "count" in (data.get("contacts") or {}) and data["contacts"]["count"] < 3:
-        raise ConfigError(f"{source}: contacts.count: need at least 3 contacts")
-    if "top" in rank and rank["top"] < 0:
-        raise ConfigError(f"{source}: rank.top: must be >= 0")
-
-    if base is ...:
-        base = default_config()
-    out: dict[str, Any] = copy.deepcopy(dict(base)) if base else {}
-    for key, value in data.items():
-        if key in _SCHEMA and key in out and key not in ("object",):
-            merged = dict(out[key])
-            if key == "rank" and ("metric" in value or "metrics" in value):
-                merged.pop("metric", None)
-                merged.pop("metrics", None)
-            if key == "closure" and "enumerator" in value:
-                merged = {}  # options of another enumerator do not carry over
-            if (
-                key == "contacts"
-                and "sampler" in value
-                and value["sampler"] != merged.get("sampler")
-            ):
-                merged = {k: v for k, v in merged.items() if k in ("count", "seed")}
-            merged.update(value)
-            out[key] = merged
-        else:
-            out[key] = copy.deepcopy(value)
-    out.setdefault("name", "run")
-    out.setdefault("plugins", [])
+    for key in data:
+        if not isinstance(key, str):
+            raise ConfigError(f"{source}: keys must be strings, got {key!r}")
+    out = _merge(default_config() if base is ... else (base or {}), data)
+    validate_sections(out, source)
     return out
 
 

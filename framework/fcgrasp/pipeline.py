@@ -2,23 +2,36 @@
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .api import DEFAULT_ENUMERATOR, build_fans_for, call_with_options, rank_grasps, top_k
-from .api import enumerate_grasps as _enumerate
+from .api import top_k
+from .budget import check_memory
 from .config import resolve_config
-from .errors import ConfigError
-from .plugins import get_plugin_manager, load_plugin_modules, lookup
+from .errors import ConfigError, InputError
+from .options import PipelineConfig, validate_options
+from .plugins import Registered, get_plugin_manager, load_plugin_modules, lookup
 from .shape import Shape
-from .types import Contacts, RunResult
+from .types import Contacts, Fans, Friction, Grasps, RunResult
 
-__all__ = ["Run", "run_pipeline", "check_config", "build_shape", "sample_contacts", "STAGES"]
+__all__ = [
+    "Run",
+    "run_pipeline",
+    "check_config",
+    "implementation",
+    "build_shape",
+    "sample_contacts",
+    "build_fans",
+    "enumerate_closure",
+    "score",
+    "STAGES",
+]
 
 STAGES = ("object", "contacts", "fans", "closure", "rank")
 
@@ -37,93 +50,169 @@ class Run:
         get_plugin_manager().hook.fcgrasp_log(run=self, level=level, message=message)
 
 
-def _split(section: Mapping[str, Any], *named: str) -> tuple[list[Any], dict[str, Any]]:
-    return [section.get(k) for k in named], {k: v for k, v in section.items() if k not in named}
+# section -> (registry, the key naming the implementation, positional args the host passes)
+_IMPLS = {
+    "object": ("shapes", "type", 0),
+    "contacts": ("samplers", "sampler", 3),
+    "fans": ("fan_builders", "builder", 2),
+    "closure": ("enumerators", "enumerator", 1),
+}
+_METRIC_ARGS = 2  # fans, triples
 
 
-def _rank_spec(rank: Mapping[str, Any]) -> Any:
-    return rank.get("metrics") or rank.get("metric") or "epsilon"
+def implementation(
+    config: Mapping[str, Any], section: str, source: str | None = None
+) -> tuple[Registered, dict[str, Any]]:
+    """The implementation a section names and its options, checked against the option
+    model of its signature (ConfigError / PluginError naming ``source`` and the field)."""
+    kind, key, skip = _IMPLS[section]
+    values = config[section]
+    reg = lookup(kind, values[key], f"{section}.{key}", source)
+    declared = PipelineConfig.model_fields[section].annotation.model_fields  # type: ignore[union-attr]
+    extra = {k: v for k, v in values.items() if k not in declared}
+    return reg, validate_options(reg.impl, skip, extra, section, reg.name, source=source)
 
 
-def check_config(config: Mapping[str, Any]) -> None:
-    """Load the config's plugins and check that every named implementation exists."""
-    load_plugin_modules(config.get("plugins") or [])
-    lookup("shapes", config["object"]["type"], "object.type")
-    lookup("samplers", config["contacts"].get("sampler", "uniform"), "contacts.sampler")
-    lookup("fan_builders", config["fans"].get("builder", "coulomb"), "fans.builder")
-    lookup(
-        "enumerators", config["closure"].get("enumerator", DEFAULT_ENUMERATOR), "closure.enumerator"
-    )
-    spec = _rank_spec(config.get("rank") or {})
-    for name in [spec] if isinstance(spec, str) else list(spec):
-        lookup("metrics", name, "rank.metric")
+def metrics(
+    config: Mapping[str, Any], source: str | None = None
+) -> dict[str, tuple[float, Registered, dict[str, Any]]]:
+    """``rank``'s metrics: name -> (weight, implementation, checked options)."""
+    rank = config["rank"]
+    weights = {rank["metric"]: 1.0} if rank.get("metric") else dict(rank["metrics"])
+    options = rank.get("options") or {}
+    for name in options:
+        if name not in weights:
+            where = f"{source}: " if source else ""
+            raise ConfigError(
+                f"{where}rank.options.{name}: options of a metric that rank does not use "
+                f"(uses: {', '.join(weights)})"
+            )
+    out = {}
+    for name, weight in weights.items():
+        reg = lookup("metrics", name, "rank.metric", source)
+        opts = validate_options(
+            reg.impl,
+            _METRIC_ARGS,
+            options.get(name, {}),
+            f"rank.options.{name}",
+            name,
+            source=source,
+        )
+        out[name] = (float(weight), reg, opts)
+    return out
 
 
-def build_shape(config: Mapping[str, Any]) -> Shape:
+@contextlib.contextmanager
+def _named(source: str | None) -> Iterator[None]:
+    """An InputError raised inside names the config file first."""
+    try:
+        yield
+    except InputError as exc:
+        if not source or str(exc).startswith(f"{source}: "):
+            raise
+        raise InputError(f"{source}: {exc}") from exc
+
+
+def check_config(config: Mapping[str, Any], source: str | None = None) -> None:
+    """Load the config's plugins; check every named implementation and its options."""
+    load_plugin_modules(config["plugins"])
+    for section in _IMPLS:
+        implementation(config, section, source)
+    metrics(config, source)
+
+
+def build_shape(config: Mapping[str, Any], source: str | None = None) -> Shape:
     """The object stage: the registered shape ``object.type`` built from its parameters."""
-    (otype,), params = _split(config["object"], "type")
-    factory = lookup("shapes", otype, "object.type").impl
-    shape = call_with_options(factory, "object", otype, **params)
+    reg, params = implementation(config, "object", source)
+    with _named(source):
+        shape = reg.impl(**params)
     if not isinstance(shape, Shape):
-        raise TypeError(f"shape {otype!r} returned {type(shape).__name__}, not a Shape")
+        raise TypeError(f"shape {reg.name!r} returned {type(shape).__name__}, not a Shape")
     return shape
 
 
-def sample_contacts(config: Mapping[str, Any], shape: Shape, count: int | None = None) -> Contacts:
+def sample_contacts(
+    config: Mapping[str, Any], shape: Shape, count: int | None = None, source: str | None = None
+) -> Contacts:
     """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the config's)."""
-    (sname, n, seed), options = _split(config["contacts"], "sampler", "count", "seed")
-    sname = sname or "uniform"
-    sampler = lookup("samplers", sname, "contacts.sampler").impl
-    n = int(count if count is not None else (n or 200))
-    contacts = call_with_options(sampler, "contacts", sname, shape, n, seed, **options)
+    reg, options = implementation(config, "contacts", source)
+    sec = config["contacts"]
+    n = int(count if count is not None else sec["count"])
+    contacts = reg.impl(shape, n, sec["seed"], **options)
     if not isinstance(contacts, Contacts):
-        raise TypeError(f"sampler {sname!r} returned {type(contacts).__name__}, not Contacts")
+        raise TypeError(f"sampler {reg.name!r} returned {type(contacts).__name__}, not Contacts")
     return contacts
 
 
+def build_fans(config: Mapping[str, Any], contacts: Contacts, source: str | None = None) -> Fans:
+    """The fans stage: ``fans.builder`` on the contacts with the parsed ``fans.friction``."""
+    reg, options = implementation(config, "fans", source)
+    fans = reg.impl(contacts, Friction.parse(config["fans"]["friction"]), **options)
+    if not isinstance(fans, Fans):
+        raise TypeError(f"fan builder {reg.name!r} returned {type(fans).__name__}, not Fans")
+    return fans
+
+
+def enumerate_closure(config: Mapping[str, Any], fans: Fans, source: str | None = None) -> Grasps:
+    """The closure stage: every force-closure triple by ``closure.enumerator``."""
+    reg, options = implementation(config, "closure", source)
+    grasps = reg.impl(fans, **options)
+    if not isinstance(grasps, Grasps):
+        raise TypeError(f"enumerator {reg.name!r} returned {type(grasps).__name__}, not Grasps")
+    return grasps
+
+
+def score(
+    config: Mapping[str, Any], fans: Fans, grasps: Grasps, source: str | None = None
+) -> np.ndarray:
+    """The rank stage: (K,) float64 scores, the weighted sum of ``rank``'s metrics."""
+    total = np.zeros(len(grasps))
+    for name, (weight, reg, options) in metrics(config, source).items():
+        s = np.asarray(reg.impl(fans, grasps.triples, **options), dtype=np.float64)
+        if s.shape != (len(grasps),):
+            raise TypeError(f"metric {name!r} returned shape {s.shape}, expected ({len(grasps)},)")
+        total += weight * s
+    return total
+
+
 def run_pipeline(
-    config: Mapping[str, Any] | None = None, *, out: str | None = None, force: bool = False
+    config: Mapping[str, Any] | None = None,
+    *,
+    out: str | None = None,
+    force: bool = False,
+    source: str = "config",
 ) -> RunResult:
-    """Run a pipeline config (a mapping, validated and completed from the default).
+    """Run a pipeline config (a mapping, checked and completed from the default).
 
     out: MCAP log path (overrides ``log.output``); logging plugins write it.
+    force: overwrite an existing log file, and run even when the memory estimate exceeds
+    the machine's memory. source: names the config in messages (its file).
     """
-    cfg = resolve_config(dict(config or {}), source="config")
-    check_config(cfg)
+    cfg = resolve_config(dict(config or {}), source=source)
+    check_config(cfg, source)
+    log = cfg["log"]
+    force = force or bool(log["force"])
+    check_memory(cfg, source, force=force)
     hook = get_plugin_manager().hook
-    log = cfg.get("log") or {}
-    run = Run(
-        cfg, cfg.get("name", "run"), out or log.get("output"), force or bool(log.get("force"))
-    )
+    run = Run(cfg, cfg["name"], out or log["output"], force)
     timings: dict[str, float] = {}
 
     def stage(name: str, fn: Any) -> Any:
         t0 = time.perf_counter()
-        result = fn()
+        with _named(source):
+            result = fn()
         timings[name] = time.perf_counter() - t0
         hook.fcgrasp_stage_finished(run=run, stage=name, result=result, seconds=timings[name])
         return result
 
     hook.fcgrasp_run_started(run=run)
     try:
-        shape = stage("object", lambda: build_shape(cfg))
-        contacts = stage("contacts", lambda: sample_contacts(cfg, shape))
-        (bname, friction), fopts = _split(cfg["fans"], "builder", "friction")
-        if friction is None:
-            raise ConfigError("fans.friction: missing")
-        fans = stage(
-            "fans", lambda: build_fans_for(contacts, friction, bname or "coulomb", **fopts)
-        )
-        (ename,), eopts = _split(cfg["closure"], "enumerator")
-        grasps = stage("closure", lambda: _enumerate(fans, ename or DEFAULT_ENUMERATOR, **eopts))
-        rank = cfg.get("rank") or {}
-        ranked = stage(
-            "rank", lambda: rank_grasps(fans, grasps, _rank_spec(rank), rank.get("options"))
-        )
-        top = top_k(
-            ranked.scores if ranked.scores is not None else np.zeros(len(ranked)),
-            rank.get("top", 10),
-        )
+        shape = stage("object", lambda: build_shape(cfg, source))
+        contacts = stage("contacts", lambda: sample_contacts(cfg, shape, source=source))
+        fans = stage("fans", lambda: build_fans(cfg, contacts, source))
+        grasps = stage("closure", lambda: enumerate_closure(cfg, fans, source))
+        ranked = stage("rank", lambda: grasps.replace(scores=score(cfg, fans, grasps, source)))
+        top = top_k(ranked.scores, cfg["rank"]["top"])
         result = RunResult(cfg, contacts, fans, ranked, top, dict(timings), run.out)
     except BaseException as exc:
         hook.fcgrasp_run_failed(run=run, error=exc)

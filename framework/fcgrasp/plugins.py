@@ -105,13 +105,15 @@ def registry(kind: str) -> dict[str, Registered]:
     return found
 
 
-def lookup(kind: str, name: str, field: str) -> Registered:
-    """The implementation ``name`` of ``kind``, or a PluginError listing the available names."""
+def lookup(kind: str, name: str, field: str, source: str | None = None) -> Registered:
+    """The implementation ``name`` of ``kind``, or a PluginError listing the available names
+    (prefixed with ``source``, the config file, when given)."""
     reg = registry(kind)
     if name not in reg:
         avail = ", ".join(sorted(reg)) or "none"
+        where = f"{source}: " if source else ""
         raise PluginError(
-            f"{field}: unknown {kind[:-1].replace('_', ' ')} {name!r} (available: {avail})"
+            f"{where}{field}: unknown {kind[:-1].replace('_', ' ')} {name!r} (available: {avail})"
         )
     return reg[name]
 

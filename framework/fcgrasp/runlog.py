@@ -238,6 +238,30 @@ def _chunks(total: int) -> Iterator[tuple[int, int]]:
     yield from ((s, min(s + CHUNK_ROWS, total)) for s in range(0, max(total, 1), CHUNK_ROWS))
 
 
+def check_log_target(path: str | Path, force: bool = False, probe: bool = False) -> None:
+    """FcgraspError unless ``path`` can become a log file: not a folder, not an existing file
+    (unless ``force``); ``probe`` also creates and removes a temporary file beside it."""
+    path = Path(path)
+    if path.is_dir():
+        raise FcgraspError(
+            f"{path}: is a folder; name the log file to write (e.g. {path / 'run.mcap'})"
+        )
+    if path.exists() and not force:
+        raise FcgraspError(
+            f"{path}: log file exists; use --force (or log.force: true) to overwrite"
+        )
+    if probe:
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+            os.close(fd)
+            os.unlink(tmp)
+        except OSError as exc:
+            raise FcgraspError(
+                f"{path}: cannot write the log file in {path.parent}: {exc.strerror or exc}"
+            ) from None
+
+
 class RunLogWriter:
     """Writes one run log. Use the ``log_*`` methods in run order, then :meth:`finish`
     (renames the temporary file onto ``path``) or :meth:`abort` (removes it)."""
@@ -245,16 +269,17 @@ class RunLogWriter:
     def __init__(self, path: str | Path, force: bool = False) -> None:
         self.path = Path(path)
         self.force = force
-        if self.path.exists() and not force:
-            raise FcgraspError(
-                f"{self.path}: log file exists; use --force (or log.force: true) to overwrite"
+        check_log_target(self.path, force)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(
+                dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".part"
             )
-        if self.path.is_dir():
-            raise FcgraspError(f"{self.path}: is a directory, not a log file path")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(
-            dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".part"
-        )
+        except OSError as exc:
+            raise FcgraspError(
+                f"{self.path}: cannot write the log file in {self.path.parent}: "
+                f"{exc.strerror or exc}"
+            ) from None
         self.tmp = Path(tmp)
         self._file = os.fdopen(fd, "wb")
         self._mcap = Writer(self._file, compression=CompressionType.ZSTD)

@@ -7,6 +7,7 @@ from collections.abc import Iterator
 
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
+from fcgrasp.options import PositiveInt, TesterName
 from fcgrasp.plugins import lookup
 from fcgrasp.progress import progress
 
@@ -35,7 +36,7 @@ def triples_in_chunks(n: int, chunk: int = 1 << 18) -> Iterator[np.ndarray]:
         yield np.concatenate(rows)
 
 
-def bruteforce(fans: Fans, tester: str = "exact", chunk: int = 1 << 18) -> Grasps:
+def bruteforce(fans: Fans, tester: TesterName = "exact", chunk: PositiveInt = 1 << 18) -> Grasps:
     """Test all C(n, 3) triples with the registered ``tester`` (bounded memory, chunked).
 
     Triples are generated ``chunk`` at a time (memory bound) and handed to the tester in

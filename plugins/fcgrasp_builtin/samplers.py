@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Contacts, InputError, Shape, hookimpl
-from fcgrasp.polygon import CORNER_POLICIES, PolygonShape
+from fcgrasp.options import Corners, Finite, NonNegativeInt, PositiveInt, checked
+from fcgrasp.polygon import PolygonShape
 
 # A sample this close to a corner (relative to the perimeter) is on the corner: well above
 # the rounding of arc lengths, small enough that a chance hit is rare.
@@ -19,18 +20,6 @@ _CORNER_TOL = 1e-12
 # (3 - sqrt 5) / 2, irrational, so evenly spaced contacts do not fall on the corners of
 # regular or symmetric polygons (0.5 would, e.g. 6 contacts on a square).
 CORNER_OFFSET = (3 - 5**0.5) / 2
-
-
-def _check_count(count: int, sampler: str) -> None:
-    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
-        raise InputError(f"contacts.count: must be a positive integer, got {count!r}")
-
-
-def _check_corners(corners: str) -> None:
-    if corners not in CORNER_POLICIES:
-        raise InputError(
-            f"contacts.corners: expected one of {', '.join(CORNER_POLICIES)}, got {corners!r}"
-        )
 
 
 def _contacts(shape: Shape, pts: np.ndarray, nrm: np.ndarray, meta: dict) -> Contacts:
@@ -46,7 +35,6 @@ def _contacts(shape: Shape, pts: np.ndarray, nrm: np.ndarray, meta: dict) -> Con
 
 def sample_arclength(shape: Shape, s: np.ndarray, corners: str, sampler: str) -> tuple:
     """Points and normals at arc lengths s (m,), with the corner policy applied."""
-    _check_corners(corners)
     pts, nrm = shape.at_arclength(s)
     cs, cp, cn = shape.corners()
     if len(cs) == 0:
@@ -74,21 +62,19 @@ def sample_arclength(shape: Shape, s: np.ndarray, corners: str, sampler: str) ->
     return pts, nrm
 
 
+@checked("contacts", skip=1)
 def uniform(
     shape: Shape,
-    count: int,
-    seed: int | None = None,
-    offset: float | None = None,
-    corners: str = "none",
+    count: PositiveInt,
+    seed: NonNegativeInt | None = None,
+    offset: Finite | None = None,
+    corners: Corners = "none",
 ) -> Contacts:
     """``count`` contacts evenly spaced by arc length, the first ``offset`` spacings along
     the boundary (default 0 on smooth outlines, ``CORNER_OFFSET`` ~ 0.382 where there are
     corners, so that contacts miss them). Deterministic: ``seed`` is ignored."""
-    _check_count(count, "uniform")
     if offset is None:
         offset = CORNER_OFFSET if len(shape.corners()[0]) else 0.0
-    if isinstance(offset, bool) or not isinstance(offset, int | float) or not np.isfinite(offset):
-        raise InputError(f"contacts.offset: must be a finite number, got {offset!r}")
     step = shape.perimeter / count
     s = (np.arange(count) + float(offset)) * step
     pts, nrm = sample_arclength(shape, s, corners, "uniform")
@@ -96,18 +82,28 @@ def uniform(
     return _contacts(shape, pts, nrm, meta)
 
 
-def random(shape: Shape, count: int, seed: int | None = 0, corners: str = "none") -> Contacts:
+@checked("contacts", skip=1)
+def random(
+    shape: Shape,
+    count: PositiveInt,
+    seed: NonNegativeInt | None = 0,
+    corners: Corners = "none",
+) -> Contacts:
     """``count`` contacts drawn uniformly by arc length (``numpy.random.default_rng(seed)``),
     sorted along the boundary. seed=None draws fresh entropy (not reproducible)."""
-    _check_count(count, "random")
     rng = np.random.default_rng(seed)
     s = np.sort(rng.uniform(0.0, shape.perimeter, count))
     pts, nrm = sample_arclength(shape, s, corners, "random")
     return _contacts(shape, pts, nrm, {"sampler": "random", "count": count, "seed": seed})
 
 
+@checked("contacts", skip=1)
 def lattice(
-    shape: Shape, count: int, seed: int | None = None, corners: str = "none", step: int = 1
+    shape: Shape,
+    count: PositiveInt,
+    seed: NonNegativeInt | None = None,
+    corners: Corners = "none",
+    step: PositiveInt = 1,
 ) -> Contacts:
     """Integer contacts with integer primitive inward normals on an integer polygon.
 
@@ -116,8 +112,6 @@ def lattice(
     (index ``floor(i M / count)`` of the M available). With friction "p/q" the wrenches are
     then exact integers. ``seed`` is ignored.
     """
-    _check_count(count, "lattice")
-    _check_corners(corners)
     if not isinstance(shape, PolygonShape):
         raise InputError(
             f"contacts.sampler: lattice needs a polygon with integer vertices; object "

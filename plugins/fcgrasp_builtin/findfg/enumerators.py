@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
 from fcgrasp.closure import exact_force_closure
+from fcgrasp.options import PositiveInt
 from fcgrasp.predicates import (
     enclosure_keys,
     exact_orient3d,
@@ -416,7 +417,7 @@ def _cat(parts: list, width: int | None = None) -> np.ndarray:
     return np.concatenate(parts).astype(np.int64)
 
 
-def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -> Grasps:
+def findfg(fans: Fans, case_b: bool = True, batch_points: PositiveInt = _BATCH_POINTS) -> Grasps:
     """Every force-closure triple of ``fans`` (exact); ``case_b=False`` gives Lemma 5.5 only.
 
     batch_points: (anchor, wrench) points processed together; bounds the working memory.
@@ -487,9 +488,22 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
     return Grasps(triples, n=n, pairs=pairs, stats=stats)
 
 
+def _findfg_memory(n: int, case_b: bool = True, batch_points: int = _BATCH_POINTS) -> int:
+    """Bytes findfg needs whatever it finds: the triple bitmap (one byte per triple, used once
+    more than 1/32 of the triples are reported, as force closure typically is) and Case (b)'s
+    (n, 2n) int8 sign table; the batch arrays are bounded by ``batch_points``."""
+    return n * (n - 1) * (n - 2) // 6 + (2 * n * n if case_b else 0) + 1000 * batch_points
+
+
+findfg.memory_estimate = _findfg_memory  # read by fcgrasp.budget
+
+
 def findfg_no_case_b(fans: Fans) -> Grasps:
     """Lemma 5.5 only: exactly the triples holding a positively spanning four-wrench subset."""
     return findfg(fans, case_b=False)
+
+
+findfg_no_case_b.memory_estimate = lambda n: _findfg_memory(n, case_b=False)
 
 
 # ---------------------------------------------------------------- dense float baseline

@@ -11,6 +11,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 from fcgrasp import Fans, hookimpl
+from fcgrasp.options import Positive, Vec2
 
 from . import wrench_space as ws
 
@@ -37,8 +38,8 @@ def _wrench_metric(
 def epsilon(
     fans: Fans,
     triples: np.ndarray,
-    centroid: Sequence[float] | None = None,
-    length: float | None = None,
+    centroid: Vec2 | None = None,
+    length: Positive | None = None,
 ) -> np.ndarray:
     """Ferrari-Canny L1 epsilon: radius of the largest origin ball in the six wrenches' hull."""
     return _wrench_metric(ws.l1_epsilon, fans, triples, centroid, length, "epsilon", True)
@@ -47,8 +48,8 @@ def epsilon(
 def epsilon_linf(
     fans: Fans,
     triples: np.ndarray,
-    centroid: Sequence[float] | None = None,
-    length: float | None = None,
+    centroid: Vec2 | None = None,
+    length: Positive | None = None,
 ) -> np.ndarray:
     """L-infinity epsilon: largest origin ball in the Minkowski sum of the contact wrench sets."""
     return _wrench_metric(ws.linf_epsilon, fans, triples, centroid, length, "epsilon-linf", True)
@@ -57,8 +58,8 @@ def epsilon_linf(
 def volume(
     fans: Fans,
     triples: np.ndarray,
-    centroid: Sequence[float] | None = None,
-    length: float | None = None,
+    centroid: Vec2 | None = None,
+    length: Positive | None = None,
 ) -> np.ndarray:
     """Volume of the convex hull of the six metric wrenches (L1 model)."""
     return _wrench_metric(ws.hull_volume, fans, triples, centroid, length, "volume")
@@ -67,8 +68,8 @@ def volume(
 def min_singular(
     fans: Fans,
     triples: np.ndarray,
-    centroid: Sequence[float] | None = None,
-    length: float | None = None,
+    centroid: Vec2 | None = None,
+    length: Positive | None = None,
 ) -> np.ndarray:
     """Smallest singular value of the grasp matrix of the three normal-force wrenches."""
     return _wrench_metric(ws.min_singular, fans, triples, centroid, length, "min-singular")
@@ -81,9 +82,7 @@ def triangle_area(fans: Fans, triples: np.ndarray) -> np.ndarray:
     return 0.5 * np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
 
 
-def centroid_distance(
-    fans: Fans, triples: np.ndarray, centroid: Sequence[float] | None = None
-) -> np.ndarray:
+def centroid_distance(fans: Fans, triples: np.ndarray, centroid: Vec2 | None = None) -> np.ndarray:
     """Minus the distance from the contact triangle's centroid to the object's centroid."""
     c = ws.object_frame(fans, centroid, 1.0, "centroid-distance").centroid
     mid = ws.contact_points(fans)[_triples(triples)].mean(axis=1)

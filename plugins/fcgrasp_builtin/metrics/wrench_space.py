@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
-from fcgrasp import ConfigError, Fans, InputError
+from fcgrasp import Fans, InputError
 from fcgrasp.closure import positively_spans
 from fcgrasp.shape import loops_centroid
 
@@ -77,16 +77,6 @@ def contact_points(fans: Fans) -> np.ndarray:
     return np.stack([x, y], axis=1)
 
 
-def _option_vector(value: object, where: str) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        v = np.zeros(0)
-    if v.shape != (2,) or not np.isfinite(v).all():
-        raise ConfigError(f"{where}: expected two finite numbers [x, y], got {value!r}")
-    return v
-
-
 def object_frame(
     fans: Fans, centroid: Sequence[float] | None, length: float | None, metric: str
 ) -> ObjectFrame:
@@ -94,22 +84,19 @@ def object_frame(
 
     centroid: default the area centroid of ``contacts.outline``, else the mean contact point.
     length: default the largest distance from the centroid to an outline vertex (the
-    farthest point of a polyline is a vertex), else to a contact point.
+    farthest point of a polyline is a vertex), else to a contact point. Both options are
+    checked by the metrics' declared types (``Vec2``, ``Positive``) before they get here.
     """
     loops = fans.contacts.outline if fans.contacts is not None else None
     loops = tuple(lp for lp in loops or () if len(lp))
     if centroid is not None:
-        c = _option_vector(centroid, f"rank.options.{metric}.centroid")
+        c = np.asarray(centroid, dtype=np.float64)
     else:
         c = loops_centroid(loops) if loops else np.full(2, np.nan)
         if not np.isfinite(c).all():  # no outline, or one of zero area
             c = contact_points(fans).mean(axis=0)
     if length is not None:
-        if isinstance(length, bool) or not isinstance(length, int | float):
-            raise ConfigError(f"rank.options.{metric}.length: expected a number, got {length!r}")
         ell = float(length)
-        if not (np.isfinite(ell) and ell > 0):
-            raise ConfigError(f"rank.options.{metric}.length: must be positive, got {length!r}")
     else:
         far = np.concatenate(loops) if loops else contact_points(fans)
         ell = float(np.max(np.hypot(far[:, 0] - c[0], far[:, 1] - c[1])))

@@ -16,28 +16,24 @@ is not closed loops (an open mesh), is an error.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Annotated
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
+from fcgrasp.options import NonNegativeInt, Positive, Vec3, checked
 from fcgrasp.polygon import PolygonShape
+from pydantic import AfterValidator
 
-from .vectors import _positive_scale, polygon_from_path
+from .vectors import polygon_from_path
 
 
-def _vec3(v: Any, field: str, source: str, unit: bool = False) -> np.ndarray:
-    try:
-        a = np.asarray(v, dtype=np.float64).reshape(3)
-    except (TypeError, ValueError):
-        raise InputError(f"{source}: {field} must be [x, y, z], got {v!r}") from None
-    if not np.isfinite(a).all():
-        raise InputError(f"{source}: {field} must be finite, got {v!r}")
-    if unit:
-        norm = float(np.linalg.norm(a))
-        if norm == 0:
-            raise InputError(f"{source}: {field} must not be zero")
-        a = a / norm
-    return a
+def _nonzero(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    if not any(v):
+        raise ValueError("must not be zero")
+    return v
+
+
+Direction = Annotated[Vec3, AfterValidator(_nonzero)]
 
 
 def plane_frame(origin: np.ndarray, normal: np.ndarray, x_axis: np.ndarray | None) -> np.ndarray:
@@ -54,25 +50,26 @@ def plane_frame(origin: np.ndarray, normal: np.ndarray, x_axis: np.ndarray | Non
     return t
 
 
+@checked("object")
 def mesh_section(
     file: str,
-    origin: Any = (0.0, 0.0, 0.0),
-    normal: Any = (0.0, 0.0, 1.0),
-    x_axis: Any = None,
-    scale: float = 1.0,
-    body: int | None = None,
+    origin: Vec3 = (0.0, 0.0, 0.0),
+    normal: Direction = (0.0, 0.0, 1.0),
+    x_axis: Direction | None = None,
+    scale: Positive = 1.0,
+    body: NonNegativeInt | None = None,
 ) -> PolygonShape:
     """The cross-section of the mesh in ``file`` by a plane, as a planar polygon."""
     import trimesh
 
     p = Path(file)
     source = str(p)
-    o = _vec3(origin, "origin", source)
-    n = _vec3(normal, "normal", source, unit=True)
-    x = None if x_axis is None else _vec3(x_axis, "x_axis", source)
+    o = np.array(origin, dtype=np.float64)
+    n = np.array(normal, dtype=np.float64)
+    n /= np.linalg.norm(n)
+    x = None if x_axis is None else np.array(x_axis, dtype=np.float64)
     if x is not None and np.linalg.norm(np.cross(x, n)) < 1e-12 * np.linalg.norm(x):
         raise InputError(f"{source}: x_axis must not be parallel to the plane normal")
-    scale = _positive_scale(scale, source)
     if not p.is_file():
         raise InputError(f"{source}: mesh file not found")
     if p.stat().st_size == 0:

@@ -8,10 +8,12 @@ rounding (the curve's own tangent turned +90 degrees).
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Annotated
 
 import numpy as np
 from fcgrasp import InputError, Shape, hookimpl
+from fcgrasp.options import Finite, Positive, PositiveInt, Vec2, checked
+from pydantic import Field
 
 Curve = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
@@ -51,28 +53,10 @@ class ParametricShape(Shape):
         return p, nrm / np.hypot(nrm[:, 0], nrm[:, 1])[:, None]
 
 
-def _positive(name: str, **values: float) -> None:
-    for key, v in values.items():
-        if not (
-            isinstance(v, int | float) and not isinstance(v, bool) and np.isfinite(v) and v > 0
-        ):
-            raise InputError(f"object {name}: {key} must be a positive number, got {v!r}")
-
-
-def _center(name: str, center: Any) -> tuple[float, float]:
-    try:
-        cx, cy = (float(c) for c in center)
-    except (TypeError, ValueError):
-        raise InputError(f"object {name}: center must be [x, y], got {center!r}") from None
-    if not (np.isfinite(cx) and np.isfinite(cy)):
-        raise InputError(f"object {name}: center must be finite, got {center!r}")
-    return cx, cy
-
-
-def ellipse(a: float = 1.0, b: float = 0.6, center: tuple[float, float] = (0.0, 0.0)) -> Shape:
+@checked("object")
+def ellipse(a: Positive = 1.0, b: Positive = 0.6, center: Vec2 = (0.0, 0.0)) -> Shape:
     """Ellipse with semi-axes a (x) and b (y)."""
-    _positive("ellipse", a=a, b=b)
-    cx, cy = _center("ellipse", center)
+    cx, cy = center
 
     def curve(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         c, s = np.cos(t), np.sin(t)
@@ -81,9 +65,9 @@ def ellipse(a: float = 1.0, b: float = 0.6, center: tuple[float, float] = (0.0, 
     return ParametricShape("ellipse", curve)
 
 
-def circle(r: float = 1.0, center: tuple[float, float] = (0.0, 0.0)) -> Shape:
+@checked("object")
+def circle(r: Positive = 1.0, center: Vec2 = (0.0, 0.0)) -> Shape:
     """Circle of radius r."""
-    _positive("circle", r=r)
     shape = ellipse(r, r, center)
     shape.name = "circle"
     return shape
@@ -116,34 +100,31 @@ def polar_shape(name: str, radius: Radius, center: tuple[float, float]) -> Param
     return ParametricShape(name, curve)
 
 
+@checked("object")
 def star(
-    a: float = 0.3,
-    k: int = 5,
-    r: float = 1.0,
-    phase: float = 0.0,
-    center: tuple[float, float] = (0.0, 0.0),
+    a: Annotated[Finite, Field(ge=0, lt=1)] = 0.3,
+    k: PositiveInt = 5,
+    r: Positive = 1.0,
+    phase: Finite = 0.0,
+    center: Vec2 = (0.0, 0.0),
 ) -> Shape:
     """Star ``r (1 + a cos(k (theta - phase)))``: convex for a < 1 / (1 + k^2), 0 <= a < 1."""
-    _positive("star", r=r)
-    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-        raise InputError(f"object star: k must be a positive integer, got {k!r}")
-    if isinstance(a, bool) or not isinstance(a, int | float) or not 0 <= a < 1:
-        raise InputError(f"object star: a must be a number in [0, 1), got {a!r}")
 
     def radius(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u = k * (t - phase)
         return r * (1 + a * np.cos(u)), -r * a * k * np.sin(u)
 
-    return polar_shape("star", radius, _center("star", center))
+    return polar_shape("star", radius, center)
 
 
+@checked("object")
 def superellipse(
-    a: float = 1.0, b: float = 0.6, p: float = 4.0, center: tuple[float, float] = (0.0, 0.0)
+    a: Positive = 1.0,
+    b: Positive = 0.6,
+    p: Annotated[Finite, Field(gt=1)] = 4.0,
+    center: Vec2 = (0.0, 0.0),
 ) -> Shape:
     """Lame curve ``|x/a|^p + |y/b|^p = 1``, p > 1 (p = 2: ellipse, large p: a box)."""
-    _positive("superellipse", a=a, b=b, p=p)
-    if p <= 1:
-        raise InputError(f"object superellipse: p must be > 1 (smooth outline), got {p!r}")
 
     def radius(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         c, s = np.cos(t), np.sin(t)
@@ -154,27 +135,22 @@ def superellipse(
         r = g ** (-1.0 / p)
         return r, -r / (p * g) * dg
 
-    return polar_shape("superellipse", radius, _center("superellipse", center))
+    return polar_shape("superellipse", radius, center)
 
 
+@checked("object")
 def fourier(
-    r: float = 1.0,
-    cos: list[float] | tuple[float, ...] = (),
-    sin: list[float] | tuple[float, ...] = (),
-    center: tuple[float, float] = (0.0, 0.0),
+    r: Positive = 1.0,
+    cos: tuple[Finite, ...] = (),
+    sin: tuple[Finite, ...] = (),
+    center: Vec2 = (0.0, 0.0),
 ) -> Shape:
     """A smooth blob ``r(theta) = r + sum_k cos[k-1] cos(k theta) + sin[k-1] sin(k theta)``.
 
     cos, sin: harmonic amplitudes from k = 1; r(theta) must stay positive.
     """
-    _positive("fourier", r=r)
-    try:
-        ca = np.asarray(cos, dtype=np.float64).reshape(-1)
-        sa = np.asarray(sin, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputError("object fourier: cos and sin must be lists of numbers") from None
-    if not (np.isfinite(ca).all() and np.isfinite(sa).all()):
-        raise InputError("object fourier: cos and sin amplitudes must be finite")
+    ca = np.asarray(cos, dtype=np.float64).reshape(-1)
+    sa = np.asarray(sin, dtype=np.float64).reshape(-1)
     m = max(len(ca), len(sa))
     ca, sa = np.pad(ca, (0, m - len(ca))), np.pad(sa, (0, m - len(sa)))
     k = np.arange(1, m + 1, dtype=np.float64)
@@ -184,23 +160,23 @@ def fourier(
         cs, sn = np.cos(kt), np.sin(kt)
         return r + cs @ ca + sn @ sa, (-sn * k) @ ca + (cs * k) @ sa
 
-    return polar_shape("fourier", radius, _center("fourier", center))
+    return polar_shape("fourier", radius, center)
 
 
+@checked("object")
 def rounded_rectangle(
-    width: float = 2.0,
-    height: float = 1.0,
-    radius: float = 0.25,
-    center: tuple[float, float] = (0.0, 0.0),
+    width: Positive = 2.0,
+    height: Positive = 1.0,
+    radius: Positive = 0.25,
+    center: Vec2 = (0.0, 0.0),
 ) -> Shape:
     """A width x height rectangle with corners rounded to ``radius`` (a stadium when
     2 radius equals the height). The outline is C1: the normal is defined everywhere."""
-    _positive("rounded-rectangle", width=width, height=height, radius=radius)
     if 2 * radius > min(width, height):
         raise InputError(
             f"object rounded-rectangle: radius {radius} exceeds half of min(width, height)"
         )
-    cx, cy = _center("rounded-rectangle", center)
+    cx, cy = center
     hx, hy = width / 2 - radius, height / 2 - radius
     # pieces in counter-clockwise order from the right side's lower end: kind 0 = segment
     # (start, direction), kind 1 = quarter arc (arc centre, start angle)

@@ -11,12 +11,14 @@ numeric (a header) is skipped. Relative paths in a config file are relative to t
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.errors import read_input_file
+from fcgrasp.options import Finite, Positive, Vec2, checked
 from fcgrasp.polygon import PolygonShape
+from pydantic import Field
 
 
 def read_csv_loops(path: str | Path) -> list[np.ndarray]:
@@ -51,6 +53,7 @@ def read_csv_loops(path: str | Path) -> list[np.ndarray]:
     return [np.array(loop, dtype=np.float64) for loop in loops]
 
 
+@checked("object")
 def polygon(
     vertices: Any = None,
     holes: Any = None,
@@ -76,14 +79,14 @@ def polygon(
     return PolygonShape(loops, name=label, source=source)
 
 
+@checked("object")
 def regular_polygon(
-    sides: int = 6, r: float = 1.0, center: Any = (0.0, 0.0), phase: float = 0.0
+    sides: Annotated[int, Field(ge=3)] = 6,
+    r: Positive = 1.0,
+    center: Vec2 = (0.0, 0.0),
+    phase: Finite = 0.0,
 ) -> PolygonShape:
     """Regular polygon with ``sides`` vertices on the circle of radius r."""
-    if isinstance(sides, bool) or not isinstance(sides, int) or sides < 3:
-        raise InputError(f"object regular-polygon: sides must be an integer >= 3, got {sides!r}")
-    if isinstance(r, bool) or not isinstance(r, int | float) or not (np.isfinite(r) and r > 0):
-        raise InputError(f"object regular-polygon: r must be a positive number, got {r!r}")
     t = phase + 2 * np.pi * np.arange(sides) / sides
     c = np.asarray(center, dtype=np.float64)
     v = c + r * np.stack([np.cos(t), np.sin(t)], axis=1)

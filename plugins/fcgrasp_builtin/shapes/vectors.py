@@ -16,17 +16,10 @@ from typing import Any
 import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.errors import read_input_file
+from fcgrasp.options import NonNegativeInt, Positive, checked
 from fcgrasp.polygon import PolygonShape, split_bodies
 
 VECTOR_TYPES = ("svg", "dxf")
-
-
-def _positive_scale(scale: Any, source: str) -> float:
-    if isinstance(scale, bool) or not isinstance(scale, int | float) or not np.isfinite(scale):
-        raise InputError(f"{source}: scale must be a positive number, got {scale!r}")
-    if scale <= 0:
-        raise InputError(f"{source}: scale must be a positive number, got {scale!r}")
-    return float(scale)
 
 
 def polygon_from_path(path: Any, source: str, name: str, body: int | None) -> PolygonShape:
@@ -56,8 +49,12 @@ def polygon_from_path(path: Any, source: str, name: str, body: int | None) -> Po
     return PolygonShape(bodies[body], name=name, source=source)
 
 
+@checked("object")
 def vector(
-    file: str, scale: float = 1.0, flip_y: bool | None = None, body: int | None = None
+    file: str,
+    scale: Positive = 1.0,
+    flip_y: bool | None = None,
+    body: NonNegativeInt | None = None,
 ) -> PolygonShape:
     """The outline in an SVG or DXF file, scaled by ``scale``."""
     import trimesh
@@ -66,7 +63,6 @@ def vector(
     kind = p.suffix.lower().lstrip(".")
     if kind not in VECTOR_TYPES:
         raise InputError(f"{p}: unsupported vector file type {p.suffix!r} (use .svg or .dxf)")
-    scale = _positive_scale(scale, str(p))
     data = read_input_file(p, "vector file", binary=True)
     if not data.strip():
         raise InputError(f"{p}: the file is empty")

@@ -1,0 +1,104 @@
+"""Memory estimates: refuse a run that cannot fit before it starts computing.
+
+A run's peak is estimated from the contact count alone, before anything is computed: the
+contact and fan arrays with the samplers' temporaries, plus what the enumerator declares
+through an optional ``memory_estimate(n, **options) -> bytes`` attribute of its function
+(``findfg``: its triple bitmap and Case (b) sign table). The grasps a run finds are not
+counted (their number is known only after the closure stage), so the estimate is a lower
+bound of the peak: a run it refuses cannot fit.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from typing import Any
+
+from .errors import ConfigError
+
+__all__ = ["BYTES_PER_CONTACT", "estimate_peak", "machine_memory", "check_memory", "format_bytes"]
+
+# Bytes per contact of the contacts and fans stages at their peak, with the run log's
+# encoding of them: contacts (n, 2) points and normals, fans (n, 2, 3) wrenches, the
+# samplers' arc-length temporaries and the log's protobuf copies (`python -m fcgrasp.budget`
+# measures them with tracemalloc).
+BYTES_PER_CONTACT = 300
+
+
+def machine_memory() -> int:
+    """Physical memory of this machine in bytes (0 if the system does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 0
+
+
+def estimate_peak(config: Mapping[str, Any]) -> dict[str, int]:
+    """Estimated bytes by part ("contacts and fans", and the enumerator's name)."""
+    from .pipeline import implementation  # the pipeline imports this module
+
+    n = int(config["contacts"]["count"])
+    parts = {"contacts and fans": BYTES_PER_CONTACT * n}
+    reg, options = implementation(config, "closure")
+    model = getattr(reg.impl, "memory_estimate", None)
+    if callable(model):
+        parts[f"enumerator {reg.name}"] = int(model(n, **options))
+    return parts
+
+
+def format_bytes(b: float) -> str:
+    """``b`` bytes for people: "512 bytes", "4.2 GiB", beyond TiB "1.7e+20 bytes"."""
+    if b >= 1024**5:
+        return f"{b:.2g} bytes"
+    for unit in ("bytes", "KiB", "MiB", "GiB", "TiB"):
+        if b < 1024 or unit == "TiB":
+            return f"{b:.0f} {unit}" if unit == "bytes" else f"{b:.1f} {unit}"
+        b /= 1024
+    raise AssertionError  # pragma: no cover
+
+
+def check_memory(config: Mapping[str, Any], source: str | None = None, force: bool = False) -> int:
+    """The estimated peak in bytes; ConfigError when it exceeds the machine's memory,
+    unless ``force``."""
+    parts = estimate_peak(config)
+    total = sum(parts.values())
+    have = machine_memory()
+    if have and total > have and not force:
+        where = f"{source}: " if source else ""
+        detail = ", ".join(f"{k} {format_bytes(v)}" for k, v in parts.items())
+        raise ConfigError(
+            f"{where}contacts.count: {config['contacts']['count']} contacts need an estimated "
+            f"{format_bytes(total)} at peak ({detail}), more than this machine's "
+            f"{format_bytes(have)} of memory: use a smaller count, or --force to run anyway"
+        )
+    return total
+
+
+def _measure() -> None:  # pragma: no cover - `python -m fcgrasp.budget` prints the figures
+    import tempfile
+    import tracemalloc
+
+    from .config import default_config
+    from .pipeline import build_fans, build_shape, check_config, sample_contacts
+    from .runlog import RunLogWriter
+
+    cfg = default_config()
+    check_config(cfg)
+    for n in (250_000, 1_000_000):
+        for sampler in ("uniform", "random"):
+            cfg["contacts"].update(count=n, sampler=sampler)
+            shape = build_shape(cfg)
+            with tempfile.TemporaryDirectory() as tmp:
+                tracemalloc.start()
+                log = RunLogWriter(os.path.join(tmp, "run.mcap"))
+                contacts = sample_contacts(cfg, shape)
+                log.log_contacts(contacts)
+                log.log_fans(build_fans(cfg, contacts))
+                peak = tracemalloc.get_traced_memory()[1]
+                tracemalloc.stop()
+                log.abort()
+            print(f"{sampler:8s} n = {n:8d}: peak {peak / n:.0f} bytes per contact")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _measure()
