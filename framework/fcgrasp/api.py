@@ -11,7 +11,7 @@ from pydantic import TypeAdapter, ValidationError
 from .config import default_config
 from .errors import ConfigError, InputError
 from .options import Weights, format_validation_error, validate_options
-from .plugins import lookup
+from .plugins import bad_result, lookup
 from .types import Contacts, Fans, Friction, Grasps
 
 __all__ = [
@@ -58,10 +58,12 @@ def build_fans_for(
     **options: Any,
 ) -> Fans:
     builder = builder or default_config()["fans"]["builder"]
-    impl = lookup("fan_builders", builder, "fans.builder").impl
-    fans = call_with_options(impl, "fans", builder, contacts, Friction.parse(friction), **options)
+    reg = lookup("fan_builders", builder, "fans.builder")
+    fans = call_with_options(
+        reg.impl, "fans", builder, contacts, Friction.parse(friction), **options
+    )
     if not isinstance(fans, Fans):
-        raise TypeError(f"fan builder {builder!r} returned {type(fans).__name__}, not Fans")
+        raise bad_result(reg, f"returned {type(fans).__name__}, not Fans")
     return fans
 
 
@@ -69,10 +71,20 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
     """Every force-closure triple of ``fans``, by the registered enumerator ``method``
     (default: the default config's ``closure.enumerator``)."""
     method = method or default_config()["closure"]["enumerator"]
-    impl = lookup("enumerators", method, "closure.enumerator").impl
-    grasps = call_with_options(impl, "closure", method, fans, **options)
+    reg = lookup("enumerators", method, "closure.enumerator")
+    return checked_grasps(
+        reg, fans, call_with_options(reg.impl, "closure", method, fans, **options)
+    )
+
+
+def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
+    """An enumerator's result, or a PluginError naming it when it is not Grasps of ``fans``."""
     if not isinstance(grasps, Grasps):
-        raise TypeError(f"enumerator {method!r} returned {type(grasps).__name__}, not Grasps")
+        raise bad_result(reg, f"returned {type(grasps).__name__}, not Grasps")
+    if (grasps.n is not None and grasps.n != len(fans)) or (
+        len(grasps) and int(grasps.triples.max()) >= len(fans)
+    ):
+        raise bad_result(reg, f"returned triples of other than the {len(fans)} contacts given")
     return grasps
 
 
@@ -96,10 +108,8 @@ def _check_triples(fans: Fans, triples: Any) -> np.ndarray:
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
     """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
     t = _check_triples(fans, triples)
-    impl = lookup("testers", tester, "tester").impl
-    out = np.asarray(impl(fans, t), dtype=bool)
-    if out.shape != (len(t),):
-        raise TypeError(f"tester {tester!r} returned shape {out.shape}, expected ({len(t)},)")
+    reg = lookup("testers", tester, "tester")
+    out = checked_array(reg, reg.impl(fans, t), np.bool_, len(t))
     return out
 
 
@@ -129,16 +139,26 @@ def rank_grasps(
         raise ConfigError(msg.removeprefix(": ")) from None
     total = np.zeros(len(grasps))
     for name, weight in weights.items():
-        impl = lookup("metrics", name, "rank.metric").impl
+        reg = lookup("metrics", name, "rank.metric")
         opts = dict((options or {}).get(name, {}))
-        s = np.asarray(
-            call_with_options(impl, f"rank.options.{name}", name, fans, grasps.triples, **opts),
-            dtype=np.float64,
-        )
-        if s.shape != (len(grasps),):
-            raise TypeError(f"metric {name!r} returned shape {s.shape}, expected ({len(grasps)},)")
-        total += float(weight) * s
+        s = call_with_options(reg.impl, f"rank.options.{name}", name, fans, grasps.triples, **opts)
+        total += float(weight) * checked_array(reg, s, np.float64, len(grasps))
     return grasps.replace(scores=total)
+
+
+def checked_array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
+    """``value`` as a (k,) array of ``dtype``, or a PluginError naming the implementation."""
+    try:
+        out = np.asarray(value)
+        if dtype is np.bool_ and out.dtype != np.bool_:
+            if out.dtype.kind not in "iu" or not np.isin(out, (0, 1)).all():
+                raise TypeError(f"{out.dtype} values")
+        out = out.astype(dtype)
+    except (TypeError, ValueError) as exc:
+        raise bad_result(reg, f"returned {type(value).__name__} ({exc}), not an array") from None
+    if out.shape != (k,):
+        raise bad_result(reg, f"returned shape {out.shape}, expected ({k},)")
+    return out
 
 
 def top_k(scores: np.ndarray, k: int) -> np.ndarray:

@@ -11,12 +11,20 @@ from typing import Any
 
 import numpy as np
 
-from .api import top_k
+from .api import checked_array, checked_grasps, top_k
 from .budget import check_memory
 from .config import resolve_config
 from .errors import ConfigError, InputError
+from .events import running
 from .options import PipelineConfig, validate_options
-from .plugins import Registered, get_plugin_manager, load_plugin_modules, lookup
+from .plugins import (
+    Registered,
+    bad_result,
+    get_plugin_manager,
+    load_plugin_modules,
+    lookup,
+    problems,
+)
 from .shape import Shape
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
@@ -127,7 +135,7 @@ def build_shape(config: Mapping[str, Any], source: str | None = None) -> Shape:
     with _named(source):
         shape = reg.impl(**params)
     if not isinstance(shape, Shape):
-        raise TypeError(f"shape {reg.name!r} returned {type(shape).__name__}, not a Shape")
+        raise bad_result(reg, f"returned {type(shape).__name__}, not a Shape")
     return shape
 
 
@@ -140,7 +148,7 @@ def sample_contacts(
     n = int(count if count is not None else sec["count"])
     contacts = reg.impl(shape, n, sec["seed"], **options)
     if not isinstance(contacts, Contacts):
-        raise TypeError(f"sampler {reg.name!r} returned {type(contacts).__name__}, not Contacts")
+        raise bad_result(reg, f"returned {type(contacts).__name__}, not Contacts")
     return contacts
 
 
@@ -149,17 +157,14 @@ def build_fans(config: Mapping[str, Any], contacts: Contacts, source: str | None
     reg, options = implementation(config, "fans", source)
     fans = reg.impl(contacts, Friction.parse(config["fans"]["friction"]), **options)
     if not isinstance(fans, Fans):
-        raise TypeError(f"fan builder {reg.name!r} returned {type(fans).__name__}, not Fans")
+        raise bad_result(reg, f"returned {type(fans).__name__}, not Fans")
     return fans
 
 
 def enumerate_closure(config: Mapping[str, Any], fans: Fans, source: str | None = None) -> Grasps:
     """The closure stage: every force-closure triple by ``closure.enumerator``."""
     reg, options = implementation(config, "closure", source)
-    grasps = reg.impl(fans, **options)
-    if not isinstance(grasps, Grasps):
-        raise TypeError(f"enumerator {reg.name!r} returned {type(grasps).__name__}, not Grasps")
-    return grasps
+    return checked_grasps(reg, fans, reg.impl(fans, **options))
 
 
 def score(
@@ -167,11 +172,9 @@ def score(
 ) -> np.ndarray:
     """The rank stage: (K,) float64 scores, the weighted sum of ``rank``'s metrics."""
     total = np.zeros(len(grasps))
-    for name, (weight, reg, options) in metrics(config, source).items():
-        s = np.asarray(reg.impl(fans, grasps.triples, **options), dtype=np.float64)
-        if s.shape != (len(grasps),):
-            raise TypeError(f"metric {name!r} returned shape {s.shape}, expected ({len(grasps)},)")
-        total += weight * s
+    for weight, reg, options in metrics(config, source).values():
+        s = reg.impl(fans, grasps.triples, **options)
+        total += weight * checked_array(reg, s, np.float64, len(grasps))
     return total
 
 
@@ -199,7 +202,7 @@ def run_pipeline(
 
     def stage(name: str, fn: Any) -> Any:
         t0 = time.perf_counter()
-        with _named(source):
+        with running(run), _named(source):  # fcgrasp.events.log reaches this run
             result = fn()
         timings[name] = time.perf_counter() - t0
         hook.fcgrasp_stage_finished(run=run, stage=name, result=result, seconds=timings[name])
@@ -207,6 +210,8 @@ def run_pipeline(
 
     hook.fcgrasp_run_started(run=run)
     try:
+        for line in problems():  # so that the run's log says which plugins were broken
+            hook.fcgrasp_log(run=run, level="warning", message=line)
         shape = stage("object", lambda: build_shape(cfg, source))
         contacts = stage("contacts", lambda: sample_contacts(cfg, shape, source=source))
         fans = stage("fans", lambda: build_fans(cfg, contacts, source))
