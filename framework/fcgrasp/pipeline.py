@@ -9,9 +9,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
-from .api import checked_array, checked_grasps, top_k
+from .api import build_fans_for, enumerate_grasps, rank_grasps, top_k
 from .budget import check_memory
 from .config import resolve_config
 from .errors import ConfigError, InputError
@@ -26,7 +24,7 @@ from .plugins import (
     problems,
 )
 from .shape import Shape
-from .types import Contacts, Fans, Friction, Grasps, RunResult
+from .types import Contacts, RunResult
 
 __all__ = [
     "Run",
@@ -35,9 +33,6 @@ __all__ = [
     "implementation",
     "build_shape",
     "sample_contacts",
-    "build_fans",
-    "enumerate_closure",
-    "score",
     "STAGES",
 ]
 
@@ -98,6 +93,11 @@ def metrics(
     out = {}
     for name, weight in weights.items():
         reg = lookup("metrics", name, "rank.metric", source)
+        if "proven" in options.get(name, {}):
+            raise ConfigError(
+                f"{source or 'config'}: rank.options.{name}.proven: not an option "
+                "(the enumerator's proof sets it)"
+            )
         opts = validate_options(
             reg.impl,
             _METRIC_ARGS,
@@ -152,32 +152,6 @@ def sample_contacts(
     return contacts
 
 
-def build_fans(config: Mapping[str, Any], contacts: Contacts, source: str | None = None) -> Fans:
-    """The fans stage: ``fans.builder`` on the contacts with the parsed ``fans.friction``."""
-    reg, options = implementation(config, "fans", source)
-    fans = reg.impl(contacts, Friction.parse(config["fans"]["friction"]), **options)
-    if not isinstance(fans, Fans):
-        raise bad_result(reg, f"returned {type(fans).__name__}, not Fans")
-    return fans
-
-
-def enumerate_closure(config: Mapping[str, Any], fans: Fans, source: str | None = None) -> Grasps:
-    """The closure stage: every force-closure triple by ``closure.enumerator``."""
-    reg, options = implementation(config, "closure", source)
-    return checked_grasps(reg, fans, reg.impl(fans, **options))
-
-
-def score(
-    config: Mapping[str, Any], fans: Fans, grasps: Grasps, source: str | None = None
-) -> np.ndarray:
-    """The rank stage: (K,) float64 scores, the weighted sum of ``rank``'s metrics."""
-    total = np.zeros(len(grasps))
-    for weight, reg, options in metrics(config, source).values():
-        s = reg.impl(fans, grasps.triples, **options)
-        total += weight * checked_array(reg, s, np.float64, len(grasps))
-    return total
-
-
 def run_pipeline(
     config: Mapping[str, Any] | None = None,
     *,
@@ -214,11 +188,18 @@ def run_pipeline(
             hook.fcgrasp_log(run=run, level="warning", message=line)
         shape = stage("object", lambda: build_shape(cfg, source))
         contacts = stage("contacts", lambda: sample_contacts(cfg, shape, source=source))
-        fans = stage("fans", lambda: build_fans(cfg, contacts, source))
-        grasps = stage("closure", lambda: enumerate_closure(cfg, fans, source))
-        ranked = stage("rank", lambda: grasps.replace(scores=score(cfg, fans, grasps, source)))
-        top = top_k(ranked.scores, cfg["rank"]["top"])
-        result = RunResult(cfg, contacts, fans, ranked, top, dict(timings), run.out)
+        freg, fopts = implementation(cfg, "fans", source)
+        friction = cfg["fans"]["friction"]
+        fans = stage("fans", lambda: build_fans_for(contacts, friction, freg.name, **fopts))
+        ereg, eopts = implementation(cfg, "closure", source)
+        grasps = stage("closure", lambda: enumerate_grasps(fans, ereg.name, **eopts))
+        rank = cfg["rank"]
+        spec = rank.get("metric") or rank["metrics"]
+        ranked = stage("rank", lambda: rank_grasps(fans, grasps, spec, rank["options"]))
+        top = top_k(ranked.scores, rank["top"])
+        result = RunResult(
+            cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
+        )
     except BaseException as exc:
         hook.fcgrasp_run_failed(run=run, error=exc)
         if run.state.get("failure_note"):  # e.g. what became of the log; the CLI prints it
