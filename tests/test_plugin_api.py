@@ -20,6 +20,7 @@ PLUGIN_API = {
     "fcgrasp.errors",
     "fcgrasp.events",
     "fcgrasp.hookspecs",
+    "fcgrasp.options",
     "fcgrasp.pipeline",
     "fcgrasp.plugins",
     "fcgrasp.polygon",

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from fcgrasp import InputError, load_config, run_pipeline
+from fcgrasp import ConfigError, InputError, load_config, run_pipeline
 from fcgrasp.config import packaged_config_path
 from fcgrasp.plugins import lookup
 from fcgrasp_builtin.samplers import uniform
@@ -70,7 +70,7 @@ def test_section_of_overlapping_parts_is_their_union(tmp_path: Path) -> None:
     assert polygon_area(small.loops()) == pytest.approx(0.25)
     with pytest.raises(InputError, match=r"body 2 does not exist: 2 bodies found"):
         make("mesh-section", file=f, origin=[0, 0, 0], body=2)
-    with pytest.raises(InputError, match=r"body must be 'largest', 'all' or an index"):
+    with pytest.raises(ConfigError, match=r"object.body: expected one of largest, all or an"):
         make("mesh-section", file=f, body="biggest")
 
 
@@ -110,7 +110,7 @@ def test_origin_defaults_to_the_bounding_box_centre(tmp_path: Path) -> None:
     assert centroid == pytest.approx(
         polygon_area(make("mesh-section", file=g, origin=[0, 0, z]).loops())
     )
-    with pytest.raises(InputError, match="origin must be"):
+    with pytest.raises(ConfigError, match="object.origin: expected a list or one of center"):
         make("mesh-section", file=g, origin="middle")
 
 

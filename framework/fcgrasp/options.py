@@ -286,6 +286,9 @@ def _describe(err: Mapping[str, Any]) -> str:
     return f"{msg}{got}{hint}"
 
 
+_MISMATCH = ("_type", "literal_error", "_parsing", "is_instance_of")
+
+
 def format_validation_error(
     exc: ValidationError, data: Any, *, source: str, prefix: str = "", known: Any = None
 ) -> str:
@@ -294,10 +297,23 @@ def format_validation_error(
     err = errs[0]
     field = _path(tuple(err["loc"]), data, err["type"] == "missing")
     full = ".".join(p for p in (prefix, field) if p).replace(".[", "[")
-    what = _describe(err)
+    # the members of a union each report on the same field: one message for them all
+    same = [e for e in errs if _path(tuple(e["loc"]), data, e["type"] == "missing") == field]
+    fit = [e for e in same if not e["type"].endswith(_MISMATCH)]  # the member of its type
+    if len(same) > 1 and len(fit) == 1:
+        err, same = fit[0], fit
+    if len(same) > 1 and all(e.get("input") is err.get("input") for e in same):
+        wants = dict.fromkeys(_describe(e).split(", got ")[0] for e in same)
+        what = " or ".join(w.removeprefix("expected ") if i else w for i, w in enumerate(wants))
+        value = err.get("input")
+        what += f", got {type(value).__name__} {value!r}"
+    else:
+        what = _describe(err)
     if err["type"] == "extra_forbidden" and known:
         what += f" (known: {', '.join(sorted(known))})"
-    more = f" (and {len(errs) - 1} more)" if len(errs) > 1 else ""
+    paths = {_path(tuple(e["loc"]), data, e["type"] == "missing") for e in errs}
+    others = [p for p in paths if not (p.startswith(field) or field.startswith(p))]
+    more = f" (and {len(others)} more)" if others else ""
     return f"{source}: {full or 'config'}: {what}{more}".replace("\n", " ")
 
 
