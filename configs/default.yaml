@@ -18,6 +18,8 @@ closure:
 rank:
   metric: epsilon   # Ferrari-Canny L1 (docs/ranking.md)
   top: 10
+  keep: all        # all: every grasp and its score; top: only the top best (docs/ranking.md)
+  chunk: 1048576   # grasps per chunk with keep: top (about 6 MB of triples, 8 MB of scores)
   options: {}      # per-metric options: {metric: {option: value}}
 log:
   output: null

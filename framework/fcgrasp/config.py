@@ -9,7 +9,8 @@ as options to the chosen implementation, which rejects the ones it does not acce
     contacts: {sampler: uniform, count: 200, seed: 0, ...options}
     fans:     {builder: coulomb, friction: "1120/6351", ...options}
     closure:  {enumerator: findfg, ...options}
-    rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}}}
+    rank:     {metric: NAME | metrics: {NAME: weight}, top: 10, options: {NAME: {...}},
+               keep: all | top, chunk: 1048576}
     log:      {output: PATH | null, force: false}
     plugins:  [module.name, ...]           # extra plugin modules to import
 

@@ -166,6 +166,10 @@ class RankSection(_Closed):
     metric: _Name | None = Field(None, description="one registered metric")
     metrics: Weights | None = Field(None, description="a weighted sum: {metric: weight}")
     top: NonNegativeInt = Field(description="how many best grasps the result lists")
+    keep: Literal["all", "top"] = Field(
+        description="all: every grasp and score; top: chunk by chunk, only the top best"
+    )
+    chunk: PositiveInt = Field(description="grasps per chunk with keep: top")
     options: dict[str, dict[str, Any]] = Field(
         description="per-metric options: {metric: {option: value}}"
     )

@@ -24,6 +24,7 @@ from .plugins import (
     problems,
 )
 from .shape import Shape
+from .streaming import iter_grasps, rank_top
 from .types import Contacts, RunResult
 
 __all__ = [
@@ -192,11 +193,24 @@ def run_pipeline(
         friction = cfg["fans"]["friction"]
         fans = stage("fans", lambda: build_fans_for(contacts, friction, freg.name, **fopts))
         ereg, eopts = implementation(cfg, "closure", source)
-        grasps = stage("closure", lambda: enumerate_grasps(fans, ereg.name, **eopts))
+        ename = ereg.name
         rank = cfg["rank"]
-        spec = rank.get("metric") or rank["metrics"]
-        ranked = stage("rank", lambda: rank_grasps(fans, grasps, spec, rank["options"]))
-        top = top_k(ranked.scores, rank["top"])
+        spec, ropts, k = rank.get("metric") or rank["metrics"], rank["options"], rank["top"]
+        if rank["keep"] == "top":  # chunk by chunk: only the top k are held
+            chunks = iter_grasps(fans, ename, rank["chunk"], **eopts)
+            with running(run):
+                kept = rank_top(fans, chunks, spec, ropts, k)
+            ranked, top = kept.grasps, kept.top
+            for name, secs, res in (
+                ("closure", kept.closure_seconds, ranked.replace(scores=None)),
+                ("rank", kept.rank_seconds, ranked),
+            ):
+                timings[name] = secs
+                hook.fcgrasp_stage_finished(run=run, stage=name, result=res, seconds=secs)
+        else:
+            grasps = stage("closure", lambda: enumerate_grasps(fans, ename, **eopts))
+            ranked = stage("rank", lambda: rank_grasps(fans, grasps, spec, ropts))
+            top = top_k(ranked.scores, k)
         result = RunResult(
             cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
         )
