@@ -22,6 +22,8 @@ __all__ = [
     "rank_grasps",
     "top_k",
     "call_with_options",
+    "metric_context",
+    "METRIC_CONTEXT",
 ]
 
 _WEIGHTS = TypeAdapter(Weights)
@@ -163,6 +165,7 @@ def rank_grasps(
             )
         if grasps.proven and "proven" in inspect.signature(reg.impl).parameters:
             opts["proven"] = True
+        opts.update(metric_context(reg.impl, name, fans, grasps, opts))
         s = call_with_options(reg.impl, f"rank.options.{name}", name, fans, grasps.triples, **opts)
         total += float(weight) * checked_array(reg, s, np.float64, len(grasps))
     return grasps.replace(scores=total)
@@ -181,6 +184,29 @@ def checked_array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
     if out.shape != (k,):
         raise bad_result(reg, f"returned shape {out.shape}, expected ({k},)")
     return out
+
+
+# Keyword parameters a metric may declare to receive more than (fans, triples): the whole
+# grasp set being ranked, and the contacts (``fans.contacts``). Not config options.
+METRIC_CONTEXT = ("grasps", "contacts")
+
+
+def metric_context(
+    impl: Callable[..., Any], name: str, fans: Fans, grasps: Grasps, options: Mapping[str, Any]
+) -> dict[str, Any]:
+    """The context keywords ``impl`` declares (METRIC_CONTEXT), to pass beside its options."""
+    for key in METRIC_CONTEXT:
+        if key in options:
+            raise ConfigError(
+                f"rank.options.{name}.{key}: not an option; the ranking passes it to the metric"
+            )
+    params = inspect.signature(impl).parameters
+    ctx: dict[str, Any] = {}
+    if "grasps" in params:
+        ctx["grasps"] = grasps
+    if "contacts" in params:
+        ctx["contacts"] = fans.contacts
+    return ctx
 
 
 def top_k(scores: np.ndarray, k: int) -> np.ndarray:
