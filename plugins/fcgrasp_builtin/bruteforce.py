@@ -6,12 +6,13 @@ import time
 
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
+from fcgrasp.options import PositiveInt, TesterName
 from fcgrasp.plugins import lookup
 from fcgrasp.progress import progress
 from fcgrasp.triples import triples_in_chunks
 
 
-def bruteforce(fans: Fans, tester: str = "exact", chunk: int = 1 << 18) -> Grasps:
+def bruteforce(fans: Fans, tester: TesterName = "exact", chunk: PositiveInt = 1 << 18) -> Grasps:
     """Test all C(n, 3) triples with the registered ``tester`` (bounded memory, chunked).
 
     Triples are generated ``chunk`` at a time (memory bound) and handed to the tester in
