@@ -252,7 +252,7 @@ def test_batch_section_of_the_config_and_cli_precedence(dataset, tmp_path, capsy
     shutil.rmtree("cli")
     bad = _write_config(tmp_path / "bad.yaml", batch="{workers: 0}")
     assert main(["batch", str(bad), "--objects", str(real / "key.svg"), "--out", "x"]) == 2
-    assert "batch.workers: must be >= 1" in capsys.readouterr().err
+    assert "batch.workers: must be > 0" in capsys.readouterr().err
 
 
 def test_ray_missing_says_how_to_install(dataset, tmp_path, monkeypatch, capsys):

@@ -20,24 +20,24 @@ from typing import Any
 
 import numpy as np
 
-from .api import DEFAULT_ENUMERATOR, call_with_options, checked_grasps, rank_grasps, top_k
+from .api import call_with_options, checked_grasps, rank_grasps, top_k
+from .config import default_config
 from .plugins import lookup
 from .types import Fans, Grasps
 
-__all__ = ["iter_grasps", "rank_top", "TopResult", "DEFAULT_CHUNK"]
-
-DEFAULT_CHUNK = 1 << 20  # grasps per chunk: about 6 MB of int16 triples and 8 MB of scores
+__all__ = ["iter_grasps", "rank_top", "TopResult"]
 
 
 def iter_grasps(
-    fans: Fans, method: str | None = None, chunk: int = DEFAULT_CHUNK, **options: Any
+    fans: Fans, method: str | None = None, chunk: int | None = None, **options: Any
 ) -> Iterator[Grasps]:
     """The force-closure grasps of ``fans`` as lexicographic chunks of at most ``chunk`` rows.
 
     Each chunk is a :class:`Grasps` whose ``stats`` are the whole run's (``stats["unique"]``
     is the total count K). Chained, the chunks are exactly ``enumerate_grasps(fans, method)``.
     """
-    method = method or DEFAULT_ENUMERATOR
+    method = method or default_config()["closure"]["enumerator"]
+    chunk = chunk or default_config()["rank"]["chunk"]
     chunk = int(chunk)
     if chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk}")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -78,7 +79,9 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
             raise InputError(f"{path}: the file is empty")
         plugins = task["config"].get("plugins") or []
         load_plugin_modules(plugins, folder=task.get("plugin_folder"))  # as load_config does
-        result = run_pipeline(task["config"], out=task["log"], force=True)
+        Path(task["log"]).unlink(missing_ok=True)  # a rerun replaces the object's log
+        # messages name the object (a shape error that already starts with it stays as is)
+        result = run_pipeline(task["config"], out=task["log"], source=path)
     except Exception as exc:  # any failure of this object is its row's error
         msg = str(exc).replace("\n", " ").strip()
         if not isinstance(exc, FcgraspError) or not msg:

@@ -114,5 +114,6 @@ def object_config(
     data = {k: copy.deepcopy(v) for k, v in template.items() if k != "batch"}
     data["object"] = object_section(template.get("object") or {}, file, source)
     data["name"] = f"{template.get('name', 'batch')}-{Path(file).stem}"
-    data["log"] = {**(template.get("log") or {}), "output": log, "force": True}
+    # the worker removes an earlier log itself: log.force would also skip the memory check
+    data["log"] = {**(template.get("log") or {}), "output": log, "force": False}
     return resolve_config(data, source=source)
