@@ -129,8 +129,9 @@ def test_run_events_reach_plugins() -> None:
         fcgrasp.run_pipeline({**SMALL, "fans": {"friction": "1/2", "wobble": 3}})
     assert seen == []  # options are checked before the run starts
     flat = {"type": "polygon", "vertices": [[0, 0], [1, 1], [2, 2]]}
-    with pytest.raises(fcgrasp.InputError):
+    with pytest.raises(fcgrasp.RunFailed) as e:
         fcgrasp.run_pipeline({**small, "object": flat})
+    assert isinstance(e.value.cause, fcgrasp.InputError) and e.value.stage == "object"
     assert seen == [("start", "ev"), ("failed", "InputError")]
 
 

@@ -112,8 +112,9 @@ def test_replay_all_ranked_and_no_overwrite(small_logged, tmp_path, capsys) -> N
 def test_replay_of_failed_run_shows_what_was_logged(tmp_path, monkeypatch) -> None:
     monkeypatch.setattr(fcgrasp.pipeline, "build_fans_for", lambda *a, **k: 1 / 0)
     log = tmp_path / "failed.mcap"
-    with pytest.raises(ZeroDivisionError):
+    with pytest.raises(fcgrasp.RunFailed) as e:
         fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(log))
+    assert isinstance(e.value.cause, ZeroDivisionError) and e.value.stage == "fans"
     rrd = tmp_path / "failed.rrd"
     assert main(["replay", str(log), "--save", str(rrd)]) == 0
     verify(rrd)

@@ -73,7 +73,7 @@ def test_writer_round_trips_pairs_numpy_stats_and_chunks(tmp_path, monkeypatch) 
     w.log_stage("contacts", contacts, 0.1)
     w.log_stage("fans", fans, 0.2)
     w.log_stage("closure", grasps.replace(scores=None), 0.3)
-    w.log_stage("rank", grasps, 0.4)
+    w.log_stage("rank", scores, 0.4)
     w.log_top(np.array([3, 1, 2]))
     w.finish()
     log = read_run_log(tmp_path / "x.mcap")
@@ -87,16 +87,19 @@ def test_writer_round_trips_pairs_numpy_stats_and_chunks(tmp_path, monkeypatch) 
     assert log.fans.friction == fcgrasp.Friction.parse(0.25)
 
 
-def test_regrasped_triples_are_logged_again(tmp_path) -> None:
-    c = fcgrasp.Contacts(np.eye(3)[:, :2] + 1.0, [[1, 0], [0, 1], [1, 1]])
-    w = RunLogWriter(tmp_path / "x.mcap")
-    w.log_run_info({}, "x")
-    w.log_stage("closure", fcgrasp.Grasps(np.zeros((0, 3), np.int64), n=3), 0.0)
-    w.log_stage("rank", fcgrasp.Grasps([[0, 1, 2]], n=3, scores=[1.5]), 0.0)
-    w.log_stage("contacts", c, 0.0)
+def test_a_format_1_log_is_refused_in_one_line(tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr(runlog, "FORMAT_VERSION", 1)
+    w = RunLogWriter(tmp_path / "old.mcap")
+    w.log_run_info({}, "old")
     w.finish()
-    g = read_run_log(tmp_path / "x.mcap").grasps
-    assert g.triples.tolist() == [[0, 1, 2]] and g.scores.tolist() == [1.5] and g.pairs is None
+    monkeypatch.undo()
+    with pytest.raises(fcgrasp.InputError) as e:
+        read_run_log(tmp_path / "old.mcap")
+    msg = str(e.value)
+    assert msg == (
+        f"{tmp_path / 'old.mcap'}: log format version 1 is older than this fcgrasp reads "
+        "(2); run the config again with this fcgrasp"
+    )
 
 
 def test_existing_log_is_not_overwritten_without_force(tmp_path: Path) -> None:
@@ -115,9 +118,10 @@ def test_failed_run_leaves_valid_partial_log(tmp_path, monkeypatch, capsys) -> N
 
     monkeypatch.setattr(fcgrasp.pipeline, "rank_grasps", broken)
     out = tmp_path / "run.mcap"
-    with pytest.raises(RuntimeError, match="exploded") as e:
+    with pytest.raises(fcgrasp.RunFailed, match="exploded") as e:
         fcgrasp.run_pipeline(SMALL, out=str(out))
-    assert "partial log written to" in e.value.fcgrasp_note
+    assert isinstance(e.value.cause, RuntimeError) and e.value.stage == "rank"
+    assert e.value.log_path == str(out) and e.value.files == (str(out),)
     assert os.listdir(tmp_path) == ["run.mcap"]
     log = read_run_log(out)
     assert log.status == "failed" and log.failed_stage == "rank"
@@ -133,8 +137,12 @@ def test_log_that_cannot_be_completed_leaves_nothing(tmp_path, monkeypatch) -> N
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(runlog.os, "fsync", no_disk)
-    with pytest.raises(OSError, match="No space"):
-        fcgrasp.run_pipeline(SMALL, out=str(tmp_path / "run.mcap"))
+    res = fcgrasp.run_pipeline(SMALL, out=str(tmp_path / "run.mcap"))
+    assert res.log_path is None and res.files == ()
+    assert res.failures == (
+        "plugin 'builtin_mcap_log' (fcgrasp 0.1.0): fcgrasp_run_finished raised OSError: "
+        "[Errno 28] No space left on device",
+    )
     assert os.listdir(tmp_path) == []
 
 

@@ -16,7 +16,14 @@ from __future__ import annotations
 
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
-from .errors import ConfigError, FcgraspError, InputError, PluginError
+from .errors import (
+    ConfigError,
+    FcgraspError,
+    InputError,
+    PluginError,
+    RunFailed,
+    RunInterrupted,
+)
 from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
@@ -51,4 +58,6 @@ __all__ = [
     "ConfigError",
     "InputError",
     "PluginError",
+    "RunFailed",
+    "RunInterrupted",
 ]

@@ -19,7 +19,7 @@ import numpy as np
 from . import __version__
 from .budget import check_memory, format_bytes
 from .config import load_config
-from .errors import FcgraspError, PluginError
+from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
 from .pipeline import build_shape, check_config, run_pipeline
 from .plugins import (
     REGISTRIES,
@@ -155,7 +155,10 @@ def _run(args: argparse.Namespace) -> int:
         raise FcgraspError(f"{field} {exc}") from None
     result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
     print(summary(result))
-    return 0
+    for line in result.failures:  # an observer failed after the result existed
+        where = f"log {result.log_path}: status finished, the failure recorded"
+        print(f"fcgrasp: error: {line} ({where if result.log_path else 'no log'})", file=sys.stderr)
+    return 2 if result.failures else 0
 
 
 @command("replay")
@@ -305,20 +308,36 @@ def _main(argv: Sequence[str] | None) -> int:
     handler = COMMANDS.get(args.command) or PLUGIN_COMMANDS[args.command].handler
     try:
         return handler(args)
+    except RunFailed as exc:
+        if args.debug:
+            raise
+        note = _log_note(exc.log_path, "failed", exc.stage)
+        for line in exc.failures[1:] if isinstance(exc.cause, PluginError) else exc.failures:
+            print(f"fcgrasp: error: {line}", file=sys.stderr)  # e.g. the logger's own
+        if not isinstance(exc.cause, FcgraspError | OSError):  # a bug: its traceback
+            print(f"fcgrasp: error: the run failed at stage {exc.stage} ({note})", file=sys.stderr)
+            raise exc.cause from None
+        print(f"fcgrasp: error: {exc} ({note})", file=sys.stderr)
+        return 2
+    except RunInterrupted as exc:
+        note = _log_note(exc.log_path, "failed", exc.stage)
+        print(f"fcgrasp: interrupted at stage {exc.stage} ({note})", file=sys.stderr)
+        return 130
     except (FcgraspError, OSError) as exc:  # user errors and I/O; anything else is a bug
         if args.debug:
             raise
         msg = str(exc).replace("\n", " ") or type(exc).__name__
-        print(f"fcgrasp: error: {msg}{_note(exc)}", file=sys.stderr)
+        print(f"fcgrasp: error: {msg}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt as exc:
-        print(f"fcgrasp: interrupted{_note(exc)}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print("fcgrasp: interrupted", file=sys.stderr)
         return 130
 
 
-def _note(exc: BaseException) -> str:
-    note = getattr(exc, "fcgrasp_note", None)
-    return f" ({note})" if note else ""
+def _log_note(path: str | None, status: str, stage: str) -> str:
+    if not path:
+        return "no log file written"
+    return f"log written to {path}: a valid MCAP of the run up to stage {stage}, status {status}"
 
 
 if __name__ == "__main__":

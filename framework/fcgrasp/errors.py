@@ -15,6 +15,41 @@ class ConfigError(FcgraspError, ValueError):
     """A configuration file or mapping is wrong: names the file, the field and the problem."""
 
 
+class RunFailed(FcgraspError):
+    """A pipeline run failed: raised by :func:`fcgrasp.run_pipeline` from the error.
+
+    ``cause``: what the failing stage (or plugin hook) raised; ``stage``: where ("start",
+    a stage name, or "finish"); ``log_path``: the run log the logging plugins completed (a
+    valid MCAP with status failed) or None; ``files``: every file the plugins wrote;
+    ``failures``: the plugin hooks that raised, one line each naming the plugin.
+    """
+
+    def __init__(
+        self,
+        cause: BaseException,
+        stage: str,
+        log_path: str | None = None,
+        files: tuple[str, ...] = (),
+        failures: tuple[str, ...] = (),
+    ) -> None:
+        super().__init__(str(cause).replace("\n", " ") or type(cause).__name__)
+        self.cause = cause
+        self.stage = stage
+        self.log_path = log_path
+        self.files = files
+        self.failures = failures
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run: a KeyboardInterrupt carrying the stage and the log path."""
+
+    def __init__(self, stage: str, log_path: str | None = None, files: tuple[str, ...] = ()):
+        super().__init__(stage)
+        self.stage = stage
+        self.log_path = log_path
+        self.files = files
+
+
 class PluginError(FcgraspError):
     """A plugin could not be loaded, or two plugins registered the same name."""
 

@@ -12,7 +12,8 @@ plugins registering the same name in one registry make that name an error naming
 ``register_*`` hooks are called once per registry build; return values are ignored.
 
 Run-event hooks are called by :func:`fcgrasp.run_pipeline` for every run; every plugin
-implementing them is called (none is ``firstresult``) and their return values are ignored.
+implementing them is called, one at a time (none is ``firstresult``; wrappers are not
+supported), and each returns the files it wrote (see ``fcgrasp_run_started``).
 Run loggers subscribe to them (the built-in MCAP logger, ``fcgrasp_builtin.mcap_log``).
 Progress bars are not run events: long kernels call :func:`fcgrasp.progress.progress`,
 a tqdm bar on stderr shown only when stderr is a terminal and not ``--quiet``.
@@ -20,7 +21,7 @@ a tqdm bar on stderr shown only when stderr is a terminal and not ``--quiet``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, Protocol
 
 import pluggy
@@ -146,8 +147,11 @@ def register_commands(cli: Commands) -> None:
 
 
 @hookspec
-def fcgrasp_run_started(run: Run) -> None:
-    """A pipeline run starts.
+def fcgrasp_run_started(run: Run) -> str | Sequence[str] | None:
+    """A pipeline run starts. Like every run-event hook, an implementation returns the
+    files it wrote (a path, a list of them, or None), which the pipeline collects into
+    ``RunResult.files`` (or ``RunFailed.files``); one that raises fails the run (a
+    ``fcgrasp_run_finished`` one is recorded instead), and the others are still called.
 
     :param run: the :class:`fcgrasp.Run` context: ``config`` (the resolved mapping),
         ``name``, ``out`` (the log path or None), ``force`` and a ``state`` dict in which
@@ -156,20 +160,24 @@ def fcgrasp_run_started(run: Run) -> None:
 
 
 @hookspec
-def fcgrasp_stage_finished(run: Run, stage: str, result: Any, seconds: float) -> None:
+def fcgrasp_stage_finished(
+    run: Run, stage: str, result: Any, seconds: float
+) -> str | Sequence[str] | None:
     """A stage finished.
 
     :param run: the run's :class:`fcgrasp.Run`.
     :param stage: one of ``"object"``, ``"contacts"``, ``"fans"``, ``"closure"``, ``"rank"``.
     :param result: the stage's output: a :class:`fcgrasp.Shape`, :class:`fcgrasp.Contacts`,
-        :class:`fcgrasp.Fans`, :class:`fcgrasp.Grasps`, or the ranked :class:`fcgrasp.Grasps`.
+        :class:`fcgrasp.Fans`, :class:`fcgrasp.Grasps`; for ``"rank"`` the scores, a (K,)
+        float64 array over the closure stage's grasps.
     :param seconds: the stage's wall time.
     """
 
 
 @hookspec
-def fcgrasp_run_finished(run: Run, result: RunResult) -> None:
-    """The run completed.
+def fcgrasp_run_finished(run: Run, result: RunResult) -> str | Sequence[str] | None:
+    """The run completed. ``run.failures`` lists the implementations of this hook that
+    raised before this one was called (a logger marked ``trylast`` records them).
 
     :param run: the run's :class:`fcgrasp.Run`.
     :param result: the :class:`fcgrasp.RunResult` the pipeline returns.
@@ -177,11 +185,12 @@ def fcgrasp_run_finished(run: Run, result: RunResult) -> None:
 
 
 @hookspec
-def fcgrasp_run_failed(run: Run, error: BaseException) -> None:
-    """The run failed; the error is re-raised after every plugin has been told.
+def fcgrasp_run_failed(run: Run, error: BaseException, stage: str) -> str | Sequence[str] | None:
+    """The run failed; :class:`fcgrasp.RunFailed` is raised after every plugin has been told.
 
-    :param run: the run's :class:`fcgrasp.Run`.
+    :param run: the run's :class:`fcgrasp.Run` (``run.failures``: plugin hooks that raised).
     :param error: what the failing stage raised (KeyboardInterrupt included).
+    :param stage: where: ``"start"``, a stage name, or ``"finish"``.
     """
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import os
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -12,12 +13,21 @@ from typing import Any
 from .api import build_fans_for, enumerate_grasps, rank_grasps, top_k
 from .budget import check_memory
 from .config import resolve_config
-from .errors import ConfigError, InputError
+from .errors import (
+    ConfigError,
+    FcgraspError,
+    InputError,
+    PluginError,
+    RunFailed,
+    RunInterrupted,
+)
 from .events import running
 from .options import PipelineConfig, validate_options
 from .plugins import (
     Registered,
     bad_result,
+    describe,
+    distribution_of,
     get_plugin_manager,
     load_plugin_modules,
     lookup,
@@ -49,6 +59,8 @@ class Run:
     out: str | None = None
     force: bool = False
     state: dict[str, Any] = field(default_factory=dict)
+    #: run-event hook implementations that raised, one line each naming the plugin
+    failures: list[str] = field(default_factory=list)
 
     def log(self, level: str, message: str) -> None:
         get_plugin_manager().hook.fcgrasp_log(run=self, level=level, message=message)
@@ -153,6 +165,33 @@ def sample_contacts(
     return contacts
 
 
+def _files(value: Any) -> list[str]:
+    if value is None:
+        return []
+    if isinstance(value, str | os.PathLike):
+        return [str(value)]
+    return [str(v) for v in value]
+
+
+def _call_each(
+    run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
+) -> list[str]:
+    """Call every implementation of run-event hook ``name`` in pluggy's order, one at a time:
+    one that raises is recorded in ``run.failures`` (naming its plugin and distribution;
+    the exception in ``errors``) and the others are still called. Returns the files they
+    wrote."""
+    files: list[str] = []
+    for impl in reversed(getattr(get_plugin_manager().hook, name).get_hookimpls()):
+        try:
+            files += _files(impl.function(*[kwargs[a] for a in impl.argnames]))
+        except Exception as exc:
+            who = describe(impl.plugin_name, distribution_of(impl.plugin))
+            run.failures.append(f"{who}: {name} raised {type(exc).__name__}: {exc}")
+            if errors is not None:
+                errors.append(exc)
+    return files
+
+
 def run_pipeline(
     config: Mapping[str, Any] | None = None,
     *,
@@ -165,28 +204,47 @@ def run_pipeline(
     out: MCAP log path (overrides ``log.output``); logging plugins write it.
     force: overwrite an existing log file, and run even when the memory estimate exceeds
     the machine's memory. source: names the config in messages (its file).
+
+    Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
+    or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
     """
     cfg = resolve_config(dict(config or {}), source=source)
     check_config(cfg, source)
     log = cfg["log"]
     force = force or bool(log["force"])
     check_memory(cfg, source, force=force)
-    hook = get_plugin_manager().hook
     run = Run(cfg, cfg["name"], out or log["output"], force)
     timings: dict[str, float] = {}
+    files: list[str] = []
+    at = ["start"]  # the stage running now
+
+    def hooks_ok(name: str, **kwargs: Any) -> None:
+        """Run-event hooks before the result exists: one that raised fails the run (with
+        its own error if that is a user error, e.g. a log file that exists)."""
+        errors: list[Exception] = []
+        files.extend(_call_each(run, name, errors, run=run, **kwargs))
+        if errors:
+            if isinstance(errors[0], FcgraspError) and not isinstance(errors[0], PluginError):
+                run.failures.pop(-len(errors))
+                raise errors[0]
+            raise PluginError(run.failures[-len(errors)])
+
+    def finished(name: str, result: Any, seconds: float) -> None:
+        timings[name] = seconds
+        hooks_ok("fcgrasp_stage_finished", stage=name, result=result, seconds=seconds)
 
     def stage(name: str, fn: Any) -> Any:
+        at[0] = name
         t0 = time.perf_counter()
         with running(run), _named(source):  # fcgrasp.events.log reaches this run
             result = fn()
-        timings[name] = time.perf_counter() - t0
-        hook.fcgrasp_stage_finished(run=run, stage=name, result=result, seconds=timings[name])
+        finished(name, result, time.perf_counter() - t0)
         return result
 
-    hook.fcgrasp_run_started(run=run)
     try:
+        hooks_ok("fcgrasp_run_started")
         for line in problems():  # so that the run's log says which plugins were broken
-            hook.fcgrasp_log(run=run, level="warning", message=line)
+            _call_each(run, "fcgrasp_log", run=run, level="warning", message=line)
         shape = stage("object", lambda: build_shape(cfg, source))
         contacts = stage("contacts", lambda: sample_contacts(cfg, shape, source=source))
         freg, fopts = implementation(cfg, "fans", source)
@@ -197,29 +255,34 @@ def run_pipeline(
         rank = cfg["rank"]
         spec, ropts, k = rank.get("metric") or rank["metrics"], rank["options"], rank["top"]
         if rank["keep"] == "top":  # chunk by chunk: only the top k are held
+            at[0] = "closure"
             chunks = iter_grasps(fans, ename, rank["chunk"], **eopts)
-            with running(run):
+            with running(run), _named(source):
                 kept = rank_top(fans, chunks, spec, ropts, k)
             ranked, top = kept.grasps, kept.top
-            for name, secs, res in (
-                ("closure", kept.closure_seconds, ranked.replace(scores=None)),
-                ("rank", kept.rank_seconds, ranked),
-            ):
-                timings[name] = secs
-                hook.fcgrasp_stage_finished(run=run, stage=name, result=res, seconds=secs)
+            finished("closure", ranked.replace(scores=None), kept.closure_seconds)
+            at[0] = "rank"
+            finished("rank", ranked.scores, kept.rank_seconds)
         else:
             grasps = stage("closure", lambda: enumerate_grasps(fans, ename, **eopts))
-            ranked = stage("rank", lambda: rank_grasps(fans, grasps, spec, ropts))
-            top = top_k(ranked.scores, k)
+            scores = stage("rank", lambda: rank_grasps(fans, grasps, spec, ropts).scores)
+            ranked = grasps.replace(scores=scores)
+            top = top_k(scores, k)
+        at[0] = "finish"
         result = RunResult(
             cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
         )
     except BaseException as exc:
-        hook.fcgrasp_run_failed(run=run, error=exc)
-        if run.state.get("failure_note"):  # e.g. what became of the log; the CLI prints it
-            exc.fcgrasp_note = run.state["failure_note"]  # type: ignore[attr-defined]
-        raise
-    hook.fcgrasp_run_finished(run=run, result=result)
-    if run.state.get("log_path"):  # set by a logging plugin once its file is complete
-        result = dataclasses.replace(result, log_path=run.state["log_path"])
-    return result
+        failed = _call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
+        files += failed
+        log_path = run.out if run.out and str(run.out) in failed else None
+        if isinstance(exc, KeyboardInterrupt):
+            raise RunInterrupted(at[0], log_path, tuple(files)) from exc
+        raise RunFailed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
+    files += _call_each(run, "fcgrasp_run_finished", run=run, result=result)
+    return dataclasses.replace(
+        result,
+        log_path=run.out if run.out and str(run.out) in files else None,
+        files=tuple(dict.fromkeys(files)),
+        failures=tuple(run.failures),
+    )

@@ -31,7 +31,6 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from .errors import FcgraspError, InputError
-from .pipeline import STAGES
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 __all__ = [
@@ -47,7 +46,7 @@ __all__ = [
 ]
 
 FORMAT = "fcgrasp-run"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: grasps logged once (no revisions), rank logs scores only
 PROFILE = "fcgrasp"  # the MCAP header profile of a run log
 CHUNK_ROWS = 1 << 20  # rows per bulk message: bounds message size for millions of grasps
 
@@ -80,16 +79,14 @@ _PB_MESSAGES: dict[str, list[tuple[str, int, int, bool, str | None]]] = {
         ("friction_text", 6, _F.TYPE_STRING, False, None),
         ("has_contacts", 7, _F.TYPE_BOOL, False, None),
     ],
-    "GraspChunk": [
-        ("revision", 1, _F.TYPE_UINT32, False, None),
+    "GraspChunk": [  # field 1 (revision, format 1) is retired
         ("start", 2, _F.TYPE_UINT64, False, None),
         ("total", 3, _F.TYPE_UINT64, False, None),
         ("has_contact_count", 4, _F.TYPE_BOOL, False, None),
         ("contact_count", 5, _F.TYPE_UINT32, False, None),
         ("ijk", 6, _F.TYPE_UINT32, True, None),
     ],
-    "PairChunk": [
-        ("revision", 1, _F.TYPE_UINT32, False, None),
+    "PairChunk": [  # field 1 (revision, format 1) is retired
         ("present", 2, _F.TYPE_BOOL, False, None),
         ("start", 3, _F.TYPE_UINT64, False, None),
         ("total", 4, _F.TYPE_UINT64, False, None),
@@ -167,6 +164,7 @@ _JSON_SCHEMAS: dict[str, dict[str, Any]] = {
             "error": {"type": "string"},
             "error_type": {"type": "string"},
             "failed_stage": {"type": "string"},
+            "plugin_failures": {"type": "array", "items": {"type": "string"}},
             "timings": {"type": "object", "additionalProperties": {"type": "number"}},
         },
     },
@@ -293,9 +291,6 @@ class RunLogWriter:
         self._stage_index = 0
         self._last_stage: str | None = None
         self._timings: dict[str, float] = {}
-        self._triples: np.ndarray | None = None
-        self._pairs: np.ndarray | None = None
-        self._revision = -1
 
     # -- low level
     def _channel(self, topic: str) -> int:
@@ -375,18 +370,10 @@ class RunLogWriter:
         self._write("/fcgrasp/fans", msg)
 
     def log_grasps(self, g: Grasps) -> None:
-        """Triples and pairs, chunked; re-logged (a new revision) only when they changed."""
-        same_t = self._triples is not None and np.array_equal(self._triples, g.triples)
-        same_p = (self._pairs is None) == (g.pairs is None) and (
-            g.pairs is None or np.array_equal(self._pairs, g.pairs)
-        )
-        if same_t and same_p and self._revision >= 0:
-            return
-        self._revision += 1
+        """Triples and pairs, chunked (the closure stage's grasps, logged once)."""
         total = len(g)
         for s, e in _chunks(total):
             msg = PB["GraspChunk"](
-                revision=self._revision,
                 start=s,
                 total=total,
                 has_contact_count=g.n is not None,
@@ -398,12 +385,11 @@ class RunLogWriter:
         pairs = g.pairs
         ptotal = 0 if pairs is None else len(pairs)
         for s, e in _chunks(ptotal):
-            msg = PB["PairChunk"](revision=self._revision, present=pairs is not None)
+            msg = PB["PairChunk"](present=pairs is not None)
             msg.start, msg.total = s, ptotal
             if pairs is not None:
                 msg.ij.extend(pairs[s:e].ravel().tolist())
             self._write("/fcgrasp/pairs", msg)
-        self._triples, self._pairs = g.triples, g.pairs
 
     def log_scores(self, scores: np.ndarray | None) -> None:
         total = 0 if scores is None else len(scores)
@@ -436,25 +422,37 @@ class RunLogWriter:
             summary["pairs"] = None if result.pairs is None else len(result.pairs)
             stats = result.stats
             self.log_grasps(result)
-            if stage == "rank" or result.scores is not None:
+            if result.scores is not None:
                 self.log_scores(result.scores)
+        elif stage == "rank" and isinstance(result, np.ndarray):  # the scores
+            summary["count"] = len(result)
+            self.log_scores(result)
         record = {"stage": stage, "index": self._stage_index, "seconds": float(seconds)}
         record["summary"] = summary
         if stats is not None:
             record["stats"] = stats
         self._write("/fcgrasp/stage", record)
         self._stage_index += 1
-        self._last_stage = stage
         self._timings[stage] = float(seconds)
 
     # -- completion
-    def finish(self, status: str = "finished", error: BaseException | None = None) -> Path:
-        """Write the status record, close the MCAP and rename it onto ``path``."""
+    def finish(
+        self,
+        status: str = "finished",
+        error: BaseException | None = None,
+        stage: str | None = None,
+        failures: Iterable[str] = (),
+    ) -> Path:
+        """Write the status record (``stage``: where the run failed, as the pipeline says;
+        ``failures``: plugin hooks that raised), close the MCAP and rename it onto ``path``."""
         record: dict[str, Any] = {"status": status, "timings": dict(self._timings)}
         if error is not None:
             record["error"] = str(error) or type(error).__name__
             record["error_type"] = type(error).__name__
-            record["failed_stage"] = _next_stage(self._last_stage)
+        if stage is not None:
+            record["failed_stage"] = stage
+        if failures:
+            record["plugin_failures"] = list(failures)
         self._write("/fcgrasp/status", record)
         self._mcap.finish()
         self._file.flush()
@@ -475,13 +473,6 @@ class RunLogWriter:
             self._file.close()
         finally:
             self.tmp.unlink(missing_ok=True)
-
-
-def _next_stage(last: str | None) -> str:
-    if last is None:
-        return STAGES[0]
-    i = STAGES.index(last) if last in STAGES else len(STAGES) - 1
-    return STAGES[i + 1] if i + 1 < len(STAGES) else "finish"
 
 
 # ----------------------------------------------------------------------------------- reading
@@ -547,7 +538,7 @@ def _loops(msg_loops: Any) -> tuple[np.ndarray, ...]:
 
 
 def _join(chunks: list[Any], field_name: str, dtype: Any, width: int, what: str) -> np.ndarray:
-    """Concatenate one revision's chunks, checking that they tile 0..total exactly."""
+    """Concatenate chunks, checking that they tile 0..total exactly."""
     total = chunks[0].total if chunks else 0
     parts, at = [], 0
     for c in chunks:
@@ -608,8 +599,8 @@ def read_run_log(path: str | Path) -> RunLog:
     info: dict[str, Any] | None = None
     status: dict[str, Any] | None = None
     outline = contacts_msg = fans_msg = top_msg = None
-    grasp_chunks: dict[int, list[Any]] = {}
-    pair_chunks: dict[int, list[Any]] = {}
+    grasp_chunks: list[Any] = []
+    pair_chunks: list[Any] = []
     score_chunks: list[Any] = []
     stages: dict[str, dict[str, Any]] = {}
     messages: list[tuple[str, str]] = []
@@ -627,10 +618,12 @@ def read_run_log(path: str | Path) -> RunLog:
         if topic == "/fcgrasp/run":
             if value.get("format") != FORMAT:
                 raise InputError(f"{path}: /fcgrasp/run is not an {FORMAT!r} record")
-            if int(value.get("format_version", 0)) > FORMAT_VERSION:
+            version = int(value.get("format_version", 0))
+            if version != FORMAT_VERSION:
+                when = "newer" if version > FORMAT_VERSION else "older"
                 raise InputError(
-                    f"{path}: log format version {value['format_version']} is newer than "
-                    f"this fcgrasp reads ({FORMAT_VERSION})"
+                    f"{path}: log format version {version} is {when} than this fcgrasp reads "
+                    f"({FORMAT_VERSION}); run the config again with this fcgrasp"
                 )
             info = value
         elif topic == "/fcgrasp/outline":
@@ -640,9 +633,9 @@ def read_run_log(path: str | Path) -> RunLog:
         elif topic == "/fcgrasp/fans":
             fans_msg = value
         elif topic == "/fcgrasp/grasps":
-            grasp_chunks.setdefault(value.revision, []).append(value)
+            grasp_chunks.append(value)
         elif topic == "/fcgrasp/pairs":
-            pair_chunks.setdefault(value.revision, []).append(value)
+            pair_chunks.append(value)
         elif topic == "/fcgrasp/scores":
             if value.start == 0:
                 score_chunks = []
@@ -684,17 +677,16 @@ def read_run_log(path: str | Path) -> RunLog:
         )
     grasps = None
     if grasp_chunks:
-        rev = max(grasp_chunks)
-        chunks = grasp_chunks[rev]
+        chunks = grasp_chunks
         triples = _join(chunks, "ijk", np.int64, 3, f"{path}: /fcgrasp/grasps")
-        pchunks = pair_chunks.get(rev, [])
+        pchunks = pair_chunks
         pairs = None
         if pchunks and pchunks[0].present:
             pairs = _join(pchunks, "ij", np.int64, 2, f"{path}: /fcgrasp/pairs")
         scores = None
         if score_chunks and score_chunks[0].present:
             scores = _join(score_chunks, "scores", np.float64, 1, f"{path}: /fcgrasp/scores")
-        last = stages.get("rank") or stages.get("closure") or {}
+        last = stages.get("closure") or {}
         grasps = Grasps(
             triples,
             n=chunks[0].contact_count if chunks[0].has_contact_count else None,

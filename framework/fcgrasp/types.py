@@ -325,3 +325,7 @@ class RunResult:
     log_path: str | None = None
     #: how the object stage made the outline (``Shape.notes``: bodies, repairs)
     object_notes: tuple[str, ...] = ()
+    #: every file the plugins wrote for this run (what their run-event hooks returned)
+    files: tuple[str, ...] = ()
+    #: run-event hooks that raised after the result existed, one line each naming the plugin
+    failures: tuple[str, ...] = ()

@@ -1,10 +1,14 @@
 """The MCAP run logger: writes ``run.out`` (when set) through the run-event hooks.
 
-The file is written to a temporary file and renamed when the run ends. A run that fails
-still leaves a valid MCAP at ``run.out`` holding everything logged up to the failure, its
-``/fcgrasp/status`` record saying ``failed`` (and where); ``run.state["failure_note"]``
-says which, and the CLI appends it to its one error line. If the
-log itself cannot be completed, the temporary file is removed and nothing is left.
+The file is written to a temporary file and renamed when the run ends; each hook returns
+the file it completed, and the pipeline collects it into the result (or the
+:class:`fcgrasp.RunFailed` error). A run that fails still leaves a valid MCAP at ``run.out``
+holding everything logged up to the failure, its ``/fcgrasp/status`` record saying
+``failed``, the failing stage and the error. If the log itself cannot be completed, the
+temporary file is removed, nothing is left, and the hook raises (the pipeline reports it).
+
+``fcgrasp_run_finished`` runs last (``trylast``), so the failures of other plugins'
+``fcgrasp_run_finished`` are recorded in the status record of the finished run.
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ _KEY = "mcap_log.writer"
 @hookimpl
 def fcgrasp_run_started(run):
     if not run.out:
-        return
+        return None
     writer = RunLogWriter(run.out, force=run.force)
     run.state[_KEY] = writer
     try:
@@ -27,6 +31,7 @@ def fcgrasp_run_started(run):
         run.state.pop(_KEY, None)
         writer.abort()
         raise
+    return None
 
 
 @hookimpl
@@ -43,32 +48,26 @@ def fcgrasp_log(run, level, message):
         writer.log_message(level, message)
 
 
-@hookimpl
+@hookimpl(trylast=True)
 def fcgrasp_run_finished(run, result):
     writer = run.state.pop(_KEY, None)
     if writer is None:
-        return
+        return None
     try:
         writer.log_top(result.top)
-        run.state["log_path"] = str(writer.finish("finished"))
+        return str(writer.finish("finished", failures=run.failures))
     except BaseException:
         writer.abort()
         raise
 
 
 @hookimpl
-def fcgrasp_run_failed(run, error):
+def fcgrasp_run_failed(run, error, stage):
     writer = run.state.pop(_KEY, None)
     if writer is None:
-        return
+        return None
     try:
-        path = writer.finish("failed", error)
-    except BaseException as exc:  # the log cannot be completed: leave nothing behind
+        return str(writer.finish("failed", error, stage=stage, failures=run.failures))
+    except BaseException:  # the log cannot be completed: leave nothing behind
         writer.abort()
-        run.state["failure_note"] = f"no log file written: {exc}"
-        return
-    run.state["log_path"] = str(path)
-    run.state["failure_note"] = (
-        f"partial log written to {path}: a valid MCAP of what was logged before the "
-        "failure, status 'failed'"
-    )
+        raise
