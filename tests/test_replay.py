@@ -169,3 +169,45 @@ def test_hull_of_every_force_closure_grasp_holds_the_origin(logged) -> None:
     a, b, c = (w[owner, faces[:, i]] for i in range(3))
     origin_side = -np.einsum("ij,ij->i", np.cross(b - a, c - a), a)  # side of 0 to each face
     assert (origin_side < 0).all()  # strictly inside: what force closure means
+
+
+def test_replay_spawn_without_display_is_one_line(small_logged) -> None:
+    log, _ = small_logged
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env.pop("WAYLAND_SOCKET", None)
+    fcgrasp_exe = Path(sys.executable).with_name("fcgrasp")
+    done = subprocess.run(
+        [str(fcgrasp_exe), "replay", str(log), "--spawn"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert lines[0].startswith("fcgrasp: error: replay --spawn: no display")
+    assert "--save" in lines[0]
+
+
+def test_rerun_builtin_mcap_importer_shows_only_generic_channels(small_logged, tmp_path) -> None:
+    """What `rerun run.mcap` shows (docs/replay.md): the viewer's own MCAP importer, which
+    fcgrasp cannot extend, gives each channel as generic data and none of replay's views."""
+    log, _ = small_logged
+    rrd = tmp_path / "builtin.rrd"
+    done = subprocess.run(
+        [str(RERUN), "mcap", "convert", str(log), "-o", str(rrd)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    t: dict[str, set[str]] = defaultdict(set)  # entity -> column names
+    for chunk in RrdReader(rrd).stream():
+        t[chunk.entity_path] |= set(chunk.to_record_batch().schema.names)
+    ours = {e for e in t if not e.startswith("/__")}
+    topics = {"outline", "contacts", "fans", "pairs", "grasps", "scores", "top", "run"}
+    assert {f"/fcgrasp/{x}" for x in topics} <= ours
+    assert all(e.startswith("/fcgrasp/") for e in ours), ours
+    assert any(c.startswith("fcgrasp.Outline") for c in t["/fcgrasp/outline"])
+    assert not any(c.startswith(("LineStrips2D", "Points2D")) for e in ours for c in t[e])

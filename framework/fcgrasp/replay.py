@@ -335,6 +335,21 @@ def _cone_strips(points: np.ndarray, dirs: np.ndarray, length: float) -> np.ndar
     return np.stack([points + length * dirs[:, 0], points, points + length * dirs[:, 1]], axis=1)
 
 
+def _check_display() -> None:
+    """Refuse ``--spawn`` where a native viewer cannot open a window (Linux without X11 or
+    Wayland), before a viewer is started: it would fail with its own log and the SDK would
+    wait for it to connect."""
+    if not sys.platform.startswith("linux"):
+        return
+    if any(os.environ.get(v) for v in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET")):
+        return
+    raise FcgraspError(
+        "replay --spawn: no display (DISPLAY and WAYLAND_DISPLAY are unset), so the rerun "
+        "viewer cannot open a window; use --save OUT.rrd (then `rerun OUT.rrd` where there is "
+        "a display) or --serve-web"
+    )
+
+
 def replay(
     path: str | Path,
     *,
@@ -369,6 +384,7 @@ def replay(
     rec.set_log_tick_enabled(False)
     bp = blueprint(with_log=bool(log.messages))
     if spawn:
+        _check_display()
         # the viewer ships in rerun-sdk beside this Python, which need not be on PATH
         beside = Path(sys.executable).with_name("rerun")
         try:
@@ -377,10 +393,10 @@ def replay(
                 default_blueprint=bp,
                 executable_path=str(beside) if beside.exists() else None,
             )
+            counts = log_to_rerun(rec, log, rows)
+            rec.flush()
         except RuntimeError as exc:
-            raise FcgraspError(f"replay --spawn: cannot start the rerun viewer: {exc}") from None
-        counts = log_to_rerun(rec, log, rows)
-        rec.flush()
+            raise FcgraspError(f"replay --spawn: cannot reach the rerun viewer: {exc}") from None
         return counts
     if serve_web:
         url = rec.serve_grpc(default_blueprint=bp)
