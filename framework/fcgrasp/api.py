@@ -10,7 +10,7 @@ import numpy as np
 
 from .errors import ConfigError, InputError
 from .plugins import bad_result, lookup
-from .types import Contacts, Fans, Friction, Grasps
+from .types import Contacts, Fans, Friction, Grasps, check_indices
 
 __all__ = [
     "DEFAULT_ENUMERATOR",
@@ -78,12 +78,24 @@ def build_fans_for(
 _OWN_DISTRIBUTION = "fcgrasp "
 
 
+def need(value: Any, kind: type, name: str, where: str) -> None:
+    """TypeError unless ``value`` is a ``kind``: the public functions take fcgrasp's own
+    types, and a plain array or list there is a caller's mistake, not an AttributeError."""
+    if not isinstance(value, kind):
+        hint = {Fans: " (build it with fcgrasp.build_fans)", Grasps: " (from enumerate_grasps)"}
+        raise TypeError(
+            f"{where}: {name} must be fcgrasp.{kind.__name__}{hint.get(kind, '')}, "
+            f"got {type(value).__name__}"
+        )
+
+
 def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> Grasps:
     """Every force-closure triple of ``fans``, by the registered enumerator ``method``.
 
     The result's ``proven`` mark is kept only from this project's own enumerators (a
     third-party enumerator's grasps are checked again by the gated metrics).
     """
+    need(fans, Fans, "fans", "enumerate_grasps")
     method = method or DEFAULT_ENUMERATOR
     reg = lookup("enumerators", method, "closure.enumerator")
     return checked_grasps(
@@ -112,10 +124,7 @@ def _check_triples(fans: Fans, triples: Any) -> np.ndarray:
     if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
         raise InputError(f"triples: expected (K, 3) integers, got {t.dtype} {t.shape}")
     t = t.astype(np.int64)
-    n = len(fans)
-    bad = (t < 0).any(axis=1) | (t >= n).any(axis=1)
-    if bad.any():
-        raise InputError(f"triples[{int(np.argmax(bad))}] has an index outside 0..{n - 1}")
+    check_indices(t, len(fans))
     same = (t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2])
     if same.any():
         raise InputError(f"triples[{int(np.argmax(same))}] repeats a contact")
@@ -124,6 +133,7 @@ def _check_triples(fans: Fans, triples: Any) -> np.ndarray:
 
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
     """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
+    need(fans, Fans, "fans", "test_grasps")
     t = _check_triples(fans, triples)
     reg = lookup("testers", tester, "tester")
     out = _array(reg, reg.impl(fans, t), np.bool_, len(t))
@@ -148,6 +158,8 @@ def rank_grasps(
     carry the ``proven`` mark (every triple is exactly known force closure), so an
     oracle-gated metric need not decide closure again; it is not a user option.
     """
+    need(fans, Fans, "fans", "rank_grasps")
+    need(grasps, Grasps, "grasps", "rank_grasps")
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     if not weights:
         raise ConfigError("rank.metrics: at least one metric is needed")

@@ -90,6 +90,11 @@ def run_pipeline(
 
     out: MCAP log path (overrides ``log.output``); logging plugins write it.
     """
+    if config is not None and not isinstance(config, Mapping):
+        raise TypeError(
+            f"run_pipeline: config must be a mapping (load a file with fcgrasp.load_config), "
+            f"got {type(config).__name__}"
+        )
     cfg = resolve_config(dict(config or {}), source="config")
     check_config(cfg)
     hook = get_plugin_manager().hook

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .api import DEFAULT_ENUMERATOR, call_with_options, checked_grasps, rank_grasps, top_k
+from .api import DEFAULT_ENUMERATOR, call_with_options, checked_grasps, need, rank_grasps, top_k
 from .plugins import lookup
 from .types import Fans, Grasps
 
@@ -37,6 +37,7 @@ def iter_grasps(
     Each chunk is a :class:`Grasps` whose ``stats`` are the whole run's (``stats["unique"]``
     is the total count K). Chained, the chunks are exactly ``enumerate_grasps(fans, method)``.
     """
+    need(fans, Fans, "fans", "iter_grasps")
     method = method or DEFAULT_ENUMERATOR
     chunk = int(chunk)
     if chunk < 1:
@@ -84,6 +85,7 @@ def rank_top(
     the kept rows and a new chunk is in global order and ``top_k``'s lower-index tie rule
     is the whole set's.
     """
+    need(fans, Fans, "fans", "rank_top")
     top = max(0, int(top))
     kept_t = np.zeros((0, 3), dtype=np.int64)
     kept_s = np.zeros(0)

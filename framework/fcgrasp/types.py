@@ -8,6 +8,7 @@ offending index.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -54,7 +55,7 @@ class Friction:
         """Parse ``0.2``, ``"0.2"`` or ``"1120/6351"``; friction must be positive and finite."""
         if isinstance(spec, Friction):
             return spec
-        if isinstance(spec, bool):
+        if isinstance(spec, bool | np.bool_):
             raise InputError(f"friction: expected a number or 'p/q', got {spec!r}")
         if isinstance(spec, str):
             s = spec.strip()
@@ -73,8 +74,18 @@ class Friction:
                 mu = float(s)
             except ValueError:
                 raise InputError(f"friction: {spec!r} is neither a number nor 'p/q'") from None
-        elif isinstance(spec, int | float):
-            mu = float(spec)
+        elif isinstance(spec, Fraction):
+            if spec <= 0:
+                raise InputError(f"friction: mu must be positive, got {spec}")
+            return cls(mu=float(spec), ratio=spec, text=f"{spec.numerator}/{spec.denominator}")
+        elif isinstance(spec, numbers.Real):  # int, float and numpy's integer/float scalars
+            if isinstance(spec, np.floating) and np.finfo(spec.dtype).bits > 64:
+                raise InputError(
+                    f"friction: {spec.dtype} does not fit float64 exactly; give 'p/q' or a float"
+                )
+            mu = float(spec)  # exact for float16/32/64
+            if type(spec) not in (int, float):
+                spec = mu
         else:
             raise InputError(f"friction: expected a number or 'p/q', got {type(spec).__name__}")
         if not np.isfinite(mu) or mu <= 0:
@@ -171,6 +182,20 @@ def index_dtype(n: int) -> np.dtype:
     return np.dtype(np.int64)
 
 
+def check_indices(t: np.ndarray, n: int | None) -> None:
+    """Raise InputError naming the first row of the (K, 3) integers ``t`` with an index
+    outside ``0..n-1`` (or a negative one when ``n`` is None); one message for every caller."""
+    if not len(t):
+        return
+    bad = (t < 0).any(axis=1)
+    if n is not None:
+        bad |= (t >= n).any(axis=1)
+    if bad.any():
+        r = int(np.argmax(bad))
+        where = f"outside 0..{n - 1}" if n is not None else "below 0"
+        raise InputError(f"triples[{r}] = {t[r].tolist()} has an index {where}")
+
+
 def _as_triples(triples: Any, n: int | None) -> np.ndarray:
     t = np.asarray(triples)
     if t.size == 0:
@@ -179,9 +204,7 @@ def _as_triples(triples: Any, n: int | None) -> np.ndarray:
         raise InputError(f"triples: expected shape (K, 3), got {t.shape}")
     if not np.issubdtype(t.dtype, np.integer):
         raise InputError(f"triples: expected integers, got {t.dtype}")
-    if len(t):
-        if np.any(t[:, 0] < 0) or (n is not None and np.any(t[:, 2] >= n)):
-            raise InputError(f"triples: indices out of range 0..{n}")
+    check_indices(t, n)
     top = n if n is not None else (int(t[:, 2].max()) + 1 if len(t) else 1)
     t = np.ascontiguousarray(t, dtype=index_dtype(top))
     if len(t):
