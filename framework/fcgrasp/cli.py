@@ -260,9 +260,27 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    code = _main(argv)
+    try:
+        code = _main(argv)
+    except KeyboardInterrupt:  # while plugins load, before a command runs
+        print("fcgrasp: interrupted", file=sys.stderr)
+        return 130
     _warn_problems()
     return code
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is Ctrl-C: a KeyboardInterrupt, or the SystemError a compiled (numba)
+    function raises when the interrupt arrived while it ran ("returned a result with an
+    exception set", the KeyboardInterrupt as its cause)."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
 
 
 def _warn_problems() -> None:
@@ -292,7 +310,9 @@ def _main(argv: Sequence[str] | None) -> int:
         msg = str(exc).replace("\n", " ") or type(exc).__name__
         print(f"fcgrasp: error: {msg}{_note(exc)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt as exc:
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not _interrupted(exc) or (args.debug and not isinstance(exc, KeyboardInterrupt)):
+            raise
         print(f"fcgrasp: interrupted{_note(exc)}", file=sys.stderr)
         return 130
 

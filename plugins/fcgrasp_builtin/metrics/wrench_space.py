@@ -43,6 +43,7 @@ __all__ = [
 # rounds to <= 0 (the origin within rounding error of the hull's boundary).
 TINY = np.finfo(np.float64).tiny
 _CHUNK = 8192  # grasps per kernel call: (6, 3, C) columns stay in cache (measured best)
+_PROVEN_CHUNK = 1 << 16  # grasps per compiled call on a proven set: short calls, same values
 _TRIANGLES = tuple(combinations(range(6), 3))  # the 20 candidate facets of six wrenches
 _CONTACT_PAIRS = ((0, 1), (0, 2), (1, 2))
 # Volume: deterministic perturbation of relative size 2**-36 that makes every hull facet a
@@ -176,8 +177,10 @@ def map_triples(
     if len(triples) and (triples.min() < 0 or triples.max() >= len(wrenches)):
         raise InputError(f"triples: contact indices outside 0..{len(wrenches) - 1}")
     if closure_of is None:
-        if len(triples):
-            np.maximum(kernel(wrenches, triples, out), TINY, out=out)
+        # chunked, so that Python (and Ctrl-C) gets control between compiled calls
+        for s in range(0, len(triples), _PROVEN_CHUNK):
+            part = out[s : s + _PROVEN_CHUNK]
+            np.maximum(kernel(wrenches, triples[s : s + _PROVEN_CHUNK], part), TINY, out=part)
         return out
     for s in range(0, len(triples), _CHUNK):
         t = triples[s : s + _CHUNK].astype(np.int64)

@@ -1,0 +1,65 @@
+"""Ctrl-C during a run: one line, exit 130, the log completed (status failed), no .part file.
+
+A real ``fcgrasp run`` subprocess gets SIGINT while a chosen stage is computing: a tiny
+observer plugin (named under ``plugins:``, next to the config) prints each finished stage,
+so the test knows which stage is running when it sends the signal. The closure and rank
+stages are the long ones (object, contacts and fans take milliseconds). How fast the run
+answers is measured outside the suite (docs/benchmarks.md has no timed claims from here);
+the timeout below only keeps a hung run from hanging the suite.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from fcgrasp.runlog import read_run_log
+
+FCGRASP = Path(sys.executable).with_name("fcgrasp")
+WATCH = """
+import sys
+import fcgrasp
+
+@fcgrasp.hookimpl(trylast=True)  # after the logger has written the stage
+def fcgrasp_stage_finished(run, stage, result, seconds):
+    print(f"finished {stage}", file=sys.stderr, flush=True)
+"""
+
+
+@pytest.mark.parametrize("after", ["fans", "closure"])  # interrupts closure, then rank
+def test_sigint_in_a_long_stage_is_one_line_and_a_complete_log(tmp_path: Path, after) -> None:
+    (tmp_path / "stagewatch.py").write_text(WATCH)
+    cfg = tmp_path / "long.yaml"
+    cfg.write_text("name: long\ncontacts: {count: 400}\nplugins: [stagewatch]\n")
+    out = tmp_path / "long.mcap"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    proc = subprocess.Popen(
+        [str(FCGRASP), "run", str(cfg), "--out", str(out), "--quiet"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+    )
+    lines = []
+    for line in proc.stderr:  # read until the stage before the target has finished
+        lines.append(line)
+        if line.strip() == f"finished {after}":
+            break
+    assert lines and lines[-1].strip() == f"finished {after}", "".join(lines)
+    time.sleep(0.3)  # inside the next stage
+    assert proc.poll() is None, "the run ended before the signal; make it longer"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    rest = [x for x in err.splitlines() if x.strip() and not x.startswith("finished ")]
+    assert proc.returncode == 130, err
+    assert len(rest) == 1 and rest[0].startswith("fcgrasp: interrupted"), err
+    assert not list(tmp_path.glob("*.part")), "a temporary log was left behind"
+    log = read_run_log(out)
+    assert log.status == "failed"
+    assert log.failed_stage == {"fans": "closure", "closure": "rank"}[after]
