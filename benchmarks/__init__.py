@@ -25,6 +25,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from fcgrasp import hookimpl
+from fcgrasp.errors import FcgraspError
 from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.progress import set_quiet
 
@@ -160,6 +161,12 @@ def _suite_runner(suite: str, args: argparse.Namespace) -> Callable[[Report, Set
     get = lambda name, default: getattr(args, name, None) or default  # noqa: E731
     if suite == "table":
         n = get("contacts", 100 if quick else 200)
+        unknown = [x for x in get("objects", GALLERY) if x not in GALLERY]
+        if unknown:
+            raise FcgraspError(
+                f"bench table --objects: unknown gallery object {', '.join(map(repr, unknown))}"
+                f" (known: {','.join(GALLERY)})"
+            )
         return lambda rep, st: run_table(
             rep, st, n, friction, get("objects", GALLERY), get("testers", None)
         )

@@ -281,3 +281,10 @@ def test_seed_figures_are_self_consistent():
     # the seed averaged unrounded values: its avg row is the mean of the rows to rounding
     assert rows.mean(axis=0) == pytest.approx(TABLE_5_1["avg"], rel=1e-4, abs=0.006)
     assert TABLE_5_2["(a)"][0] == pytest.approx(TABLE_5_1["(a)"][0], abs=0.005)
+
+
+def test_bench_table_unknown_object_is_one_line(capsys) -> None:
+    assert main(["bench", "table", "--objects", "a,z"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("fcgrasp: error: bench table --objects: unknown gallery object 'z'")

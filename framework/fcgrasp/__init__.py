@@ -13,6 +13,7 @@ Public API (stable)::
 
 from __future__ import annotations
 
+from . import _startup  # noqa: F401  (first: Ctrl-C while the `fcgrasp` command imports)
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
 from .errors import ConfigError, FcgraspError, InputError, PluginError

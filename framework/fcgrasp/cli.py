@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import __version__
+from ._startup import restore_interrupt
 from .config import load_config
 from .errors import FcgraspError, PluginError
 from .pipeline import check_config, run_pipeline
@@ -260,6 +261,7 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    restore_interrupt()  # from here on Ctrl-C is a KeyboardInterrupt that _main handles
     try:
         code = _main(argv)
     except KeyboardInterrupt:  # while plugins load, before a command runs
