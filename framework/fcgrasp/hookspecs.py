@@ -115,6 +115,20 @@ def register_metrics(register: Register) -> None:
         ``metric(fans, triples, **options) -> np.ndarray``: (K,) float64 scores, higher is
         better, for the (K, 3) int64 ``triples``. Options come from
         ``rank.options.NAME``. Used by :func:`fcgrasp.rank_grasps`.
+
+        A metric that needs more than the triples it scores declares it with keyword
+        parameters of these names (``fcgrasp.api.METRIC_CONTEXT``), which the ranking
+        fills in and which are never config options:
+
+        * ``grasps``: the :class:`fcgrasp.Grasps` being ranked, i.e. the complete
+          enumerated force-closure set (its ``triples`` are the ``triples`` argument);
+          e.g. ``icr``. With a ranked set that holds only part of the grasps (its
+          ``stats["unique"]`` above its size), a metric that needs them all raises.
+        * ``contacts``: ``fans.contacts`` (None for fans built from raw wrenches).
+
+        Metrics without these parameters are called exactly as before. A metric called
+        directly (not through the ranking) gets its defaults, so give them a fallback
+        (``icr`` enumerates the set itself when ``grasps`` is None).
     """
 
 
