@@ -30,7 +30,7 @@ from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.progress import set_quiet
 
 from .harness import Settings, machine_info, say
-from .inputs import GALLERY
+from .inputs import GALLERY, _gallery_path
 from .report import Report
 
 __all__ = ["add_bench_arguments", "register_commands", "run_bench", "preset"]
@@ -161,11 +161,12 @@ def _suite_runner(suite: str, args: argparse.Namespace) -> Callable[[Report, Set
     get = lambda name, default: getattr(args, name, None) or default  # noqa: E731
     if suite == "table":
         n = get("contacts", 100 if quick else 200)
-        unknown = [x for x in get("objects", GALLERY) if x not in GALLERY]
-        if unknown:
+        asked = getattr(args, "objects", None)
+        if asked and not any(_gallery_path(x) is not None for x in asked):
+            # named objects of which none exists: an error, not the default object's row
             raise FcgraspError(
-                f"bench table --objects: unknown gallery object {', '.join(map(repr, unknown))}"
-                f" (known: {','.join(GALLERY)})"
+                f"bench table --objects: no gallery config for {', '.join(map(repr, asked))}"
+                f" (the gallery has {','.join(GALLERY)})"
             )
         return lambda rep, st: run_table(
             rep, st, n, friction, get("objects", GALLERY), get("testers", None)

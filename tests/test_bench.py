@@ -284,7 +284,7 @@ def test_seed_figures_are_self_consistent():
 
 
 def test_bench_table_unknown_object_is_one_line(capsys) -> None:
-    assert main(["bench", "table", "--objects", "a,z"]) == 2
+    assert main(["bench", "table", "--objects", "z"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
-    assert err[0].startswith("fcgrasp: error: bench table --objects: unknown gallery object 'z'")
+    assert err[0].startswith("fcgrasp: error: bench table --objects: no gallery config for 'z'")

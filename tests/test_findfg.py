@@ -172,8 +172,10 @@ def test_stats_and_default() -> None:
     s = g.stats
     assert s["method"] == "findfg" and s["unique"] == len(g)
     assert s["found"] >= s["unique"] - s["case_b_exclusive"]
-    for key in ("seconds_anchor_passes", "seconds_dedup", "seconds_case_b", "seconds"):
-        assert s[key] >= 0
+    # the phase times are parts of the total, measured around the phases that ran
+    parts = [s[k] for k in ("seconds_anchor_passes", "seconds_dedup", "seconds_case_b")]
+    assert all(0 < t for t in parts) and sum(parts) <= s["seconds"]
+    assert s["seconds_exact"] <= s["seconds_anchor_passes"]
     # Small batches give the same answer (the batch loop and its bookkeeping).
     from fcgrasp_builtin.findfg import enumerators as module
 

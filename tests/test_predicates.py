@@ -75,4 +75,15 @@ def test_single_vectors_through_the_exact_stage() -> None:
     a, b, c = [0.1, 0.0, 1.0], [0.2, 0.0, 1.0], [0.3, 0.0, 1.0]
     assert int(orient3d(a, b, c)) == fraction_det3(a, b, c)
     assert orient3d(a, b, c, return_uncertain=True)[1] == 1
-    assert int(orient2d(np.array([0.1, 0.3]), np.array([0.2, 0.6]))) in (-1, 0, 1)
+    # nearly parallel decimal pairs (x, y), (k x, k y): the float values' exact signs are
+    # -1, 0 and 1, all of which must come out as the rationals' sign
+    rng = np.random.default_rng(5)
+    u = np.round(rng.uniform(-1, 1, size=(400, 2)), 3)
+    v = u * np.round(rng.uniform(0.1, 9, size=(400, 1)), 1)
+    want = []
+    for a, b in zip(u, v, strict=True):
+        d = Fraction(a[0]) * Fraction(b[1]) - Fraction(a[1]) * Fraction(b[0])
+        want.append((d > 0) - (d < 0))
+    assert set(want) == {-1, 0, 1}
+    assert orient2d(u, v).tolist() == want
+    assert int(orient2d(u[0], v[0])) == want[0]

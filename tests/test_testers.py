@@ -11,6 +11,7 @@ from __future__ import annotations
 import fcgrasp
 import numpy as np
 import pytest
+from fcgrasp import InputError
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, star_contacts
 from fcgrasp.triples import triples_in_chunks
 from scipy.optimize import linprog
@@ -133,17 +134,21 @@ def lattice_fans() -> dict[str, fcgrasp.Fans]:
 
 
 # Measured disagreements with exact (false positives, false negatives) on lattice_fans()
-# (docs/testers.md): llc assumes distinct contact points and misses 104 force-closure
-# triples of the doubled square; every other tester agrees on these inputs.
-LATTICE_DISAGREEMENTS = {t: (0, 0) for t in BASELINES} | {"llc": (0, 104)}
+# (docs/testers.md): none. llc refuses the doubled square (coincident contact points are
+# outside its domain; it used to miss 104 force-closure triples there).
+LATTICE_DISAGREEMENTS = {t: (0, 0) for t in BASELINES}
 
 
 @pytest.mark.parametrize("tester", BASELINES)
 def test_lattice_disagreements_are_as_documented(tester: str) -> None:
     fp = fn = 0
-    for fans in lattice_fans().values():
+    for name, fans in lattice_fans().items():
         tri = np.concatenate(list(triples_in_chunks(len(fans))))
         ex = fcgrasp.test_grasps(fans, tri, "exact")
+        if tester == "llc" and name == "doubled":
+            with pytest.raises(InputError, match="coincident contact points"):
+                fcgrasp.test_grasps(fans, tri, tester)
+            continue
         got = fcgrasp.test_grasps(fans, tri, tester)
         fp += int((got & ~ex).sum())
         fn += int((~got & ex).sum())
@@ -181,3 +186,42 @@ def test_bruteforce_sub_batches_cover_every_triple_once() -> None:
     assert _next_batch(512, 512, 100.0, 1000) == 256
     assert _next_batch(512, 100, 1e-9, 1000) == 512  # a chunk's tail keeps the size
     assert _next_batch(800, 800, 1e-9, 1000) == 1000
+
+
+def _random_integer_fans(rng: np.random.Generator, with_zero_force: bool) -> fcgrasp.Fans:
+    """Fans of six contacts from raw small-integer wrenches; some edges pure torques."""
+    w = rng.integers(-2, 3, size=(6, 2, 3)).astype(np.float64)
+    if with_zero_force:
+        w[rng.choice(6, size=2, replace=False), rng.integers(0, 2), :2] = 0
+    return fcgrasp.Fans(w)
+
+
+@pytest.mark.parametrize("tester", BASELINES)
+def test_tester_answers_as_exact_or_refuses_on_raw_integer_fans(tester: str) -> None:
+    """Every tester, on raw small-integer fans (zero-force edges included), either gives
+    exact's answer on every triple or refuses the batch with an InputError."""
+    rng = np.random.default_rng(11)
+    answered = refused = 0
+    for s in range(40):
+        fans = _random_integer_fans(rng, with_zero_force=s % 2 == 1)
+        tri = np.concatenate(list(triples_in_chunks(6)))
+        ex = fcgrasp.test_grasps(fans, tri, "exact")
+        try:
+            got = fcgrasp.test_grasps(fans, tri, tester)
+        except InputError as exc:
+            assert str(exc).startswith(f"{tester}: ") or "converge" in str(exc), exc
+            refused += 1
+            continue
+        assert got.tolist() == ex.tolist(), (tester, s, fans.wrenches.tolist())
+        answered += 1
+    assert answered > 0  # the domain is not empty
+    if tester == "nsc":
+        assert refused >= 20  # every set with a zero-force edge
+
+
+def test_nsc_refuses_zero_force_edges_it_used_to_answer_wrongly() -> None:
+    w = np.array([[[0, 0, 1], [1, 0, 0]], [[0, 0, -1], [-1, 0, 0]], [[0, 1, 0], [0, -1, 0]]], float)
+    fans = fcgrasp.Fans(w)
+    assert fcgrasp.test_grasps(fans, [[0, 1, 2]], "exact").tolist() == [True]
+    with pytest.raises(InputError, match="zero force"):
+        fcgrasp.test_grasps(fans, [[0, 1, 2]], "nsc")

@@ -73,7 +73,7 @@ def test_grasps_invariants() -> None:
         Grasps(np.array([[0, 1, 3], [0, 1, 2]]))
     with pytest.raises(InputError, match="i < j < k"):
         Grasps(np.array([[1, 0, 2]]))
-    with pytest.raises(InputError, match="out of range"):
+    with pytest.raises(InputError, match=r"has an index outside 0\.\.3"):
         Grasps(np.array([[0, 1, 5]]), n=4)
     assert len(Grasps(np.zeros((0, 3), dtype=np.int64))) == 0
 

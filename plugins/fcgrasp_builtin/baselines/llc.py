@@ -37,10 +37,12 @@ force-focus geometry undefined, and there it can answer wrongly.
 
 from __future__ import annotations
 
+from fractions import Fraction
 from itertools import combinations, product
 
 import numpy as np
 from fcgrasp import Fans
+from fcgrasp.errors import InputError
 
 from ._common import blockwise, conditioned, contact_points
 
@@ -102,5 +104,38 @@ def llc(fans: Fans, triples: np.ndarray) -> np.ndarray:
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
     Method, reference and tolerance: the module docstring; cost: docs/testers.md.
+
+    Domain: fans of distinct contact points. Each contact's two edge forces must be
+    linearly independent (they fix its point) and the triple's three points distinct (the
+    force-focus geometry needs the lines through them); other triples are refused with an
+    InputError. Both are decided exactly on the wrenches' rationals.
     """
-    return blockwise(llc_spans, fans, triples, block=1024)
+    t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
+    if not len(t):
+        return np.zeros(0, dtype=bool)
+    points = _exact_points(fans.wrenches)
+    for r, row in enumerate(t.tolist()):
+        ps = [points[i] for i in row]
+        if None in ps:
+            i = row[ps.index(None)]
+            raise InputError(
+                f"llc: triples[{r}] = {row}: contact {i}'s two edge forces are zero or parallel,"
+                " so it has no contact point; outside llc's domain; use 'exact'"
+            )
+        if len(set(ps)) < 3:
+            raise InputError(
+                f"llc: triples[{r}] = {row} has two coincident contact points, outside llc's "
+                "domain (its force-focus lines need distinct points); use 'exact'"
+            )
+    return blockwise(llc_spans, fans, t, block=1024)
+
+
+def _exact_points(w: np.ndarray) -> list[tuple[Fraction, Fraction] | None]:
+    """Each contact's point (exact rationals) from its two edge wrenches ``tau = x f_y -
+    y f_x``, or None when the edge forces are dependent; computed once per contact."""
+    out: list[tuple[Fraction, Fraction] | None] = []
+    for (a0, a1, a2), (b0, b1, b2) in w.tolist():
+        a0, a1, a2, b0, b1, b2 = map(Fraction, (a0, a1, a2, b0, b1, b2))
+        d = a0 * b1 - a1 * b0
+        out.append(None if d == 0 else ((a0 * b2 - b0 * a2) / d, (a1 * b2 - b1 * a2) / d))
+    return out

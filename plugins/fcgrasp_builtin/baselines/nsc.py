@@ -29,6 +29,7 @@ from itertools import combinations
 
 import numpy as np
 from fcgrasp import Fans
+from fcgrasp.errors import InputError
 
 from ._common import blockwise, scale_of
 
@@ -92,5 +93,19 @@ def nsc(fans: Fans, triples: np.ndarray) -> np.ndarray:
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
     Method, reference and tolerance: the module docstring; cost: docs/testers.md.
+
+    Domain: every fan edge carries a force. A zero-force (pure torque) edge has no force
+    direction and is an equilibrium by itself, which the decomposition does not consider:
+    such triples are refused with an InputError (``exact`` decides them).
     """
-    return blockwise(nsc_spans, fans, triples)
+    t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
+    zero = ~(fans.wrenches[..., :2] != 0).any(axis=2)  # (n, 2): edges with f = 0
+    if zero.any() and len(t):
+        bad = zero[t].any(axis=(1, 2))
+        if bad.any():
+            r = int(np.argmax(bad))
+            raise InputError(
+                f"nsc: triples[{r}] = {t[r].tolist()} has a fan edge with zero force (a pure "
+                "torque), outside nsc's domain (every edge must carry a force); use 'exact'"
+            )
+    return blockwise(nsc_spans, fans, t)

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Fans
+from fcgrasp.errors import InputError
 
 from ._common import blockwise, conditioned, scale_of
 from ._gjk import gjk_distance
@@ -60,6 +61,11 @@ def ray_exit(w: np.ndarray, q: np.ndarray, tol: np.ndarray) -> np.ndarray:
         stalled = t[live] - nt <= 1e-15 * np.maximum(t[live], 1e-300)
         t[live] = np.where(done, t[live], nt)
         live = live[~(done | stalled)]
+    if len(live):
+        raise InputError(
+            f"zw: the Q-distance ray iteration did not converge in {_MAX_STEPS} steps on "
+            f"{len(live)} ray(s); an unconverged iterate is no decision; use 'exact'"
+        )
     return t
 
 
