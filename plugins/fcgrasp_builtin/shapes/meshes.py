@@ -28,31 +28,29 @@ y = normal x x, so the outline is seen from the side the normal points to.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
+from fcgrasp.options import NonNegativeInt, Positive, Vec3, checked
 from fcgrasp.polygon import PolygonShape
+from pydantic import AfterValidator
 
-from .regions import choose_bodies, fill, parse_body
-from .vectors import _positive_scale
+from .regions import choose_bodies, fill
 
 ORIGINS = ("center", "centroid")
 
 
-def _vec3(v: Any, field: str, source: str, unit: bool = False) -> np.ndarray:
-    try:
-        a = np.asarray(v, dtype=np.float64).reshape(3)
-    except (TypeError, ValueError):
-        raise InputError(f"{source}: {field} must be [x, y, z], got {v!r}") from None
-    if not np.isfinite(a).all():
-        raise InputError(f"{source}: {field} must be finite, got {v!r}")
-    if unit:
-        norm = float(np.linalg.norm(a))
-        if norm == 0:
-            raise InputError(f"{source}: {field} must not be zero")
-        a = a / norm
-    return a
+def _nonzero(v: tuple[float, float, float]) -> tuple[float, float, float]:
+    if not any(v):
+        raise ValueError("must not be zero")
+    return v
+
+
+Direction = Annotated[Vec3, AfterValidator(_nonzero)]
+"""A non-zero [x, y, z]."""
+Origin = Vec3 | Literal["center", "centroid"] | None
+Body = Literal["largest", "all"] | NonNegativeInt | None
 
 
 def plane_frame(origin: np.ndarray, normal: np.ndarray, x_axis: np.ndarray | None) -> np.ndarray:
@@ -89,43 +87,44 @@ def load_mesh(file: str) -> Any:
     return mesh
 
 
-def _options(file, normal, x_axis, scale, body) -> tuple[str, np.ndarray, Any, float, Any]:
+def _axes(file: str, normal: Any, x_axis: Any) -> tuple[str, np.ndarray, np.ndarray | None]:
+    """The unit normal and the x axis (the options' types are checked by ``checked``)."""
     source = str(Path(file))
-    n = _vec3(normal, "normal", source, unit=True)
-    x = None if x_axis is None else _vec3(x_axis, "x_axis", source)
+    n = np.array(normal, dtype=np.float64)
+    n /= np.linalg.norm(n)
+    x = None if x_axis is None else np.array(x_axis, dtype=np.float64)
     if x is not None and np.linalg.norm(np.cross(x, n)) < 1e-12 * np.linalg.norm(x):
         raise InputError(f"{source}: x_axis must not be parallel to the plane normal")
-    return source, n, x, _positive_scale(scale, source), parse_body(body, source)
+    return source, n, x
 
 
-def _origin(mesh: Any, origin: Any, source: str) -> np.ndarray:
+def _origin(mesh: Any, origin: Origin) -> np.ndarray:
     if origin is None or origin == "center":
         return mesh.bounds.mean(axis=0)
     if origin == "centroid":
         return np.asarray(mesh.centroid, dtype=np.float64)
-    if isinstance(origin, str):
-        raise InputError(f"{source}: origin must be [x, y, z], center or centroid, got {origin!r}")
-    return _vec3(origin, "origin", source)
+    return np.array(origin, dtype=np.float64)
 
 
 def _to_plane(points: np.ndarray, frame: np.ndarray, scale: float) -> np.ndarray:
     return (points @ frame[:3, :3].T + frame[:3, 3])[..., :2] * scale
 
 
+@checked("object")
 def mesh_section(
     file: str,
-    origin: Any = None,
-    normal: Any = (0.0, 0.0, 1.0),
-    x_axis: Any = None,
-    scale: float = 1.0,
-    body: Any = "largest",
+    origin: Origin = None,
+    normal: Direction = (0.0, 0.0, 1.0),
+    x_axis: Direction | None = None,
+    scale: Positive = 1.0,
+    body: Body = "largest",
 ) -> PolygonShape:
     """The cross-section of the mesh in ``file`` by a plane, as a planar polygon."""
     import trimesh
 
-    source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
+    source, n, x = _axes(file, normal, x_axis)
     mesh = load_mesh(file)
-    o = _origin(mesh, origin, source)
+    o = _origin(mesh, origin)
     lines, faces = trimesh.intersections.mesh_plane(
         mesh, plane_normal=n, plane_origin=o, return_faces=True
     )
@@ -145,19 +144,20 @@ def mesh_section(
     return choose_bodies(region, body, where, Path(file).stem)
 
 
+@checked("object")
 def mesh_silhouette(
     file: str,
-    normal: Any = (0.0, 0.0, 1.0),
-    x_axis: Any = None,
-    scale: float = 1.0,
-    body: Any = "largest",
+    normal: Direction = (0.0, 0.0, 1.0),
+    x_axis: Direction | None = None,
+    scale: Positive = 1.0,
+    body: Body = "largest",
 ) -> PolygonShape:
     """The outline of the mesh in ``file`` projected along ``normal`` (module docstring).
 
     The triangles are projected and each turned counter-clockwise; edges shared by two of
     them in opposite directions cancel, and what is left bounds the union (where the
     winding number is positive). The frame's origin is the bounding-box centre."""
-    source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
+    source, n, x = _axes(file, normal, x_axis)
     mesh = load_mesh(file)
     frame = plane_frame(mesh.bounds.mean(axis=0), n, x)
     v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)
