@@ -45,6 +45,8 @@ def test_sigint_in_a_long_stage_is_one_line_and_a_complete_log(tmp_path: Path, a
         text=True,
         env=env,
         cwd=tmp_path,
+        # a shell's background job ignores SIGINT, and its children inherit that: undo it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     lines = []
     for line in proc.stderr:  # read until the stage before the target has finished
