@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,21 @@ class RunFailed(FcgraspError):
         self.log_path = log_path
         self.files = files
         self.failures = failures
+
+
+@functools.cache
+def _run_failed_as(cls: type) -> type:
+    try:
+        return type(f"RunFailed[{cls.__name__}]", (RunFailed, cls), {"__module__": __name__})
+    except TypeError:  # a base class whose layout does not combine (e.g. OSError)
+        return RunFailed
+
+
+def run_failed(cause: BaseException, stage: str, *args: Any) -> RunFailed:
+    """The :class:`RunFailed` for ``cause``, also an instance of the cause's class, so that
+    ``except ConfigError`` (or the cause's own type) still catches a failed run."""
+    cls = _run_failed_as(type(cause)) if isinstance(cause, Exception) else RunFailed
+    return cls(cause, stage, *args)
 
 
 class RunInterrupted(KeyboardInterrupt):

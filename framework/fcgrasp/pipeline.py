@@ -18,8 +18,8 @@ from .errors import (
     FcgraspError,
     InputError,
     PluginError,
-    RunFailed,
     RunInterrupted,
+    run_failed,
 )
 from .events import running
 from .options import PipelineConfig, validate_options
@@ -278,7 +278,7 @@ def run_pipeline(
         log_path = run.out if run.out and str(run.out) in failed else None
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(at[0], log_path, tuple(files)) from exc
-        raise RunFailed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
+        raise run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
     files += _call_each(run, "fcgrasp_run_finished", run=run, result=result)
     return dataclasses.replace(
         result,
