@@ -17,7 +17,14 @@ from __future__ import annotations
 from . import _startup  # noqa: F401  (first: Ctrl-C while the `fcgrasp` command imports)
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
-from .errors import ConfigError, FcgraspError, InputError, PluginError
+from .errors import (
+    ConfigError,
+    FcgraspError,
+    InputError,
+    PluginError,
+    RunFailed,
+    RunInterrupted,
+)
 from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
@@ -52,4 +59,6 @@ __all__ = [
     "ConfigError",
     "InputError",
     "PluginError",
+    "RunFailed",
+    "RunInterrupted",
 ]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -13,6 +14,56 @@ class FcgraspError(Exception):
 
 class ConfigError(FcgraspError, ValueError):
     """A configuration file or mapping is wrong: names the file, the field and the problem."""
+
+
+class RunFailed(FcgraspError):
+    """A pipeline run failed: raised by :func:`fcgrasp.run_pipeline` from the error.
+
+    ``cause``: what the failing stage (or plugin hook) raised; ``stage``: where ("start",
+    a stage name, or "finish"); ``log_path``: the run log the logging plugins completed (a
+    valid MCAP with status failed) or None; ``files``: every file the plugins wrote;
+    ``failures``: the plugin hooks that raised, one line each naming the plugin.
+    """
+
+    def __init__(
+        self,
+        cause: BaseException,
+        stage: str,
+        log_path: str | None = None,
+        files: tuple[str, ...] = (),
+        failures: tuple[str, ...] = (),
+    ) -> None:
+        super().__init__(str(cause).replace("\n", " ") or type(cause).__name__)
+        self.cause = cause
+        self.stage = stage
+        self.log_path = log_path
+        self.files = files
+        self.failures = failures
+
+
+@functools.cache
+def _run_failed_as(cls: type) -> type:
+    try:
+        return type(f"RunFailed[{cls.__name__}]", (RunFailed, cls), {"__module__": __name__})
+    except TypeError:  # a base class whose layout does not combine (e.g. OSError)
+        return RunFailed
+
+
+def run_failed(cause: BaseException, stage: str, *args: Any) -> RunFailed:
+    """The :class:`RunFailed` for ``cause``, also an instance of the cause's class, so that
+    ``except ConfigError`` (or the cause's own type) still catches a failed run."""
+    cls = _run_failed_as(type(cause)) if isinstance(cause, Exception) else RunFailed
+    return cls(cause, stage, *args)
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run: a KeyboardInterrupt carrying the stage and the log path."""
+
+    def __init__(self, stage: str, log_path: str | None = None, files: tuple[str, ...] = ()):
+        super().__init__(stage)
+        self.stage = stage
+        self.log_path = log_path
+        self.files = files
 
 
 class PluginError(FcgraspError):
