@@ -296,7 +296,13 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5"]
     env = {**os.environ, "PYTHONPATH": str(TESTS / "plugins")}
     proc = subprocess.Popen(
-        cmd, env=env, start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        cmd,
+        env=env,
+        start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        # a shell's background job ignores SIGINT, and its children inherit that: undo it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     summary = out / "summary.parquet"
     t0 = time.monotonic()
@@ -305,7 +311,8 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert b"interrupted" in err and b"run the same command again" in err
+    assert err.decode().endswith("run the same command again to go on)\n"), err
+    assert err.count(b"\n") == 1, err  # one line, no worker's traceback
     assert _group_gone(proc.pid)  # no worker outlived the batch
     done = read_summary(summary)
     assert 1 <= len(done) < len(objs)

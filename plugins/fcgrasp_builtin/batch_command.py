@@ -8,6 +8,7 @@ config's ``batch:`` section. Exit status: 0 when every object is ok, 1 when any 
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from fcgrasp import hookimpl
@@ -44,11 +45,13 @@ def _batch(args: argparse.Namespace) -> int:
             force=True if args.force else None,
             address=args.address,
         )
-    except KeyboardInterrupt as exc:
-        exc.fcgrasp_note = (  # type: ignore[attr-defined]
-            "the summary keeps every finished object; run the same command again to go on"
+    except KeyboardInterrupt:
+        print(
+            "fcgrasp: interrupted (the summary keeps every finished object; "
+            "run the same command again to go on)",
+            file=sys.stderr,
         )
-        raise
+        return 130
     ok, failed = result.ok, result.failed
     line = (
         f"batch: {len(result.rows)} objects: {ok} ok, {failed} failed "

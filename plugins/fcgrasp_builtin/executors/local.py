@@ -58,7 +58,10 @@ def _serve(conn: Connection, job: Callable[[Any], Any]) -> None:
             outcome = job(task)
         except Exception as exc:  # the job should not raise; report it as this task's
             outcome = RuntimeError(f"{type(exc).__name__}: {exc}")
-        conn.send(outcome)
+        try:
+            conn.send(outcome)
+        except OSError:  # the batch is gone (interrupted): nothing to tell
+            return
 
 
 @dataclass
