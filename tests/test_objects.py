@@ -273,37 +273,66 @@ def test_dxf_outline(tmp_path: Path) -> None:
     assert polygon_area(shape.loops()) == pytest.approx(15 - 0.5)
 
 
-def test_vector_several_bodies_need_a_choice(tmp_path: Path) -> None:
+def test_vector_several_bodies_largest_by_default(tmp_path: Path) -> None:
     f = tmp_path / "two.svg"
     f.write_text(
         '<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 10 0 L 10 10 L 0 10 Z"/>'
         '<path d="M 20 0 L 24 0 L 24 4 Z"/></svg>'
     )
-    with pytest.raises(InputError, match="2 separate bodies; choose one with object.body"):
-        make("vector", file=str(f))
-    assert polygon_area(make("vector", file=str(f), body=0).loops()) == 100
+    largest = make("vector", file=str(f))
+    assert polygon_area(largest.loops()) == 100
+    assert "2 bodies, took the largest" in largest.notes[0]
     assert polygon_area(make("vector", file=str(f), body=1).loops()) == 8
-    with pytest.raises(InputError, match="body must be an integer in 0..1"):
+    both = make("vector", file=str(f), body="all")
+    assert both.parts == (1, 1) and polygon_area(both.loops()) == 108
+    with pytest.raises(InputError, match="body 2 does not exist: 2 bodies found"):
         make("vector", file=str(f), body=2)
+
+
+def test_svg_fill_rules_overlaps_and_unclosed_subpaths(tmp_path: Path) -> None:
+    def svg(body: str) -> str:
+        f = tmp_path / "t.svg"
+        f.write_text(f'<svg xmlns="http://www.w3.org/2000/svg">{body}</svg>')
+        return str(f)
+
+    same_way = "M 0 0 L 10 0 L 10 10 L 0 10 Z M 3 3 L 7 3 L 7 7 L 3 7 Z"
+    assert polygon_area(make("vector", file=svg(f'<path d="{same_way}"/>')).loops()) == 100
+    evenodd = make("vector", file=svg(f'<path fill-rule="evenodd" d="{same_way}"/>'))
+    assert evenodd.parts == (2,) and polygon_area(evenodd.loops()) == 100 - 16
+    styled = svg(f'<g style="fill-rule:evenodd"><path d="{same_way}"/></g>')
+    assert polygon_area(make("vector", file=styled).loops()) == 84
+    assert polygon_area(make("vector", file=styled, fill_rule="nonzero").loops()) == 100
+    # overlapping subpaths and elements merge; a subpath without Z is filled as closed
+    overlap = svg(
+        '<path d="M 0 0 L 4 0 L 4 1 L 0 1 M 1 -1 L 2 -1 L 2 3 L 1 3"/>'
+        '<rect x="3" y="0" width="2" height="1"/><circle cx="9" cy="9" r="1" fill="none"/>'
+    )
+    shape = make("vector", file=overlap, flip_y=False)
+    assert shape.parts == (1,) and polygon_area(shape.loops()) == 4 + 4 - 1 + 1
+    assert_inward(uniform(shape, 40))
+    # a bow tie fills two triangles that touch at a point: one is a body, both are not
+    bow = svg('<path d="M 0 0 L 10 10 L 10 0 L 0 10 Z"/>')
+    assert polygon_area(make("vector", file=bow).loops()) == 25
+    with pytest.raises(InputError, match="self-intersecting"):
+        make("vector", file=bow, body="all")
 
 
 @pytest.mark.parametrize(
     "name,content,message",
     [
-        (
-            "open.svg",
-            '<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 10 0 L 10 10"/></svg>',
-            "open path",
-        ),
         ("empty.svg", "", "the file is empty"),
-        ("blank.svg", '<svg xmlns="http://www.w3.org/2000/svg"></svg>', "no 2-D outline"),
-        ("broken.svg", "<svg <path", "cannot parse SVG"),
+        ("blank.svg", '<svg xmlns="http://www.w3.org/2000/svg"></svg>', "no filled area"),
         (
-            "cross.svg",
-            '<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 10 10 L 10 0 L 0 10 Z"/>'
-            "</svg>",
-            "self-intersecting",
+            "strokes.svg",
+            '<svg xmlns="http://www.w3.org/2000/svg"><path fill="none" d="M 0 0 L 1 1"/></svg>',
+            "no filled area",
         ),
+        (
+            "line.svg",
+            '<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 0 L 10 0 L 20 0"/></svg>',
+            "no closed area",
+        ),
+        ("broken.svg", "<svg <path", "cannot parse SVG"),
         ("shape.eps", "%!PS", "unsupported vector file type"),
     ],
 )

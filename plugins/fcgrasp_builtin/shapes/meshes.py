@@ -178,7 +178,7 @@ def mesh_silhouette(
     e = uniq[left]
     e[count[left] < 0] = e[count[left] < 0][:, ::-1]
     seg = np.stack([v2[e[:, 0]], v2[e[:, 1]]], axis=1)
-    region = fill(seg, "positive", where, gaps=False)
+    region = fill(seg, "positive", where, gaps=None)
     return choose_bodies(region, body, where, Path(file).stem)
 
 

@@ -86,32 +86,42 @@ def merge_vertices(seg: np.ndarray, radius: float) -> tuple[np.ndarray, int, int
     return out[keep], merged, int(np.count_nonzero(~keep))
 
 
-def close_gaps(seg: np.ndarray, radius: float) -> tuple[np.ndarray, int, float, int]:
-    """Join each loose end of the directed segments (a vertex with more edges in than out)
-    to the nearest loose start within ``radius``, nearest pairs first. Returns
-    (segments, gaps closed, largest gap closed, loose ends left)."""
-    pts, idx = np.unique(seg.reshape(-1, 2), axis=0, return_inverse=True)
-    idx = idx.reshape(-1, 2)
-    balance = np.bincount(idx[:, 1], minlength=len(pts)) - np.bincount(
-        idx[:, 0], minlength=len(pts)
-    )
-    ends = np.repeat(np.nonzero(balance > 0)[0], balance[balance > 0])
-    starts = np.repeat(np.nonzero(balance < 0)[0], -balance[balance < 0])
-    if len(ends) == 0:
-        return seg, 0, 0.0, 0
+def close_gaps(
+    seg: np.ndarray, radius: float, directed: bool = True
+) -> tuple[np.ndarray, int, float, int]:
+    """Join each loose end of the segments to the nearest loose start within ``radius``,
+    nearest pairs first. Directed: an end has more edges in than out, a start more out than
+    in. Undirected: every vertex of odd degree is both. Returns (segments, gaps closed,
+    largest gap closed, loose ends left)."""
     from scipy.spatial import cKDTree
 
+    pts, idx = np.unique(seg.reshape(-1, 2), axis=0, return_inverse=True)
+    idx = idx.reshape(-1, 2)
+    n_in = np.bincount(idx[:, 1], minlength=len(pts))
+    n_out = np.bincount(idx[:, 0], minlength=len(pts))
+    if directed:
+        balance = n_in - n_out
+        ends = np.repeat(np.nonzero(balance > 0)[0], balance[balance > 0])
+        starts = np.repeat(np.nonzero(balance < 0)[0], -balance[balance < 0])
+    else:
+        ends = starts = np.nonzero((n_in + n_out) % 2 == 1)[0]
+    if len(ends) == 0:
+        return seg, 0, 0.0, 0
     near = cKDTree(pts[ends]).sparse_distance_matrix(
         cKDTree(pts[starts]), radius, output_type="ndarray"
     )
+    if not directed:  # each unordered pair once, never a vertex with itself
+        near = near[near["i"] < near["j"]]
     near = near[np.lexsort((near["j"], near["i"], near["v"]))]  # nearest pairs first
     used_e = np.zeros(len(ends), bool)
     used_s = np.zeros(len(starts), bool)
     joins, gap = [], 0.0
     for e, s, dist in zip(near["i"].tolist(), near["j"].tolist(), near["v"].tolist(), strict=True):
-        if used_e[e] or used_s[s]:
+        if used_e[e] or used_s[s] or (not directed and (used_e[s] or used_s[e])):
             continue
         used_e[e] = used_s[s] = True
+        if not directed:
+            used_e[s] = used_s[e] = True
         joins.append((e, s))
         gap = max(gap, dist)
     if joins:
@@ -156,16 +166,19 @@ def _polygons(geom: Any) -> list[Any]:
     return out
 
 
-def fill(
+def fill_geometry(
     seg: Any,
     rule: str,
     source: str,
     *,
-    gaps: bool = True,
+    gaps: str | None = "directed",
     size: float | None = None,
-) -> Region:
-    """The region of directed segments (S, 2, 2) under ``rule`` (nonzero, evenodd, or
-    positive: winding > 0), repaired (module docstring), split into bodies."""
+) -> tuple[Any, dict[str, int], float]:
+    """The region (a shapely geometry, None if nothing is filled) of directed segments
+    (S, 2, 2) under ``rule`` (nonzero, evenodd, or positive: winding > 0), before the
+    output repairs. ``gaps``: how loose ends are joined: "directed" (an end to a start),
+    "undirected" (odd-degree vertices in pairs, for even-odd fills of undirected chains)
+    or None (not at all). Returns (geometry, repair counts, largest gap closed)."""
     import shapely
 
     if rule not in FILL_RULES:
@@ -173,19 +186,19 @@ def fill(
             f"{source}: fill rule must be one of {', '.join(FILL_RULES)}, got {rule!r}"
         )
     seg = np.asarray(seg, dtype=np.float64).reshape(-1, 2, 2)
-    seg = seg[np.any(seg[:, 0] != seg[:, 1], axis=1)]
-    if len(seg) == 0:
-        raise InputError(f"{source}: no closed area")
     if not np.isfinite(seg).all():
         raise InputError(f"{source}: the outline has non-finite coordinates")
+    seg = seg[np.any(seg[:, 0] != seg[:, 1], axis=1)]
+    repairs = {"vertices merged": 0, "short edges dropped": 0, "gaps closed": 0}
+    if len(seg) == 0:
+        return None, repairs, 0.0
     size = size_of(seg) if size is None else size
-    repairs: dict[str, int] = {}
     seg, merged, dropped = merge_vertices(seg, VERTEX_TOL * size)
     repairs["vertices merged"] = merged
     repairs["short edges dropped"] = dropped
     max_gap = 0.0
-    if gaps and len(seg):
-        seg, joined, max_gap, loose = close_gaps(seg, GAP_TOL * size)
+    if gaps is not None and len(seg):
+        seg, joined, max_gap, loose = close_gaps(seg, GAP_TOL * size, gaps == "directed")
         repairs["gaps closed"] = joined
         if loose:
             raise InputError(
@@ -193,25 +206,42 @@ def fill(
                 f"tolerance {GAP_TOL:g} x size ({GAP_TOL * size:.3g}) from any other"
             )
     if len(seg) == 0:
-        raise InputError(f"{source}: no closed area")
+        return None, repairs, max_gap
     noded = shapely.node(shapely.multilinestrings(shapely.linestrings(seg)))
     faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
     faces = faces[shapely.area(faces) > 0]
     if len(faces) == 0:
-        raise InputError(f"{source}: no closed area")
+        return None, repairs, max_gap
     reps = shapely.get_coordinates(shapely.point_on_surface(faces))
     w = winding_numbers(reps, seg)
     keep = {"nonzero": w != 0, "evenodd": w % 2 == 1, "positive": w > 0}[rule]
     if not keep.any():
-        raise InputError(f"{source}: no closed area (nothing is filled by the {rule} rule)")
+        return None, repairs, max_gap
     try:
         region = shapely.coverage_union_all(faces[keep])
     except shapely.errors.GEOSException:
         region = shapely.union_all(faces[keep])
-    return _repair(region, size, repairs, max_gap, source)
+    return region, repairs, max_gap
 
 
-def _repair(region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str):
+def fill(
+    seg: Any, rule: str, source: str, *, gaps: str | None = "directed", size: float | None = None
+) -> Region:
+    """:func:`fill_geometry`, repaired and split into bodies (:func:`region_of`)."""
+    seg = np.asarray(seg, dtype=np.float64).reshape(-1, 2, 2)
+    if len(seg) == 0:
+        raise InputError(f"{source}: no closed area")
+    size = size_of(seg) if size is None else size
+    geom, repairs, gap = fill_geometry(seg, rule, source, gaps=gaps, size=size)
+    if geom is None:
+        raise InputError(f"{source}: no closed area (nothing is filled by the {rule} rule)")
+    return region_of(geom, size, repairs, gap, source)
+
+
+def region_of(
+    region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str
+) -> Region:
+    """The output repairs (module docstring) of a filled geometry, split into bodies."""
     import shapely
 
     before = shapely.get_num_coordinates(region)
@@ -244,6 +274,15 @@ def parse_body(body: Any, source: str) -> str | int:
     if isinstance(body, bool) or not isinstance(body, int) or body < 0:
         raise InputError(f"{source}: body must be 'largest', 'all' or an index >= 0, got {body!r}")
     return body
+
+
+def _singular(what: str) -> str:
+    return (
+        what.replace("vertices", "vertex")
+        .replace("edges", "edge")
+        .replace("gaps", "gap")
+        .replace("loops", "loop")
+    )
 
 
 def _canonical(ring: Any) -> np.ndarray:
@@ -286,7 +325,7 @@ def choose_bodies(region: Region, body: Any, source: str, name: str) -> PolygonS
         why = "the largest" if taken == [0] else f"body {taken[0]}, by decreasing area"
         what = f"{k} bodies, took {why} ({share:.1%} of the area)"
     notes = [f"{source}: {what}"]
-    done = [f"{v} {key}" for key, v in region.repairs.items() if v]
+    done = [f"{v} {_singular(key) if v == 1 else key}" for key, v in region.repairs.items() if v]
     if done:
         gap = f" (largest gap {region.max_gap:.3g})" if region.repairs.get("gaps closed") else ""
         notes.append(f"{source}: repaired: {', '.join(done)}{gap}")
