@@ -34,7 +34,7 @@ import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.polygon import PolygonShape
 
-from .regions import choose_bodies, fill, parse_body
+from .regions import choose_bodies, fill, parse_body, region_of, size_of
 from .vectors import _positive_scale
 
 ORIGINS = ("center", "centroid")
@@ -121,28 +121,42 @@ def mesh_section(
     body: Any = "largest",
 ) -> PolygonShape:
     """The cross-section of the mesh in ``file`` by a plane, as a planar polygon."""
-    import trimesh
-
     source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
     mesh = load_mesh(file)
     o = _origin(mesh, origin, source)
+    return section_outline(mesh, o, n, x, scale, body, source, Path(file).stem)
+
+
+def section_outline(
+    mesh: Any,
+    origin: np.ndarray,
+    normal: np.ndarray,
+    x_axis: np.ndarray | None = None,
+    scale: float = 1.0,
+    body: Any = "largest",
+    source: str = "mesh",
+    name: str = "mesh",
+) -> PolygonShape:
+    """The section of a loaded trimesh.Trimesh by the plane (origin, unit normal)."""
+    import trimesh
+
     lines, faces = trimesh.intersections.mesh_plane(
-        mesh, plane_normal=n, plane_origin=o, return_faces=True
+        mesh, plane_normal=normal, plane_origin=origin, return_faces=True
     )
     if len(lines) == 0:
         lo, hi = mesh.bounds
         raise InputError(
-            f"{source}: the plane through {o.tolist()} with normal {n.tolist()} misses the "
-            f"mesh (bounds {lo.tolist()} .. {hi.tolist()})"
+            f"{source}: the plane through {origin.tolist()} with normal {normal.tolist()} "
+            f"misses the mesh (bounds {lo.tolist()} .. {hi.tolist()})"
         )
     # material on the left: the segment runs along normal x (the face's normal)
-    along = np.cross(n, mesh.face_normals[faces])
+    along = np.cross(normal, mesh.face_normals[faces])
     flip = np.einsum("ij,ij->i", lines[:, 1] - lines[:, 0], along) < 0
     lines[flip] = lines[flip][:, ::-1]
-    seg = _to_plane(lines, plane_frame(o, n, x), scale)
+    seg = _to_plane(lines, plane_frame(origin, normal, x_axis), scale)
     where = f"{source} (section)"
     region = fill(seg, "nonzero", where)
-    return choose_bodies(region, body, where, Path(file).stem)
+    return choose_bodies(region, body, where, name)
 
 
 def mesh_silhouette(
@@ -152,34 +166,84 @@ def mesh_silhouette(
     scale: float = 1.0,
     body: Any = "largest",
 ) -> PolygonShape:
-    """The outline of the mesh in ``file`` projected along ``normal`` (module docstring).
-
-    The triangles are projected and each turned counter-clockwise; edges shared by two of
-    them in opposite directions cancel, and what is left bounds the union (where the
-    winding number is positive). The frame's origin is the bounding-box centre."""
+    """The outline of the mesh in ``file`` projected along ``normal`` (module docstring)."""
     source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
     mesh = load_mesh(file)
-    frame = plane_frame(mesh.bounds.mean(axis=0), n, x)
+    return silhouette_outline(mesh, n, x, scale, body, source, Path(file).stem)
+
+
+def silhouette_outline(
+    mesh: Any,
+    normal: np.ndarray,
+    x_axis: np.ndarray | None = None,
+    scale: float = 1.0,
+    body: Any = "largest",
+    source: str = "mesh",
+    name: str = "mesh",
+) -> PolygonShape:
+    """The silhouette of a loaded trimesh.Trimesh along the unit ``normal``: the union of
+    its projected triangles. The frame's origin is the bounding-box centre.
+
+    Triangles are projected and each turned counter-clockwise. Two that share an edge in
+    opposite directions lie side by side in the projection, so they join a patch (an
+    unfolded piece of surface: connected components of that relation); a patch's region is
+    bounded by its edges that do not cancel and is built by even-odd nesting (GEOS
+    ``build_area``). A patch whose region's area is not the sum of its triangles' (it
+    overlaps itself) is the union of its triangles instead. The silhouette is the union of
+    the patches: a few large polygons rather than one polygon per triangle."""
+    import shapely
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    frame = plane_frame(mesh.bounds.mean(axis=0), normal, x_axis)
     v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)
     f = np.asarray(mesh.faces, dtype=np.int64)
     a, b, c = v2[f[:, 0]], v2[f[:, 1]], v2[f[:, 2]]
     det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    f = f[det != 0]  # edge-on triangles cover no area
-    f[det[det != 0] < 0] = f[det[det != 0] < 0][:, ::-1]
+    keep = det != 0  # edge-on triangles cover no area
+    f, det = f[keep], det[keep]
+    f[det < 0] = f[det < 0][:, ::-1]
+    area = np.abs(det) / 2
     where = f"{source} (silhouette)"
     if len(f) == 0:
         raise InputError(f"{where}: no closed area (every triangle is edge-on)")
+    m, nv = len(f), len(v2)
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    key = np.sort(edges, axis=1)
-    sign = np.where(edges[:, 0] < edges[:, 1], 1, -1)
-    uniq, inv = np.unique(key, axis=0, return_inverse=True)
-    count = np.bincount(inv.reshape(-1), weights=sign, minlength=len(uniq)).astype(np.int64)
-    left = np.repeat(np.arange(len(uniq)), np.abs(count))
-    e = uniq[left]
-    e[count[left] < 0] = e[count[left] < 0][:, ::-1]
-    seg = np.stack([v2[e[:, 0]], v2[e[:, 1]]], axis=1)
-    region = fill(seg, "positive", where, gaps=None)
-    return choose_bodies(region, body, where, Path(file).stem)
+    face = np.tile(np.arange(m), 3)
+    forward = edges[:, 0] < edges[:, 1]
+    key = np.minimum(edges[:, 0], edges[:, 1]) * nv + np.maximum(edges[:, 0], edges[:, 1])
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    first = np.r_[True, ks[1:] != ks[:-1]]
+    start = np.nonzero(first)[0]
+    size = np.diff(np.r_[start, len(ks)])
+    # an edge used by exactly two triangles, once each way, is inside a patch
+    two = start[size == 2]
+    pair = two[forward[order[two]] != forward[order[two + 1]]]
+    i, j = order[pair], order[pair + 1]
+    g = coo_matrix((np.ones(len(i)), (face[i], face[j])), shape=(m, m))
+    n_patch, patch = connected_components(g, directed=False)
+    inner = np.zeros(len(edges), dtype=bool)
+    inner[i] = inner[j] = True
+    bnd = np.nonzero(~inner)[0]
+    bnd = bnd[np.argsort(patch[face[bnd]], kind="stable")]
+    cuts = np.searchsorted(patch[face[bnd]], np.arange(n_patch + 1))
+    seg = np.stack([v2[edges[bnd, 0]], v2[edges[bnd, 1]]], axis=1)
+    lines = shapely.linestrings(seg)
+    polys = [
+        shapely.build_area(shapely.multilinestrings(lines[cuts[k] : cuts[k + 1]]))
+        for k in range(n_patch)
+    ]
+    want = np.bincount(patch, weights=area, minlength=n_patch)
+    got = shapely.area(np.array(polys, dtype=object))
+    folded = np.nonzero(~np.isclose(got, want, rtol=1e-9, atol=0.0))[0]
+    for k in folded:  # a patch overlapping itself: the union of its triangles
+        tri = f[patch == k]
+        polys[k] = shapely.union_all(shapely.polygons(v2[tri]))
+    geom = shapely.union_all(np.array(polys, dtype=object))
+    total = size_of(seg) if len(seg) else 1.0
+    region = region_of(geom, total, {"vertices merged": 0, "short edges dropped": 0}, 0.0, where)
+    return choose_bodies(region, body, where, name)
 
 
 @hookimpl
