@@ -17,6 +17,7 @@ import trimesh
 from fcgrasp import InputError, load_config, run_pipeline
 from fcgrasp.config import packaged_config_path
 from fcgrasp.plugins import lookup
+from fcgrasp.polygon import PolygonShape
 from fcgrasp_builtin.samplers import uniform
 from fcgrasp_builtin.shapes import regions
 from shape_checks import assert_inward
@@ -203,3 +204,33 @@ def test_real_meshes_run_end_to_end(kind: str, mesh: str) -> None:
     result = run_pipeline(cfg)
     assert len(result.contacts) == 60 and len(result.grasps) > 0
     assert any("bod" in n for n in result.object_notes)
+
+
+@pytest.mark.parametrize("kind", ["short", "long"])
+def test_candidate_pairs_match_brute_force(kind: str) -> None:
+    # short boxes take the sweep; long diagonal ones (overlapping along both axes) the tree
+    from fcgrasp.polygon import _candidate_pairs
+
+    rng = np.random.default_rng(5)
+    m = 400 if kind == "short" else 1500
+    a = rng.uniform(0, 100, (m, 2))
+    b = a + rng.uniform(0, 3 if kind == "short" else 80, (m, 2))
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    lo[:7, 1] = hi[:7, 1]  # degenerate (horizontal) boxes too
+    i, j = _candidate_pairs(lo, hi)
+    got = {(min(p, q), max(p, q)) for p, q in zip(i.tolist(), j.tolist(), strict=True)}
+    ii, jj = np.triu_indices(m, 1)
+    want = np.all((lo[ii] <= hi[jj]) & (lo[jj] <= hi[ii]), axis=1)
+    assert got == set(zip(ii[want].tolist(), jj[want].tolist(), strict=True))
+
+
+def test_a_long_meander_validates() -> None:
+    # 1,500 long parallel stripes joined at alternate ends: every edge overlaps every other
+    # along x, so an x sweep alone would visit ~10**7 pairs
+    pts = []
+    for k in range(1500):
+        a, b = (0.0, 2.0 * k), (100.0, 2.0 * k)
+        pts += [a, b] if k % 2 == 0 else [b, a]
+    outline = shapely.LineString(pts).buffer(0.4, cap_style="flat", join_style="mitre")
+    shape = PolygonShape([np.asarray(outline.exterior.coords)])
+    assert len(shape.vertex_loops()[0]) == 6000

@@ -64,22 +64,38 @@ def segments_intersect(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarra
     )
 
 
-def _candidate_pairs(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs (i, j), i != j unordered, of boxes [lo, hi] (E, 2) that overlap.
-
-    Sweep in x: boxes sorted by their left side; box i meets the boxes whose left side lies
-    in [lo_i.x, hi_i.x] (found with searchsorted), then the y intervals are compared.
-    """
-    order = np.argsort(lo[:, 0], kind="stable")
-    xs = lo[order, 0]
+def _sweep_counts(lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, ...]:
+    order = np.argsort(lo[:, axis], kind="stable")
+    xs = lo[order, axis]
     start = np.arange(len(order)) + 1
-    stop = np.searchsorted(xs, hi[order, 0], side="right")
-    counts = np.maximum(stop - start, 0)
-    i = np.repeat(np.arange(len(order)), counts)
-    offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    j = start[i] + offs
-    i, j = order[i], order[j]
-    keep = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1])
+    stop = np.searchsorted(xs, hi[order, axis], side="right")
+    return order, start, np.maximum(stop - start, 0)
+
+
+def _candidate_pairs(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i, j), i != j unordered, of boxes [lo, hi] (E, 2) that overlap (closed).
+
+    Sweep along the axis where fewer boxes overlap: boxes sorted by their low side; box i
+    meets the boxes whose low side lies in its interval (found with searchsorted), then the
+    other axis is compared. The sweep visits every pair that overlaps along its axis, which
+    is quadratic on a meander of long parallel edges; when that count exceeds a few per
+    box, an STR-tree (shapely/GEOS) of the boxes finds the overlapping pairs instead, at a
+    cost that follows their number.
+    """
+    sweeps = [_sweep_counts(lo, hi, axis) for axis in (0, 1)]
+    axis = int(sweeps[1][2].sum() < sweeps[0][2].sum())
+    order, start, counts = sweeps[axis]
+    if counts.sum() > 16 * len(lo) + 4096:
+        import shapely
+
+        boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+        i, j = shapely.STRtree(boxes).query(boxes)  # envelopes: degenerate boxes are fine
+        i, j = i[i < j], j[i < j]
+    else:
+        i = np.repeat(np.arange(len(order)), counts)
+        offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        i, j = order[i], order[start[i] + offs]
+    keep = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)  # the exact closed test
     return i[keep], j[keep]
 
 
