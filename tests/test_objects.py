@@ -414,9 +414,9 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
 # -- the gallery ----------------------------------------------------------------------
 
 
-def test_gallery_has_nine_runnable_configs_and_valid_contacts() -> None:
+def test_gallery_has_eleven_runnable_configs_and_valid_contacts() -> None:
     configs = gallery_configs()
-    assert [c.stem for c in configs] == list("abcdefghi")
+    assert [c.stem for c in configs] == list("abcdefghijk")
     kinds = set()
     for path in configs:
         cfg = load_config(path)
@@ -424,11 +424,13 @@ def test_gallery_has_nine_runnable_configs_and_valid_contacts() -> None:
         shape, contacts = shape_and_contacts(cfg)
         kinds.add(cfg["object"]["type"])
         assert len(contacts) == 200, path.name
-        assert_inward(contacts)
+        # the two bodies of (j) are 4e-4 apart (3e-5 of its size) in places: a small step
+        # there (not on the analytic outlines, whose display loops are polylines)
+        assert_inward(contacts, rel_step=1e-5 if path.stem == "j" else 1e-3)
         if cfg["contacts"]["sampler"] == "lattice":
             assert np.all(contacts.points == np.round(contacts.points))
             assert np.all(contacts.normals == np.round(contacts.normals))
-    assert {"polygon", "vector", "mesh-section"} <= kinds
+    assert {"polygon", "vector", "mesh-section", "mesh-silhouette"} <= kinds
     assert any(len(load_config(p)["object"].get("holes", [])) for p in configs)
 
 

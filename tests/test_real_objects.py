@@ -2,7 +2,8 @@
 near-duplicate vertices, mesh silhouettes (fcgrasp_builtin.shapes.regions and meshes).
 
 The real meshes are two of pybullet_data's random_urdfs objects, packaged with the gallery
-(licence: tests/data/LICENSE-pybullet_data.txt).
+(blob807.obj as shipped; blob099-top.obj keeps only the upward faces of 099.obj, an open
+mesh); licence: tests/data/LICENSE-pybullet_data.txt.
 """
 
 from __future__ import annotations
@@ -147,7 +148,7 @@ def test_fill_rules_and_tolerances_on_segments() -> None:
     # a loop of area below AREA_TOL * size**2 is dropped
     speck = square * 1e-5 + 3
     tiny = regions.fill(regions.segments_of_loops([square, speck]), "nonzero", "t")
-    assert len(tiny.bodies) == 1 and tiny.repairs["tiny loops dropped"] == 1
+    assert len(tiny.bodies) == 1 and tiny.repairs["tiny or sliver loops dropped"] == 1
     with pytest.raises(InputError, match="no closed area"):
         regions.fill(regions.segments_of_loops([square[::-1], square]), "nonzero", "t")
     # an open chain with a gap wider than GAP_TOL is an error naming the loose ends
@@ -194,9 +195,16 @@ def test_silhouette_equals_the_union_of_projected_triangles() -> None:
     assert polygon_area(shape.loops()) == pytest.approx(union.area, rel=1e-9)
 
 
-@pytest.mark.parametrize("kind", ["mesh-section", "mesh-silhouette"])
-@pytest.mark.parametrize("mesh", ["blob807.obj", "blob099.obj"])
+@pytest.mark.parametrize(
+    "kind,mesh",
+    [
+        ("mesh-section", "blob807.obj"),
+        ("mesh-silhouette", "blob807.obj"),
+        ("mesh-silhouette", "blob099-top.obj"),
+    ],
+)
 def test_real_meshes_run_end_to_end(kind: str, mesh: str) -> None:
+    """The compound mesh and the open one (upward faces only) through findfg, n = 60."""
     cfg = load_config(packaged_config_path("gallery/i.yaml"))
     cfg["object"] = {"type": kind, "file": str(packaged_config_path(f"gallery/{mesh}"))}
     cfg["contacts"]["count"] = 60
@@ -234,3 +242,13 @@ def test_a_long_meander_validates() -> None:
     outline = shapely.LineString(pts).buffer(0.4, cap_style="flat", join_style="mitre")
     shape = PolygonShape([np.asarray(outline.exterior.coords)])
     assert len(shape.vertex_loops()[0]) == 6000
+
+
+def test_open_mesh_has_a_silhouette_but_no_section() -> None:
+    f = str(packaged_config_path("gallery/blob099-top.obj"))
+    full = "/".join(f.split("/")[:-1]) + "/blob807.obj"
+    assert make("mesh-silhouette", file=full).parts == (1,)
+    top = make("mesh-silhouette", file=f)
+    assert polygon_area(top.loops()) > 0
+    with pytest.raises(InputError, match=r"\(section\): open boundary: \d+ loose end"):
+        make("mesh-section", file=f)

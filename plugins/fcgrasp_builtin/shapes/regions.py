@@ -18,6 +18,9 @@ all its segments):
   chain in a DXF), a loose end is joined by a straight edge to the nearest loose start no
   farther than ``GAP_TOL * L``; loose ends farther apart are an error.
 - ``AREA_TOL`` (1e-7): bodies and holes of area below ``AREA_TOL * L**2`` are dropped.
+- ``SLIVER_TOL`` (1e-4): so are slivers, bodies and holes thinner than ``SLIVER_TOL * L``
+  (mean width 2 area / perimeter): the thin voids left between parts whose faces nearly
+  coincide, or a thin flake of material.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from fcgrasp.polygon import PolygonShape, orient_points
 VERTEX_TOL = 1e-7
 GAP_TOL = 1e-3
 AREA_TOL = 1e-7
+SLIVER_TOL = 1e-4
 FILL_RULES = ("nonzero", "evenodd", "positive")
 
 
@@ -249,16 +253,21 @@ def region_of(
     repairs["vertices merged"] += int(before - shapely.get_num_coordinates(region))
     if not shapely.is_valid(region):
         region = shapely.make_valid(region)
-    tiny = AREA_TOL * size * size
+    tiny, thin = AREA_TOL * size * size, SLIVER_TOL * size
+
+    def negligible(ring: Any) -> bool:
+        poly = shapely.Polygon(ring)
+        return poly.area < tiny or 2 * poly.area < thin * poly.length
+
     bodies, small = [], 0
     for poly in _polygons(region):
-        if poly.area < tiny:
+        if negligible(poly.exterior):
             small += 1
             continue
-        holes = [r for r in poly.interiors if shapely.Polygon(r).area >= tiny]
+        holes = [r for r in poly.interiors if not negligible(r)]
         small += len(poly.interiors) - len(holes)
         bodies.append(shapely.Polygon(poly.exterior, holes))
-    repairs["tiny loops dropped"] = small
+    repairs["tiny or sliver loops dropped"] = small
     if not bodies:
         raise InputError(f"{source}: no closed area above the area tolerance")
     bodies.sort(key=lambda b: (-b.area, b.bounds[1], b.bounds[0]))
