@@ -34,7 +34,7 @@ import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.polygon import PolygonShape
 
-from .regions import choose_bodies, fill, parse_body, region_of, size_of
+from .regions import choose_bodies, fill, fill_geometry, parse_body, region_of, size_of
 from .vectors import _positive_scale
 
 ORIGINS = ("center", "centroid")
@@ -189,7 +189,8 @@ def silhouette_outline(
     unfolded piece of surface: connected components of that relation); a patch's region is
     bounded by its edges that do not cancel and is built by even-odd nesting (GEOS
     ``build_area``). A patch whose region's area is not the sum of its triangles' (it
-    overlaps itself) is the union of its triangles instead. The silhouette is the union of
+    overlaps itself) is filled by the winding number of its boundary instead (positive:
+    covered by at least one of its triangles). The silhouette is the union of
     the patches: a few large polygons rather than one polygon per triangle."""
     import shapely
     from scipy.sparse import coo_matrix
@@ -237,9 +238,9 @@ def silhouette_outline(
     want = np.bincount(patch, weights=area, minlength=n_patch)
     got = shapely.area(np.array(polys, dtype=object))
     folded = np.nonzero(~np.isclose(got, want, rtol=1e-9, atol=0.0))[0]
-    for k in folded:  # a patch overlapping itself: the union of its triangles
-        tri = f[patch == k]
-        polys[k] = shapely.union_all(shapely.polygons(v2[tri]))
+    for k in folded:  # a patch overlapping itself: where its boundary winds positively
+        piece, _, _ = fill_geometry(seg[cuts[k] : cuts[k + 1]], "positive", where, gaps=None)
+        polys[k] = piece if piece is not None else shapely.Polygon()
     geom = shapely.union_all(np.array(polys, dtype=object))
     total = size_of(seg) if len(seg) else 1.0
     region = region_of(geom, total, {"vertices merged": 0, "short edges dropped": 0}, 0.0, where)

@@ -145,16 +145,18 @@ def winding_numbers(points: np.ndarray, seg: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.int64)
     xmax = float(seg[:, :, 0].max()) + 1.0
     tree = shapely.STRtree(shapely.linestrings(seg))
-    rays = shapely.linestrings(
-        np.stack([points, np.stack([np.full(len(points), xmax), points[:, 1]], 1)], axis=1)
-    )
-    pi, sj = tree.query(rays)
-    a, b, p = seg[sj, 0], seg[sj, 1], points[pi]
-    crosses = (a[:, 1] > p[:, 1]) != (b[:, 1] > p[:, 1])
-    o = orient_points(a, b, p)
-    up = b[:, 1] > a[:, 1]
-    w = np.where(up, o > 0, 0).astype(np.int64) - np.where(~up, o < 0, 0)
-    return np.bincount(pi, weights=w * crosses, minlength=len(points)).astype(np.int64)
+    out = np.zeros(len(points), dtype=np.int64)
+    for lo in range(0, len(points), 4096):  # rays in chunks: bounded memory
+        chunk = points[lo : lo + 4096]
+        ends = np.stack([np.full(len(chunk), xmax), chunk[:, 1]], axis=1)
+        pi, sj = tree.query(shapely.linestrings(np.stack([chunk, ends], axis=1)))
+        a, b, p = seg[sj, 0], seg[sj, 1], chunk[pi]
+        crosses = (a[:, 1] > p[:, 1]) != (b[:, 1] > p[:, 1])
+        o = orient_points(a, b, p)
+        up = b[:, 1] > a[:, 1]
+        w = np.where(up, o > 0, 0).astype(np.int64) - np.where(~up, o < 0, 0)
+        out[lo : lo + 4096] = np.bincount(pi, weights=w * crosses, minlength=len(chunk))
+    return out
 
 
 def _polygons(geom: Any) -> list[Any]:

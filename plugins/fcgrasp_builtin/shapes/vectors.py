@@ -101,6 +101,8 @@ def _path_subpaths(d: str) -> list[np.ndarray]:
             subpaths[-1].append(_bezier(ctrl))
         elif isinstance(seg, QuadraticBezier):
             subpaths[-1].append(_bezier(np.array([_xy(seg.start), _xy(seg.control), _xy(seg.end)])))
+        elif isinstance(seg, Arc) and getattr(seg, "delta", None) is None:
+            subpaths[-1].append(np.array([_xy(seg.end)]))  # a zero radius: a straight line
         elif isinstance(seg, Arc):
             k = max(2, int(np.ceil(abs(seg.delta) / 360.0 * CIRCLE_POINTS)))
             t = np.linspace(0.0, 1.0, k + 1)[1:]

@@ -1,0 +1,124 @@
+"""docs/img/real-*.png: raw input loops next to the outline fcgrasp builds from them.
+
+    .venv/bin/python docs/scripts/draw_real_outlines.py [OUTDIR]
+
+Left: what the file gives (the section segments of every part, the projected triangles,
+the SVG subpaths), each loop or triangle in its own colour. Right: the repaired outline
+(PolygonShape loops: outer boundaries dark, holes red), as every later stage sees it.
+Inputs: the gallery's real meshes and the real SVGs in tests/data.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import trimesh
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from fcgrasp.config import packaged_config_path  # noqa: E402
+from fcgrasp_builtin.shapes.meshes import mesh_section, mesh_silhouette, plane_frame  # noqa: E402
+from fcgrasp_builtin.shapes.vectors import svg_filled_segments, vector  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def raw_section(file: str) -> list[np.ndarray]:
+    """The section loops trimesh finds, part by part (mesh.split), in the shape's frame."""
+    mesh = trimesh.load(file, force="mesh")
+    o, n = mesh.bounds.mean(axis=0), np.array([0.0, 0.0, 1.0])
+    frame = plane_frame(o, n, np.array([1.0, 0.0, 0.0]))
+    loops = []
+    for part in mesh.split(only_watertight=False):
+        sec = part.section(plane_origin=o, plane_normal=n)
+        if sec is None:
+            continue
+        planar, _ = sec.to_2D(to_2D=frame)
+        loops += [np.asarray(v) for v in planar.discrete]
+    return loops
+
+
+def draw_outline(ax, shape, title: str) -> None:
+    first = np.cumsum((0, *shape.parts))[:-1]
+    for k, v in enumerate(shape.loops()):
+        c = np.vstack([v, v[:1]])
+        outer = k in set(first.tolist())
+        ax.fill(c[:, 0], c[:, 1], color="0.85" if outer else "white", zorder=1 if outer else 2)
+        ax.plot(c[:, 0], c[:, 1], color="0.15" if outer else "tab:red", lw=1.2, zorder=3)
+    ax.set_title(title, fontsize=9)
+
+
+def finish(fig, axes, out: Path) -> Path:
+    for ax in axes:
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return out
+
+
+def section_figure(outdir: Path) -> Path:
+    f = str(packaged_config_path("gallery/blob807.obj"))
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6.4, 4.2))
+    colours = plt.cm.tab10.colors
+    loops = raw_section(f)
+    for k, v in enumerate(loops):
+        c = np.vstack([v, v[:1]])
+        a.plot(c[:, 0], c[:, 1], color=colours[k % 10], lw=1.2)
+    a.set_title(f"raw: {len(loops)} section loops, one per convex part", fontsize=9)
+    shape = mesh_section(f, x_axis=[1, 0, 0], body="all")
+    draw_outline(b, shape, f"outline: union, {len(shape.parts)} bodies (body: all)")
+    return finish(fig, (a, b), outdir / "real-section.png")
+
+
+def silhouette_figure(outdir: Path) -> Path:
+    f = str(packaged_config_path("gallery/blob099-top.obj"))
+    mesh = trimesh.load(f, force="mesh")
+    frame = plane_frame(mesh.bounds.mean(axis=0), np.array([0.0, 0.0, 1.0]), np.eye(3)[0])
+    v2 = (mesh.vertices @ frame[:3, :3].T + frame[:3, 3])[:, :2]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6.4, 4.2))
+    for t in v2[mesh.faces]:
+        c = np.vstack([t, t[:1]])
+        a.fill(c[:, 0], c[:, 1], alpha=0.25, color="tab:blue", lw=0)
+        a.plot(c[:, 0], c[:, 1], color="tab:blue", lw=0.4)
+    a.set_title(f"raw: {len(mesh.faces)} projected triangles (open mesh)", fontsize=9)
+    shape = mesh_silhouette(f, x_axis=[1, 0, 0])
+    draw_outline(b, shape, f"silhouette: {sum(len(v) for v in shape.loops())} vertices")
+    return finish(fig, (a, b), outdir / "real-silhouette.png")
+
+
+def svg_figure(outdir: Path) -> Path:
+    files = ["bootstrap-bag-check-fill.svg", "simple-icons-github.svg"]
+    fig, axes = plt.subplots(1, 4, figsize=(10.4, 3.0))
+    colours = plt.cm.tab10.colors
+    for col, name in enumerate(files):
+        f = ROOT / "tests" / "data" / name
+        a, b = axes[2 * col], axes[2 * col + 1]
+        elements = svg_filled_segments(f.read_bytes(), str(f))
+        k = 0
+        for seg, rule in elements:
+            # subpaths: consecutive segments whose ends meet
+            breaks = np.nonzero(np.any(seg[1:, 0] != seg[:-1, 1], axis=1))[0] + 1
+            for piece in np.split(seg, breaks):
+                p = np.vstack([piece[:, 0], piece[-1:, 1]]) * [1, -1]
+                a.plot(p[:, 0], p[:, 1], color=colours[k % 10], lw=1.0)
+                k += 1
+        a.set_title(f"raw: {k} subpaths ({elements[0][1]})", fontsize=9)
+        draw_outline(b, vector(str(f)), "filled outline")
+    return finish(fig, axes, outdir / "real-svg.png")
+
+
+def main() -> int:
+    outdir = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs" / "img"
+    for out in (section_figure(outdir), silhouette_figure(outdir), svg_figure(outdir)):
+        print(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
