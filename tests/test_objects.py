@@ -310,11 +310,13 @@ def test_svg_fill_rules_overlaps_and_unclosed_subpaths(tmp_path: Path) -> None:
     shape = make("vector", file=overlap, flip_y=False)
     assert shape.parts == (1,) and polygon_area(shape.loops()) == 4 + 4 - 1 + 1
     assert_inward(uniform(shape, 40))
-    # a bow tie fills two triangles that touch at a point: one is a body, both are not
+    # a bow tie fills two triangles that touch at a point: one body, or both with the
+    # smaller one's copy of the point moved into it
     bow = svg('<path d="M 0 0 L 10 10 L 10 0 L 0 10 Z"/>')
     assert polygon_area(make("vector", file=bow).loops()) == 25
-    with pytest.raises(InputError, match="self-intersecting"):
-        make("vector", file=bow, body="all")
+    both = make("vector", file=bow, body="all")
+    assert both.parts == (1, 1) and polygon_area(both.loops()) == pytest.approx(50, rel=1e-5)
+    assert any("1 touching vertex opened" in n for n in both.notes)
 
 
 @pytest.mark.parametrize(

@@ -252,3 +252,53 @@ def test_open_mesh_has_a_silhouette_but_no_section() -> None:
     assert polygon_area(top.loops()) > 0
     with pytest.raises(InputError, match=r"\(section\): open boundary: \d+ loose end"):
         make("mesh-section", file=f)
+
+
+DATA = Path(__file__).parent / "data"
+
+
+def test_real_icons_fill_by_their_rules() -> None:
+    # bootstrap-icons bag-check-fill: even-odd, the handle and the check mark are holes
+    bag = make("vector", file=str(DATA / "bootstrap-bag-check-fill.svg"))
+    assert bag.parts == (3,)
+    assert 0.5 * 14 * 14 < polygon_area(bag.loops()) < 14 * 16  # within its 14 x 16 box
+    # simple-icons github: one non-zero subpath, a disc the cat cuts into from below
+    cat = make("vector", file=str(DATA / "simple-icons-github.svg"))
+    assert cat.parts == (1,)
+    area = polygon_area(cat.loops())
+    disc = math.pi * 12**2
+    assert 0.4 * disc < area < 0.8 * disc
+    assert_inward(uniform(cat, 60))
+
+
+def test_real_icon_whose_holes_touch_its_outline() -> None:
+    # simple-icons bmw: after the union, holes touch the outer boundary and each other at
+    # vertices; each touch is opened by moving the hole's copy of the vertex into the hole
+    bmw = make("vector", file=str(DATA / "simple-icons-bmw.svg"))
+    assert any("touching vert" in n for n in bmw.notes)
+    assert len(bmw.parts) == 1 and bmw.parts[0] > 1
+    assert_inward(uniform(bmw, 60))
+    outline = shapely.Polygon(bmw.loops()[0], bmw.loops()[1:])
+    assert outline.is_valid and outline.area == pytest.approx(polygon_area(bmw.loops()))
+
+
+def _dxf_lines(lines: list[tuple[float, float, float, float]]) -> str:
+    body = "".join(
+        f"0\nLINE\n8\n0\n10\n{x0}\n20\n{y0}\n30\n0.0\n11\n{x1}\n21\n{y1}\n31\n0.0\n"
+        for x0, y0, x1, y1 in lines
+    )
+    return f"0\nSECTION\n2\nENTITIES\n{body}0\nENDSEC\n0\nEOF\n"
+
+
+def test_dxf_open_chains_are_joined(tmp_path: Path) -> None:
+    # a 10 x 4 plate of four LINE entities drawn in any direction, corners 5e-3 apart
+    # (5e-4 of the size: within the gap tolerance)
+    e = 5e-3
+    f = tmp_path / "plate.dxf"
+    f.write_text(_dxf_lines([(0, 0, 10, 0), (10, 4, 10, e), (10 - e, 4, 0, 4), (0, e, 0, 4 - e)]))
+    shape = make("vector", file=str(f))
+    assert polygon_area(shape.loops()) == pytest.approx(40, rel=1e-3)
+    assert any("gaps closed" in n for n in shape.notes)
+    f.write_text(_dxf_lines([(0, 0, 10, 0), (10, 0, 10, 4), (10, 4, 0, 4)]))
+    with pytest.raises(InputError, match="open boundary: 2 loose end"):
+        make("vector", file=str(f))

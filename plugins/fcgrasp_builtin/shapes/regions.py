@@ -21,6 +21,11 @@ all its segments):
 - ``SLIVER_TOL`` (1e-4): so are slivers, bodies and holes thinner than ``SLIVER_TOL * L``
   (mean width 2 area / perimeter): the thin voids left between parts whose faces nearly
   coincide, or a thin flake of material.
+- ``TOUCH_TOL`` (1e-6): where a hole touches the outer boundary or another hole at a
+  vertex (GEOS allows it, PolygonShape does not: the boundary would pass the point twice),
+  the hole's copy of that vertex moves into the hole along its angle's bisector by
+  ``TOUCH_TOL * L`` (at most a quarter of its edges' length); where two bodies touch at a
+  vertex, the smaller body's copy moves into that body. No other vertex moves.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ VERTEX_TOL = 1e-7
 GAP_TOL = 1e-3
 AREA_TOL = 1e-7
 SLIVER_TOL = 1e-4
+TOUCH_TOL = 1e-6
 FILL_RULES = ("nonzero", "evenodd", "positive")
 
 
@@ -244,6 +250,65 @@ def fill(
     return region_of(geom, size, repairs, gap, source)
 
 
+def _nudged(ring: np.ndarray, k: int, delta: float, inside: Any) -> np.ndarray | None:
+    """Vertex k of the ring moved by up to ``delta`` along the bisector of its angle, to
+    the side that lies in the shapely polygon ``inside``; None if neither side does."""
+    import shapely
+
+    p = ring[k]
+    a, b = ring[k - 1] - p, ring[(k + 1) % len(ring)] - p
+    la, lb = float(np.hypot(*a)), float(np.hypot(*b))
+    step = min(delta, 0.25 * la, 0.25 * lb)
+    d = a / la + b / lb
+    if not np.any(d):  # the boundary goes straight on: the edge's normal
+        d = np.array([-a[1], a[0]]) / la
+    d = d / np.hypot(*d)
+    for side in (1.0, -1.0):
+        q = p + side * step * d
+        if shapely.contains_xy(inside, q[0], q[1]):
+            return q
+    return None
+
+
+def _open_touches(bodies: list[Any], delta: float) -> tuple[list[Any], int]:
+    """Bodies (shapely Polygons, largest first) with every vertex their rings share opened
+    (module docstring, ``TOUCH_TOL``). Returns (bodies, vertices moved)."""
+    import shapely
+
+    rings = []  # (body, ring index in the body: 0 outer, then holes, coordinates)
+    for i, poly in enumerate(bodies):
+        rings.append((i, 0, np.asarray(poly.exterior.coords)[:-1]))
+        rings += [(i, h + 1, np.asarray(r.coords)[:-1]) for h, r in enumerate(poly.interiors)]
+    pts = np.concatenate([r for _, _, r in rings])
+    of = np.repeat(np.arange(len(rings)), [len(r) for _, _, r in rings])
+    at = np.concatenate([np.arange(len(r)) for _, _, r in rings])
+    _, inv, cnt = np.unique(pts, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.reshape(-1)
+    shared = np.nonzero(cnt[inv] > 1)[0]
+    if len(shared) == 0:
+        return bodies, 0
+    coords = [r.copy() for _, _, r in rings]
+    moved = 0
+    for g in np.unique(inv[shared]):
+        occ = np.nonzero(inv == g)[0]
+        # keep the copy on the largest body's outer boundary; move the others
+        occ = sorted(occ.tolist(), key=lambda o: rings[of[o]][:2])
+        for o in occ[1:]:
+            r = int(of[o])
+            body, kind, _ = rings[r]
+            if r == of[occ[0]]:
+                continue  # a ring touching itself: left to validation
+            q = _nudged(coords[r], int(at[o]), delta, shapely.Polygon(coords[r]))
+            if q is not None:
+                coords[r][int(at[o])] = q
+                moved += 1
+    out = []
+    for i in range(len(bodies)):
+        mine = [c for (b, _, _), c in zip(rings, coords, strict=True) if b == i]
+        out.append(shapely.Polygon(mine[0], mine[1:]))
+    return out, moved
+
+
 def region_of(
     region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str
 ) -> Region:
@@ -273,6 +338,8 @@ def region_of(
     if not bodies:
         raise InputError(f"{source}: no closed area above the area tolerance")
     bodies.sort(key=lambda b: (-b.area, b.bounds[1], b.bounds[0]))
+    bodies, moved = _open_touches(bodies, TOUCH_TOL * size)
+    repairs["touching vertices opened"] = moved
     return Region(bodies, size, repairs, max_gap)
 
 
