@@ -25,7 +25,6 @@ from .shape import Shape
 
 __all__ = [
     "PolygonShape",
-    "split_bodies",
     "orient_points",
     "nest_loops",
     "segments_intersect",
@@ -180,42 +179,6 @@ def _clean_loop(raw: Any, where: str) -> np.ndarray:
         if len(v) < 3:
             raise InputError(f"{where}: all vertices are collinear (the polygon has no area)")
     return v
-
-
-def _area(loop: np.ndarray) -> float:
-    x, y = loop[:, 0], loop[:, 1]
-    return abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))) / 2
-
-
-def split_bodies(loops: Sequence[Any], source: str) -> list[list[np.ndarray]]:
-    """Group closed loops (from a vector file or a mesh section) into bodies.
-
-    Loops at even nesting depth are outer boundaries, each owning the loops of the next
-    depth directly inside it as holes. Returns the bodies, each ``[outer, *holes]``, the
-    largest area first (holes by their lowest vertex). Raises InputError if loops cross or
-    touch, or are degenerate.
-    """
-    cleaned = [_clean_loop(raw, f"{source}: loop {k}") for k, raw in enumerate(loops)]
-    if not cleaned:
-        raise InputError(f"{source}: no closed outline")
-    # Canonical form, independent of the reader's traversal order: each loop starts at its
-    # lowest (then leftmost) vertex, and loops are ordered by that vertex.
-    cleaned = [np.roll(v, -int(np.lexsort((v[:, 0], v[:, 1]))[0]), axis=0) for v in cleaned]
-    cleaned.sort(key=lambda v: (v[0, 1], v[0, 0]))
-    PolygonShape._check_simple(cleaned, source)
-    depth = nest_loops(cleaned)
-    bodies: dict[int, list[np.ndarray]] = {
-        k: [loop] for k, loop in enumerate(cleaned) if depth[k] % 2 == 0
-    }
-    for k, loop in enumerate(cleaned):
-        if depth[k] % 2 == 1:  # a hole of the containing outer loop one level up
-            parent = next(
-                ell
-                for ell in bodies
-                if depth[ell] == depth[k] - 1 and _point_in_loop(loop[0], cleaned[ell])
-            )
-            bodies[parent].append(loop)
-    return sorted(bodies.values(), key=lambda b: -(_area(b[0]) - sum(_area(h) for h in b[1:])))
 
 
 class PolygonShape(Shape):
