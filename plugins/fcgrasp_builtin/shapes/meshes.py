@@ -34,7 +34,15 @@ import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.polygon import PolygonShape
 
-from .regions import choose_bodies, fill, fill_geometry, parse_body, region_of, size_of
+from .regions import (
+    choose_bodies,
+    fill,
+    fill_geometry,
+    geometry_errors,
+    parse_body,
+    region_of,
+    size_of,
+)
 from .vectors import _positive_scale
 
 ORIGINS = ("center", "centroid")
@@ -124,7 +132,8 @@ def mesh_section(
     source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
     mesh = load_mesh(file)
     o = _origin(mesh, origin, source)
-    return section_outline(mesh, o, n, x, scale, body, source, Path(file).stem)
+    with geometry_errors(source):
+        return section_outline(mesh, o, n, x, scale, body, source, Path(file).stem)
 
 
 def section_outline(
@@ -169,7 +178,8 @@ def mesh_silhouette(
     """The outline of the mesh in ``file`` projected along ``normal`` (module docstring)."""
     source, n, x, scale, body = _options(file, normal, x_axis, scale, body)
     mesh = load_mesh(file)
-    return silhouette_outline(mesh, n, x, scale, body, source, Path(file).stem)
+    with geometry_errors(source):
+        return silhouette_outline(mesh, n, x, scale, body, source, Path(file).stem)
 
 
 def silhouette_outline(

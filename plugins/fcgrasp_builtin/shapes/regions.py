@@ -30,7 +30,8 @@ all its segments):
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -55,6 +56,17 @@ class Region:
     size: float
     repairs: dict[str, int] = field(default_factory=dict)
     max_gap: float = 0.0
+
+
+@contextmanager
+def geometry_errors(source: str) -> Iterator[None]:
+    """Turn a GEOS failure on a degenerate input into the one-line InputError of ``source``."""
+    import shapely
+
+    try:
+        yield
+    except shapely.errors.ShapelyError as exc:
+        raise InputError(f"{source}: geometry error: {exc}".replace("\n", " ")) from None
 
 
 def size_of(seg: np.ndarray) -> float:

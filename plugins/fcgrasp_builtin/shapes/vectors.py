@@ -33,7 +33,14 @@ from fcgrasp import InputError, hookimpl
 from fcgrasp.errors import read_input_file
 from fcgrasp.polygon import PolygonShape
 
-from .regions import choose_bodies, fill_geometry, parse_body, region_of, size_of
+from .regions import (
+    choose_bodies,
+    fill_geometry,
+    geometry_errors,
+    parse_body,
+    region_of,
+    size_of,
+)
 
 VECTOR_TYPES = ("svg", "dxf")
 CURVE_POINTS = 16  # points per Bezier segment
@@ -228,23 +235,24 @@ def vector(
         elements = [(seg * m, fill_rule or rule) for seg, rule in elements]
     else:
         elements = [(dxf_segments(data, source) * m, fill_rule or "evenodd")]
-    size = size_of(np.concatenate([seg for seg, _ in elements]))
-    pieces, repairs, gap = [], {}, 0.0
-    for seg, rule in elements:
-        # SVG subpaths are closed by construction; DXF chains may need their gaps closed
-        geom, rep, g = fill_geometry(
-            seg, rule, source, gaps="directed" if kind == "svg" else "undirected", size=size
-        )
-        if geom is not None:
-            pieces.append(geom)
-        for key, v in rep.items():
-            repairs[key] = repairs.get(key, 0) + v
-        gap = max(gap, g)
-    if not pieces:
-        raise InputError(f"{source}: no closed area")
-    geom = pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
-    region = region_of(geom, size, repairs, gap, source)
-    return choose_bodies(region, body, source, p.stem)
+    with geometry_errors(source):
+        size = size_of(np.concatenate([seg for seg, _ in elements]))
+        pieces, repairs, gap = [], {}, 0.0
+        for seg, rule in elements:
+            # SVG subpaths are closed by construction; DXF chains may need their gaps closed
+            geom, rep, g = fill_geometry(
+                seg, rule, source, gaps="directed" if kind == "svg" else "undirected", size=size
+            )
+            if geom is not None:
+                pieces.append(geom)
+            for key, v in rep.items():
+                repairs[key] = repairs.get(key, 0) + v
+            gap = max(gap, g)
+        if not pieces:
+            raise InputError(f"{source}: no closed area")
+        geom = pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
+        region = region_of(geom, size, repairs, gap, source)
+        return choose_bodies(region, body, source, p.stem)
 
 
 @hookimpl
