@@ -3,6 +3,7 @@ the gallery configs, and the errors bad input gets."""
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from fnmatch import fnmatch
 from pathlib import Path
@@ -13,12 +14,12 @@ import pytest
 import tomllib
 import trimesh
 import yaml
-from fcgrasp import InputError
+from fcgrasp import ConfigError, InputError
 from fcgrasp.cli import main
 from fcgrasp.config import load_config, packaged_config_path
+from fcgrasp.pipeline import build_shape, sample_contacts
 from fcgrasp.plugins import lookup
 from fcgrasp.polygon import PolygonShape
-from fcgrasp_builtin.gallery import gallery_configs, shape_and_contacts
 from fcgrasp_builtin.samplers import uniform
 from shape_checks import assert_inward
 
@@ -83,18 +84,28 @@ def test_analytic_perimeters_match_closed_forms() -> None:
 @pytest.mark.parametrize(
     "type_,params,message",
     [
-        ("ellipse", {"a": float("nan")}, "a must be a positive number"),
-        ("ellipse", {"center": [0.0, float("nan")]}, "center must be finite"),
-        ("circle", {"r": -1}, "r must be a positive number"),
-        ("star", {"a": 1.2}, "a must be a number in [0, 1)"),
-        ("star", {"k": 2.5}, "k must be a positive integer"),
-        ("superellipse", {"p": 1.0}, "p must be > 1"),
-        ("fourier", {"cos": [1.5]}, "must stay positive"),
-        ("fourier", {"sin": [float("nan")]}, "must be finite"),
-        ("rounded-rectangle", {"width": 1, "height": 1, "radius": 0.6}, "exceeds half"),
+        ("ellipse", {"a": float("nan")}, "object.a: must be > 0, got float nan"),
+        ("ellipse", {"center": [0.0, float("nan")]}, "object.center[1]: expected a finite"),
+        ("circle", {"r": -1}, "object.r: must be > 0, got int -1"),
+        ("star", {"a": 1.2}, "object.a: must be < 1, got float 1.2"),
+        ("star", {"k": 2.5}, "object.k: expected an integer, got float 2.5"),
+        ("superellipse", {"p": 1.0}, "object.p: must be > 1, got float 1.0"),
+        ("fourier", {"sin": [float("nan")]}, "object.sin[0]: expected a finite number"),
     ],
 )
 def test_analytic_bad_parameters(type_, params, message) -> None:
+    with pytest.raises(ConfigError, match=_re(message)):
+        make(type_, **params)
+
+
+@pytest.mark.parametrize(
+    "type_,params,message",
+    [
+        ("fourier", {"cos": [1.5]}, "must stay positive"),
+        ("rounded-rectangle", {"width": 1, "height": 1, "radius": 0.6}, "exceeds half"),
+    ],
+)
+def test_analytic_bad_shapes(type_, params, message) -> None:
     with pytest.raises(InputError, match=f"object {type_}: .*" + _re(message)):
         make(type_, **params)
 
@@ -146,7 +157,8 @@ def test_polygon_config_file_is_relative_to_the_config(tmp_path: Path) -> None:
     cfg.write_text(yaml.safe_dump({"object": {"type": "polygon", "file": "tri.csv"}}))
     resolved = load_config(cfg)
     assert Path(resolved["object"]["file"]) == tmp_path / "tri.csv"
-    shape, contacts = shape_and_contacts(resolved)
+    shape = build_shape(resolved)
+    contacts = sample_contacts(resolved, shape)
     assert shape.perimeter == 12 and len(contacts) == resolved["contacts"]["count"]
 
 
@@ -219,7 +231,7 @@ def test_regular_polygon() -> None:
     hexagon = make("regular-polygon", sides=6, r=1.0)
     assert math.isclose(hexagon.perimeter, 6.0)
     assert len(hexagon.corners()[0]) == 7  # six corners, the first listed again at the end
-    with pytest.raises(InputError, match="sides must be an integer >= 3"):
+    with pytest.raises(ConfigError, match=r"object.sides: must be >= 3, got int 2"):
         make("regular-polygon", sides=2)
 
 
@@ -385,8 +397,8 @@ def test_mesh_section_with_hole_from_the_gallery_torus() -> None:
         ("empty", "the file is empty"),
         ("garbage", "cannot read mesh|no triangles"),
         ("missing", "mesh file not found"),
-        ("zero-normal", "normal must not be zero"),
-        ("nan-origin", "origin must be finite"),
+        ("zero-normal", r"object.normal: must not be zero"),
+        ("nan-origin", r"object.origin\[1\]: expected a finite number"),
     ],
 )
 def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None:
@@ -409,6 +421,10 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
         f.write_bytes(b"solid nonsense\nfacet what\n")
     if case == "missing":
         f.unlink()
+    if message.startswith("object."):  # the declared option types, before the file is read
+        with pytest.raises(ConfigError, match=message):
+            make("mesh-section", **params)
+        return
     with pytest.raises(InputError, match=f"{_re(str(f))}.*({message})"):
         make("mesh-section", **params)
 
@@ -417,13 +433,13 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
 
 
 def test_gallery_has_eleven_runnable_configs_and_valid_contacts() -> None:
-    configs = gallery_configs()
+    configs = sorted(packaged_config_path("gallery").glob("*.yaml"))
     assert [c.stem for c in configs] == list("abcdefghijk")
     kinds = set()
     for path in configs:
         cfg = load_config(path)
         assert cfg["contacts"]["count"] == 200 and cfg["fans"]["friction"] == "1120/6351"
-        shape, contacts = shape_and_contacts(cfg)
+        contacts = sample_contacts(cfg, build_shape(cfg))  # the pipeline's first two stages
         kinds.add(cfg["object"]["type"])
         assert len(contacts) == 200, path.name
         # the two bodies of (j) are 4e-4 apart (3e-5 of its size) in places: a small step
@@ -449,17 +465,20 @@ def test_gallery_config_runs_through_the_pipeline() -> None:
 
 def test_gallery_files_are_packaged() -> None:
     data = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    globs = data["tool"]["setuptools"]["package-data"]["fcgrasp.configs"]
+    globs = data["tool"]["setuptools"]["package-data"]["fcgrasp.configs.gallery"]
     for f in (ROOT / "configs" / "gallery").iterdir():
-        rel = f.relative_to(ROOT / "configs").as_posix()
-        assert any(fnmatch(rel, g) for g in globs), f"{rel} is not covered by package-data"
+        assert any(fnmatch(f.name, g) for g in globs), f"{f.name} is not covered by package-data"
 
 
 def test_gallery_picture_renders(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
-    from fcgrasp_builtin.gallery import render_config
+    spec = importlib.util.spec_from_file_location("gallery", ROOT / "docs/scripts/gallery.py")
+    gallery = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gallery)
 
-    out = render_config(load_config(packaged_config_path("gallery/c.yaml")), tmp_path / "c.png")
+    out = gallery.render_config(
+        load_config(packaged_config_path("gallery/c.yaml")), tmp_path / "c.png"
+    )
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -6,6 +6,8 @@ Public API (stable)::
     grasps = fcgrasp.enumerate_grasps(fans)              # every force-closure triple
     ok = fcgrasp.test_grasps(fans, triples, "exact")     # single queries
     ranked = fcgrasp.rank_grasps(fans, grasps, "triangle-area")
+    for chunk in fcgrasp.iter_grasps(fans, chunk=1 << 20): ...  # the same grasps, chunked
+    alpha_star = fcgrasp.critical_friction(contacts, triples)  # least closing friction
     result = fcgrasp.run_pipeline(config, out="run.mcap")
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
 """
@@ -15,10 +17,12 @@ from __future__ import annotations
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
 from .errors import ConfigError, FcgraspError, InputError, PluginError
+from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
 from .runlog import read_run
 from .shape import Shape
+from .streaming import iter_grasps, rank_top
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 __version__ = "0.1.0"
@@ -28,7 +32,10 @@ __all__ = [
     "enumerate_grasps",
     "test_grasps",
     "rank_grasps",
+    "iter_grasps",
+    "rank_top",
     "top_k",
+    "critical_friction",
     "run_pipeline",
     "read_run",
     "load_config",

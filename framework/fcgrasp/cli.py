@@ -1,8 +1,10 @@
 """The ``fcgrasp`` command line: run, replay, validate, plugins, and plugins' commands.
 
 Plugins add subcommands through the ``register_commands`` hook (``fcgrasp bench`` is one,
-from the ``fcgrasp_bench`` package in ``benchmarks/``). Errors print one line
-``fcgrasp: error: ...`` on stderr and exit 2 (``--debug`` shows the traceback instead).
+from the ``fcgrasp_bench`` package in ``benchmarks/``). fcgrasp's own errors
+(:class:`fcgrasp.FcgraspError`: bad config, bad input, plugin problems) and I/O errors
+print one line ``fcgrasp: error: ...`` on stderr and exit 2 (``--debug`` shows the
+traceback instead); any other exception is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -15,9 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import __version__
+from .budget import check_memory, format_bytes
 from .config import load_config
 from .errors import FcgraspError, PluginError
-from .pipeline import check_config, run_pipeline
+from .pipeline import build_shape, check_config, run_pipeline
 from .plugins import (
     REGISTRIES,
     distribution_of,
@@ -27,7 +30,7 @@ from .plugins import (
     report_problem,
 )
 from .progress import set_quiet
-from .runlog import default_log_path
+from .runlog import check_log_target, default_log_path
 from .types import RunResult
 
 Handler = Callable[[argparse.Namespace], int]
@@ -113,9 +116,11 @@ def summary(result: RunResult) -> str:
     """The end-of-run summary: sizes, time per stage, the top grasps and their scores."""
     g = result.grasps
     n = len(result.contacts)
+    kept = g.stats.get("keep") == "top"  # only the top grasps are held; K is counted
     lines = [
         f"run {result.config.get('name', 'run')}: n = {n} contacts, "
-        f"K = {len(g)} force-closure grasps of C(n,3) = {n * (n - 1) * (n - 2) // 6}",
+        f"K = {g.stats['unique'] if kept else len(g)} force-closure grasps of "
+        f"C(n,3) = {n * (n - 1) * (n - 2) // 6}" + (f" ({len(g)} kept: keep top)" if kept else ""),
     ]
     lines += [f"object: {note}" for note in result.object_notes]
     if g.pairs is not None:
@@ -142,7 +147,13 @@ def _run(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
     # the CLI always logs: --out, else log.output, else runs/<name>-<timestamp>.mcap
     out = args.out or (cfg.get("log") or {}).get("output") or default_log_path(cfg["name"])
-    result = run_pipeline(cfg, out=str(out), force=args.force)
+    source = args.config or "default.yaml"
+    try:  # before any work: a log that cannot be written is known now
+        check_log_target(out, args.force, probe=True)
+    except FcgraspError as exc:
+        field = "--out" if args.out else f"{source}: log.output"
+        raise FcgraspError(f"{field} {exc}") from None
+    result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
     print(summary(result))
     return 0
 
@@ -168,10 +179,15 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
-    check_config(cfg)
+    check_config(cfg, args.config)
     for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
         registry(kind)
-    print(f"{args.config}: ok")
+    shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
+    peak = check_memory(cfg, args.config, force=args.force)
+    print(
+        f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
+        f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
+    )
     return 0
 
 
@@ -219,7 +235,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--out", help="MCAP log file to write (default: runs/<name>-<UTC timestamp>.mcap)"
     )
-    r.add_argument("--force", action="store_true", help="overwrite an existing log file")
+    r.add_argument(
+        "--force",
+        action="store_true",
+        help="overwrite an existing log file; run even if the memory estimate exceeds memory",
+    )
     r.add_argument("--quiet", action="store_true", help="no progress display")
     rp = sub.add_parser("replay", help="replay a run log (MCAP) in the rerun viewer")
     rp.add_argument("log", help="run log written by `fcgrasp run` (.mcap)")
@@ -233,6 +253,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--force", action="store_true", help="overwrite an existing --save file")
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
+    v.add_argument(
+        "--force", action="store_true", help="accept a memory estimate above the machine's memory"
+    )
     pl = sub.add_parser("plugins", help="list registered implementations by stage")
     pl.add_argument("config", nargs="?", help="also load the plugins a config names")
     _add_plugin_commands(sub)
@@ -282,7 +305,7 @@ def _main(argv: Sequence[str] | None) -> int:
     handler = COMMANDS.get(args.command) or PLUGIN_COMMANDS[args.command].handler
     try:
         return handler(args)
-    except (FcgraspError, ValueError, OSError) as exc:
+    except (FcgraspError, OSError) as exc:  # user errors and I/O; anything else is a bug
         if args.debug:
             raise
         msg = str(exc).replace("\n", " ") or type(exc).__name__

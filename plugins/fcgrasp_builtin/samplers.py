@@ -1,16 +1,19 @@
 """Contact samplers over a Shape's boundary: ``uniform``, ``random`` and ``lattice``.
 
 Every sampler returns contacts in boundary order (arc length over the loops, outer
-boundary first) with inward normals. A shape's corners (``Shape.corners()``, e.g. polygon
-vertices) have no normal: a contact never lands on one unless ``corners: bisector`` asks
-for the bisector of the two edge normals there.
+boundary first) with inward normals, each with its loop and its position along that loop
+(``Contacts.loop``, ``Contacts.order``: the neighbourhoods of the ``icr`` metric). A
+shape's corners (``Shape.corners()``, e.g. polygon vertices) have no normal: a contact
+never lands on one unless ``corners: bisector`` asks for the bisector of the two edge
+normals there.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Contacts, InputError, Shape, hookimpl
-from fcgrasp.polygon import CORNER_POLICIES, PolygonShape
+from fcgrasp.options import Corners, Finite, NonNegativeInt, PositiveInt, checked
+from fcgrasp.polygon import PolygonShape
 
 # A sample this close to a corner (relative to the perimeter) is on the corner: well above
 # the rounding of arc lengths, small enough that a chance hit is rare.
@@ -21,32 +24,49 @@ _CORNER_TOL = 1e-12
 CORNER_OFFSET = (3 - 5**0.5) / 2
 
 
-def _check_count(count: int, sampler: str) -> None:
-    if isinstance(count, bool) or not isinstance(count, int | np.integer) or count < 1:
-        raise InputError(f"contacts.count: must be a positive integer, got {count!r}")
+def loop_order(loop: np.ndarray, position: np.ndarray | None = None) -> np.ndarray:
+    """Position (n,) of each contact along its loop: the rank of ``position`` (default: the
+    contact index, for contacts in boundary order) among the contacts of the same loop."""
+    loop = np.asarray(loop, dtype=np.int64)
+    n = len(loop)
+    pos = np.arange(n) if position is None else np.asarray(position)
+    key = np.lexsort((pos, loop))
+    sl = loop[key]
+    first = np.r_[True, sl[1:] != sl[:-1]] if n else np.zeros(0, dtype=bool)
+    idx = np.arange(n)
+    order = np.empty(n, dtype=np.int64)
+    order[key] = idx - np.maximum.accumulate(np.where(first, idx, 0))
+    return order
 
 
-def _check_corners(corners: str) -> None:
-    if corners not in CORNER_POLICIES:
-        raise InputError(
-            f"contacts.corners: expected one of {', '.join(CORNER_POLICIES)}, got {corners!r}"
-        )
-
-
-def _contacts(shape: Shape, pts: np.ndarray, nrm: np.ndarray, meta: dict) -> Contacts:
-    """Contacts after checking that the points are distinct (the count fits the boundary)."""
+def _contacts(
+    shape: Shape,
+    pts: np.ndarray,
+    nrm: np.ndarray,
+    meta: dict,
+    loop: np.ndarray,
+    position: np.ndarray | None = None,
+) -> Contacts:
+    """Contacts after checking that the points are distinct (the count fits the boundary),
+    with each contact's loop and its position along it."""
     uniq = len(np.unique(pts, axis=0)) if len(pts) else 0
     if uniq < len(pts):
         raise InputError(
             f"contacts.count: {len(pts)} contacts do not fit on object {shape.name!r} as "
             f"distinct points (only {uniq} are distinct): use a smaller count"
         )
-    return Contacts(pts, nrm, outline=shape.loops(), meta={"object": shape.name, **meta})
+    return Contacts(
+        pts,
+        nrm,
+        outline=shape.loops(),
+        meta={"object": shape.name, **meta},
+        loop=loop,
+        order=loop_order(loop, position),
+    )
 
 
 def sample_arclength(shape: Shape, s: np.ndarray, corners: str, sampler: str) -> tuple:
     """Points and normals at arc lengths s (m,), with the corner policy applied."""
-    _check_corners(corners)
     pts, nrm = shape.at_arclength(s)
     cs, cp, cn = shape.corners()
     if len(cs) == 0:
@@ -74,40 +94,50 @@ def sample_arclength(shape: Shape, s: np.ndarray, corners: str, sampler: str) ->
     return pts, nrm
 
 
+@checked("contacts", skip=1)
 def uniform(
     shape: Shape,
-    count: int,
-    seed: int | None = None,
-    offset: float | None = None,
-    corners: str = "none",
+    count: PositiveInt,
+    seed: NonNegativeInt | None = None,
+    offset: Finite | None = None,
+    corners: Corners = "none",
 ) -> Contacts:
     """``count`` contacts evenly spaced by arc length, the first ``offset`` spacings along
     the boundary (default 0 on smooth outlines, ``CORNER_OFFSET`` ~ 0.382 where there are
     corners, so that contacts miss them). Deterministic: ``seed`` is ignored."""
-    _check_count(count, "uniform")
     if offset is None:
         offset = CORNER_OFFSET if len(shape.corners()[0]) else 0.0
-    if isinstance(offset, bool) or not isinstance(offset, int | float) or not np.isfinite(offset):
-        raise InputError(f"contacts.offset: must be a finite number, got {offset!r}")
     step = shape.perimeter / count
     s = (np.arange(count) + float(offset)) * step
     pts, nrm = sample_arclength(shape, s, corners, "uniform")
     meta = {"sampler": "uniform", "count": count, "offset": offset, "corners": corners}
-    return _contacts(shape, pts, nrm, meta)
+    meta["spacing"] = step  # arc length between neighbours along a loop (see docs/ranking.md)
+    return _contacts(shape, pts, nrm, meta, shape.loop_at(s), np.mod(s, shape.perimeter))
 
 
-def random(shape: Shape, count: int, seed: int | None = 0, corners: str = "none") -> Contacts:
+@checked("contacts", skip=1)
+def random(
+    shape: Shape,
+    count: PositiveInt,
+    seed: NonNegativeInt | None = 0,
+    corners: Corners = "none",
+) -> Contacts:
     """``count`` contacts drawn uniformly by arc length (``numpy.random.default_rng(seed)``),
     sorted along the boundary. seed=None draws fresh entropy (not reproducible)."""
-    _check_count(count, "random")
     rng = np.random.default_rng(seed)
     s = np.sort(rng.uniform(0.0, shape.perimeter, count))
     pts, nrm = sample_arclength(shape, s, corners, "random")
-    return _contacts(shape, pts, nrm, {"sampler": "random", "count": count, "seed": seed})
+    meta = {"sampler": "random", "count": count, "seed": seed}
+    return _contacts(shape, pts, nrm, meta, shape.loop_at(s))
 
 
+@checked("contacts", skip=1)
 def lattice(
-    shape: Shape, count: int, seed: int | None = None, corners: str = "none", step: int = 1
+    shape: Shape,
+    count: PositiveInt,
+    seed: NonNegativeInt | None = None,
+    corners: Corners = "none",
+    step: PositiveInt = 1,
 ) -> Contacts:
     """Integer contacts with integer primitive inward normals on an integer polygon.
 
@@ -116,14 +146,12 @@ def lattice(
     (index ``floor(i M / count)`` of the M available). With friction "p/q" the wrenches are
     then exact integers. ``seed`` is ignored.
     """
-    _check_count(count, "lattice")
-    _check_corners(corners)
     if not isinstance(shape, PolygonShape):
         raise InputError(
             f"contacts.sampler: lattice needs a polygon with integer vertices; object "
             f"{shape.name!r} is not a polygon (use uniform or random)"
         )
-    pts, nrm = shape.lattice_contacts(corners, step)
+    pts, nrm, loop = shape.lattice_contacts(corners, step, return_loops=True)
     m = len(pts)
     if count > m:
         raise InputError(
@@ -132,7 +160,7 @@ def lattice(
         )
     keep = (np.arange(count, dtype=np.int64) * m) // count
     meta = {"sampler": "lattice", "count": count, "corners": corners, "step": step}
-    return _contacts(shape, pts[keep], nrm[keep], meta)
+    return _contacts(shape, pts[keep], nrm[keep], meta, loop[keep])
 
 
 @hookimpl

@@ -2,7 +2,7 @@
 
 Enumerators registered here:
 
-- ``findfg``: anchor passes (ALGORITHM.md section 3, Lemma 5.5 as 2-D dominance) plus the
+- ``findfg``: anchor passes (docs/algorithm.md section 3, Lemma 5.5 as 2-D dominance) plus the
   complete Case (b) of section 4. Returns exactly the set of the ``exact`` tester.
 - ``findfg-no-case-b``: the anchor passes only: exactly the triples holding a positively
   spanning four-wrench subset (the seed's "modified version").
@@ -16,28 +16,27 @@ entry of flat arrays, grouped by anchor. See docs/findfg.md.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
 from fcgrasp.closure import exact_force_closure
+from fcgrasp.options import PositiveInt
 from fcgrasp.predicates import (
     enclosure_keys,
     exact_orient3d,
     orient3d,
-    orient3d_indexed,
     orient3d_rows_bound,
     quotient_interval,
+    sort_by_exact_key,
 )
 from fcgrasp.progress import progress
+from fcgrasp.triples import TripleIndex, sorted_unique
+from fcgrasp.types import index_dtype
 
-from .dominance import (
-    dominance_pairs,
-    interval_overlaps,
-    lo_order,
-    overlap_groups,
-    pairs_within,
-)
+from .dominance import dominance_pairs, overlap_runs
 
 # Points (anchor, wrench) per batch: bounds the working memory of one batch (~25 MB).
 # Smaller batches fault fewer fresh pages per call: measured in one process, alternating
@@ -46,125 +45,113 @@ from .dominance import (
 _BATCH_POINTS = 1 << 15
 # Two-finger pairs expanded to triples at once (each gives n - 2 ranks).
 _PAIR_CHUNK = 1 << 12
+# Dedup bitmap: one byte per triple up to this many triples (n <= 1817), one bit beyond.
+_BYTE_BITMAP_LIMIT = 1 << 30
+# Ranks turned into triples at once when the whole set is built.
+_UNRANK_CHUNK = 1 << 22
 
 
-# ---------------------------------------------------------------- triple indexing / dedup
-
-
-class TripleIndex:
-    """Lexicographic rank of triples i < j < k of range(n) in [0, C(n, 3)).
-
-    rank = f[i] + g[j] - g[i + 1] + (k - j - 1), with f[i] the number of triples whose first
-    index is below i and g[j] = sum over j' < j of (n - 1 - j'). Ranks are int32 while
-    C(n, 3) < 2**31 (n <= 2345), halving the memory traffic of the hot loop.
-    """
-
-    def __init__(self, n: int) -> None:
-        self.n = n
-        r = np.arange(n + 1, dtype=np.int64)
-        rem = np.maximum(n - 1 - r, 0)
-        self.g = np.concatenate([[0], np.cumsum(rem)])[: n + 1]
-        self.f = np.concatenate([[0], np.cumsum(rem * (rem - 1) // 2)])[: n + 1]
-        self.total = n * (n - 1) * (n - 2) // 6
-        self.dtype = np.int32 if self.total < 2**31 - 1 else np.int64
-        # base[lo * n + mid]: rank of (lo, mid, hi) minus hi.
-        lo, mid = np.divmod(np.arange(n * n, dtype=np.int64), n)
-        base = self.f[lo] + self.g[mid] - self.g[np.minimum(lo + 1, n)] - mid - 1
-        self.base = base.astype(self.dtype)
-
-    def rank(self, i: np.ndarray, j: np.ndarray, k: np.ndarray) -> np.ndarray:
-        """Ranks of triples given as three arrays of distinct indices in any order."""
-        i, j, k = (np.asarray(x, dtype=self.dtype) for x in (i, j, k))
-        lo = np.minimum(np.minimum(i, j), k)
-        hi = np.maximum(np.maximum(i, j), k)
-        mid = i + j + k - lo - hi
-        return self.base[lo * self.n + mid] + hi
-
-    def unrank(self, idx: np.ndarray) -> np.ndarray:
-        """(K, 3) int64 triples of strictly increasing ranks idx (K,), in O(K + n^2).
-
-        The rows of one first index i, and of one (i, j), are consecutive: their counts come
-        from searchsorted over the n + C(n, 2) block boundaries, the rows from repeats.
-        """
-        n = self.n
-        out = np.empty((len(idx), 3), dtype=np.int64)
-        if len(idx) == 0:
-            return out
-        i_of, j_of = np.triu_indices(n, k=1)  # every (i, j), lexicographic
-        start = self.f[i_of] + self.g[j_of] - self.g[i_of + 1]  # first rank of block (i, j)
-        cnt = np.diff(np.searchsorted(idx, np.append(start, self.total)))
-        # Chunks of about 2**20 rows keep the temporaries small (and their pages reused).
-        cuts = np.searchsorted(np.cumsum(cnt), np.arange(1 << 20, len(idx), 1 << 20))
-        lo_b = lo_r = 0
-        for hi_b in [*cuts.tolist(), len(cnt)]:
-            c = cnt[lo_b:hi_b]
-            hi_r = lo_r + int(c.sum())
-            part = out[lo_r:hi_r]
-            part[:, 0] = np.repeat(i_of[lo_b:hi_b], c)
-            part[:, 1] = np.repeat(j_of[lo_b:hi_b], c)
-            part[:, 2] = idx[lo_r:hi_r] - np.repeat(start[lo_b:hi_b] - j_of[lo_b:hi_b] - 1, c)
-            lo_b, lo_r = hi_b, hi_r
-        return out
-
-    def with_pair(self, pairs: np.ndarray) -> np.ndarray:
-        """Ranks of every triple {a, b, *} for each row (a, b) of pairs (P, 2)."""
-        if len(pairs) == 0:
-            return np.zeros(0, dtype=self.dtype)
-        third = np.arange(self.n, dtype=np.int64)
-        a = np.repeat(pairs[:, 0], self.n)
-        b = np.repeat(pairs[:, 1], self.n)
-        c = np.tile(third, len(pairs))
-        ok = (c != a) & (c != b)
-        return self.rank(a[ok], b[ok], c[ok])
+# ---------------------------------------------------------------- deduplication
 
 
 class RankSet:
     """A set of triple ranks in [0, total), filled batch by batch.
 
-    Ranks are kept as arrays while few; once they hold more than total / 32 (an eighth of
-    the bitmap's bytes) they go into a bitmap (one byte per triple, ``total`` bytes), and
-    later batches mark it directly. So memory is O(min(found, C(n, 3))) and the result
-    comes out sorted either way.
+    Ranks are kept as arrays while few; once they hold more than total / 32 ranks they go
+    into a bitmap, and later batches mark it directly. The bitmap is one byte per triple
+    up to ``byte_limit`` triples (a plain scatter, the fastest), one bit per triple beyond
+    (``total / 8`` bytes: at large n the bitmap is what bounds memory). So memory is
+    O(min(found, C(n, 3))), and the ranks come out sorted either way, whole or in chunks.
     """
 
-    def __init__(self, total: int) -> None:
+    def __init__(self, total: int, byte_limit: int = _BYTE_BITMAP_LIMIT) -> None:
         self.total = total
         self.parts: list[np.ndarray] = []
         self.size = 0
-        self.seen: np.ndarray | None = None
+        self.seen: np.ndarray | None = None  # bool (total,) or uint8 bits (ceil(total / 8),)
+        self.bits = total > byte_limit
         self.added = 0
+        self.merged = True  # array mode: parts is [] or one sorted, duplicate-free array
 
     def add(self, ranks: np.ndarray) -> None:
         self.added += len(ranks)
         if self.seen is not None:
-            self.seen[ranks] = True
+            self._mark(ranks)
             return
         self.parts.append(ranks)
+        self.merged = False
         self.size += len(ranks)
         if 32 * self.size > self.total:
-            self.seen = np.zeros(self.total, dtype=bool)
+            if self.bits:
+                self.seen = np.zeros((self.total + 7) // 8, dtype=np.uint8)
+            else:
+                self.seen = np.zeros(self.total, dtype=bool)
             for part in self.parts:
-                self.seen[part] = True
+                self._mark(part)
             self.parts = []
 
+    def _mark(self, ranks: np.ndarray) -> None:
+        if not self.bits:
+            self.seen[ranks] = True
+        elif len(ranks):
+            np.bitwise_or.at(self.seen, ranks >> 3, _BIT[ranks & 7])
+
+    def contains(self, ranks: np.ndarray) -> np.ndarray:
+        """(len(ranks),) bool: which of ``ranks`` are in the set."""
+        ranks = np.asarray(ranks, dtype=np.int64)
+        if self.seen is None:
+            have = self.sorted()
+            at = np.minimum(np.searchsorted(have, ranks), max(len(have) - 1, 0))
+            return have[at] == ranks if len(have) else np.zeros(len(ranks), dtype=bool)
+        if not self.bits:
+            return self.seen[ranks]
+        return (self.seen[ranks >> 3] & _BIT[ranks & 7]) != 0
+
+    def __len__(self) -> int:
+        if self.seen is None:
+            return len(self.sorted())
+        if not self.bits:
+            return int(np.count_nonzero(self.seen))
+        step = 1 << 24
+        return int(
+            sum(
+                int(_POPCOUNT[self.seen[s : s + step]].sum())
+                for s in range(0, len(self.seen), step)
+            )
+        )
+
     def sorted(self) -> np.ndarray:
-        """The distinct ranks, increasing, int64."""
+        """The distinct ranks, increasing, int64 (in array mode the parts are merged once)."""
         if self.seen is not None:
-            return np.flatnonzero(self.seen)
+            return np.concatenate([np.zeros(0, dtype=np.int64), *self.chunks(1 << 62)])
         if not self.parts:
             return np.zeros(0, dtype=np.int64)
-        return sorted_unique(np.concatenate(self.parts)).astype(np.int64)
+        if not self.merged:
+            self.parts = [sorted_unique(np.concatenate(self.parts)).astype(np.int64)]
+            self.size, self.merged = len(self.parts[0]), True
+        return self.parts[0]
+
+    def chunks(self, size: int) -> Iterator[np.ndarray]:
+        """The distinct ranks, increasing, as int64 arrays of about ``size`` (bitmap: one
+        block of the bitmap at a time, so no array of every rank is built)."""
+        if self.seen is None:
+            have = self.sorted()
+            for s in range(0, len(have), size):
+                yield have[s : s + size]
+            return
+        block = max(8, min(size, 1 << 26) // 8 * 8)  # triples per bitmap block
+        for s in range(0, self.total, block):
+            if self.bits:
+                part = np.unpackbits(self.seen[s // 8 : (s + block) // 8], bitorder="little")
+                idx = np.flatnonzero(part[: self.total - s])
+            else:
+                idx = np.flatnonzero(self.seen[s : s + block])
+            if len(idx):
+                yield idx + s
 
 
-def sorted_unique(a: np.ndarray) -> np.ndarray:
-    """np.unique of a 1-D integer array by sort + neighbour test (much faster for ints)."""
-    a = np.sort(a)
-    if len(a) < 2:
-        return a
-    keep = np.empty(len(a), dtype=bool)
-    keep[0] = True
-    np.not_equal(a[1:], a[:-1], out=keep[1:])
-    return a[keep]
+_BIT = (1 << np.arange(8)).astype(np.uint8)
+_POPCOUNT = np.array([bin(i).count("1") for i in range(256)], dtype=np.int64)
 
 
 def unique_pairs(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
@@ -183,7 +170,7 @@ class AnchorBatch:
 
     anchors: (B,) contact of each row; a1, a2, e: (B, 3) its edges and the frame vector
     e = +-fl(a1 x a2) chosen with [a1 a2 e] > 0 (any e with [a1 a2 e] != 0 gives the key
-    identities of ALGORITHM.md section 3). degenerate: anchors without a frame
+    identities of docs/algorithm.md section 3). degenerate: anchors without a frame
     ([a1 a2 e] = 0: parallel edges), which get no row.
     """
 
@@ -222,7 +209,12 @@ class PassResult:
     cand_pairs: list = field(default_factory=list)
     degenerate: list = field(default_factory=list)
     exact_checks: int = 0
+    exact_seconds: float = 0.0  # time in the exact stages (signs past the float filter)
     signs: np.ndarray | None = None  # (n, 2n) int8 exact signs [a1 a2 v] (Case (b) only)
+    cone: np.ndarray | None = None  # (n,) id of each contact's pair of edge forces
+    # (n, n) uint8 side bits of contact k's wrenches against anchor j's plane (row j, set
+    # by j's pass; 3 = "both sides" for anchors without a plane or not yet passed)
+    sidebits: np.ndarray | None = None
 
 
 def _record(batch, rows: np.ndarray, ku: np.ndarray, kv: np.ndarray, triples, pairs: list, index):
@@ -240,54 +232,92 @@ def _record(batch, rows: np.ndarray, ku: np.ndarray, kv: np.ndarray, triples, pa
     (triples.add if isinstance(triples, RankSet) else triples.append)(index.rank(anchor, ku, kv))
 
 
-def _tie_candidates(flat, batch, sign, keyed, lo, hi, order, is_y: bool, res, index) -> None:
+def exact_key_ranks(
+    flat: np.ndarray, batch: AnchorBatch, sign: np.ndarray, keyed, lo, hi, is_y: bool, res
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact ranks of the X (or Y) keys of the keyed points of every anchor row.
+
+    The enclosures order every pair of points whose intervals are disjoint; only the
+    connected runs of overlapping intervals are sorted by the exact key comparison
+    (``predicates.sort_by_exact_key``), O(g log g) signs per run of g points. Returns
+    (rank, class_points, class_start): rank (R, m) int64, equal exactly where the keys
+    are equal, increasing with the key within a row; and the points lying in a class of
+    two or more equal keys (flat indices), listed class by class, with their class ids.
+    """
+    rows, m = sign.shape
+    order, starts, ends = overlap_runs(keyed, lo, hi)
+    row_of = order[starts] // m
+    fixed = 2 * batch.anchors[row_of] + (0 if is_y else 1)  # a1 for Y, a2 for X
+    t0 = time.perf_counter()
+    order, tie, checks = sort_by_exact_key(
+        flat, order, starts, ends, fixed, sign.reshape(-1), 1 if is_y else -1
+    )
+    res.exact_seconds += time.perf_counter() - t0
+    res.exact_checks += checks
+    pos = np.arange(len(order))
+    cls = np.maximum.accumulate(np.where(tie, 0, pos))
+    rank = np.empty(rows * m, dtype=np.int64)
+    rank[order] = cls
+    member = tie.copy()
+    member[:-1] |= tie[1:]
+    return rank.reshape(rows, m), order[member], cls[member]
+
+
+def _tie_candidates(flat, batch, pts, cls, res, index) -> None:
     """Case-(b) candidates of exactly equal X (or Y) keys in a batch of anchor rows.
 
-    Equal exact keys have overlapping enclosures, so each class of equal keys lies in one
-    overlap group. Within a group, classes are peeled off exactly: the first unassigned
-    point is a representative, the points with [u a2 rep] = 0 (X; [a1 u rep] = 0 for Y)
-    join its class, the others wait for the next round (equality is transitive). Every
-    pair (u, v) of a class is a dependent triple {a2, u, v} (or {a1, u, v}): candidate
-    {j, k(u), k(v)}, or {j, k, *} when u and v belong to one contact k; pairs whose
-    candidate cannot split this anchor's plane are skipped.
+    pts, cls: the points in classes of equal keys and their class ids, class by class
+    (:func:`exact_key_ranks`). A pair (u, v) of a class of anchor j is a dependent triple
+    {a2, u, v} (or {a1, u, v}). It is taken in the pass of the largest of the three
+    contacts only: if u, v belong to contacts k, l < j, the same dependence shows in the
+    passes of k and l (there a2 of j and v have equal keys, or one of them lies on the
+    anchor's plane, a two-finger candidate). So class members of contacts above j are
+    dropped, and pairs from one contact k ({j, k} is the plane event of k's pass).
+    The candidate {j, k, l} is kept only if it can be force closure: for each of its
+    three contacts with a fan plane the other four wrenches take both sides of it (the
+    exact side signs of the three passes, all done by now), and its three contacts do
+    not share one pair of edge forces (contacts on one straight edge: six forces of two
+    values cannot positively span the plane).
     """
     m = flat.shape[0]
-    pts, grp = overlap_groups(keyed, lo, hi, order)
-    if len(pts) == 0:
+    row = pts // m
+    kp = (pts - row * m) >> 1
+    keep = kp < batch.anchors[row]
+    pts, cls, row, kp = pts[keep], cls[keep], row[keep], kp[keep]
+    if len(pts) < 2:
         return
-    edge1 = 2 * batch.anchors
-    cls = np.empty(len(pts), dtype=np.int64)
-    rem = np.arange(len(pts))
-    while len(rem):
-        g = grp[rem]
-        first = np.ones(len(rem), dtype=bool)
-        first[1:] = g[1:] != g[:-1]
-        rep = rem[first][np.cumsum(first) - 1]
-        eq = first.copy()
-        t = np.flatnonzero(~first)
-        if len(t):
-            u, r = pts[rem[t]], pts[rep[t]]
-            row = u // m
-            a = edge1[row]
-            if is_y:
-                eq[t] = orient3d_indexed(flat, a, u - row * m, r - row * m) == 0
-            else:
-                eq[t] = orient3d_indexed(flat, u - row * m, a + 1, r - row * m) == 0
-            res.exact_checks += len(t)
-        cls[rem[eq]] = rep[eq]
-        rem = rem[~eq]
-    by_class = np.argsort(cls, kind="stable")
-    s, t = pairs_within(cls[by_class])
-    # Per point: does its contact have a wrench on the positive / negative side?
-    pt = pts[by_class]
-    row = pt // m
-    col0 = (pt - row * m) & ~1
-    side0, side1 = sign.reshape(-1)[row * m + col0], sign.reshape(-1)[row * m + col0 + 1]
-    pos, neg = (side0 > 0) | (side1 > 0), (side0 < 0) | (side1 < 0)
-    ku, kv = col0[s] >> 1, col0[t] >> 1
-    useful = (ku == kv) | ((pos[s] | pos[t]) & (neg[s] | neg[t]))
-    u = np.flatnonzero(useful)
-    _record(batch, row[s[u]], ku[u], kv[u], res.cand_ranks, res.cand_pairs, index)
+    j = batch.anchors[row]
+    starts = np.flatnonzero(np.append(True, cls[1:] != cls[:-1]))
+    ends = np.append(starts[1:], len(cls))
+    args = (starts, ends, kp, j, res.sidebits, res.cone)
+    count = _class_triples(*args, np.empty((0, 3), dtype=np.int64))
+    if count:
+        out = np.empty((count, 3), dtype=np.int64)
+        _class_triples(*args, out)
+        res.cand_ranks.append(index.rank(out[:, 0], out[:, 1], out[:, 2]))
+
+
+@numba.njit(cache=True)
+def _class_triples(starts, ends, kp, j, bits, cone, out):
+    """The kept candidate triples (j, k, l) of the pairs within each class (see
+    :func:`_tie_candidates`); writes them to out when it has room, returns their count."""
+    count = 0
+    fill = out.shape[0] > 0
+    for g in range(starts.shape[0]):
+        for s in range(starts[g], ends[g]):
+            ku, a = kp[s], j[s]
+            for t in range(s + 1, ends[g]):
+                kv = kp[t]
+                if ku == kv or (cone[ku] == cone[a] and cone[kv] == cone[a]):
+                    continue
+                if (bits[a, ku] | bits[a, kv]) != 3 or (bits[ku, a] | bits[ku, kv]) != 3:
+                    continue
+                if (bits[kv, a] | bits[kv, ku]) != 3:
+                    continue
+                if fill:
+                    out[count, 0], out[count, 1], out[count, 2] = a, ku, kv
+                count += 1
+    return count
 
 
 def exact_anchor_pass(
@@ -295,10 +325,10 @@ def exact_anchor_pass(
 ) -> None:
     """Lemma 5.5 for a batch of anchors, every sign exact; optionally the Case-(b) events.
 
-    Each point carries certified enclosures of its keys X and Y. Pairs whose enclosures
-    are separated in both coordinates are proven by the order alone (one dominance query
-    on the enclosure end points); the others overlap in X or in Y, are found by interval
-    overlap reporting, and are decided by the exact signs [b a2 c] > 0 and [a1 b c] > 0.
+    Each point carries certified enclosures of its keys X and Y; they order the points
+    except inside runs of overlapping enclosures, which are sorted by exact signs. With
+    these exact ranks (ties equal) the pairs with X(b) < X(c) and Y(b) < Y(c) are one
+    dominance query, and the classes of equal ranks are the Case-(b) key ties.
     """
     flat = w.reshape(-1, 3)
     rows, m = len(batch.anchors), len(flat)
@@ -314,8 +344,10 @@ def exact_anchor_pass(
     sign = np.sign(side).astype(np.int8)
     unsure = ~(np.abs(side) > side_err) & ~own
     if unsure.any():
+        t0 = time.perf_counter()
         r, c = np.nonzero(unsure)
         sign[r, c] = exact_orient3d(batch.a1[r], batch.a2[r], flat[c])
+        res.exact_seconds += time.perf_counter() - t0
         res.exact_checks += len(r)
     sign[own] = 0
     (x_lo, y_lo), (x_hi, y_hi) = enclosure_keys(
@@ -323,17 +355,21 @@ def exact_anchor_pass(
     )
     is_b, is_c = sign > 0, sign < 0
     keyed = is_b | is_c
+    rank_x, pts_x, cls_x = exact_key_ranks(flat, batch, sign, keyed, x_lo, x_hi, False, res)
+    rank_y, pts_y, cls_y = exact_key_ranks(flat, batch, sign, keyed, y_lo, y_hi, True, res)
 
-    # Proven pairs: hi(b) < lo(c) in X and in Y, reported as (p, q) of the b point (p < q:
-    # its anchor and contact) and the contact kc of the c point; kc in {p, q} is a
-    # two-finger pair, else the sorted triple is (min(p, kc), max(p, min(kc, q)), max(q, kc)).
+    # Pairs X(b) < X(c) and Y(b) < Y(c): keys 2 rank + 1 for b, 2 rank for c (so b < c
+    # exactly when rank(b) < rank(c), and no b key equals a c key). Reported as (p, q) of
+    # the b point (p < q: its anchor and contact) and the contact kc of the c point; kc in
+    # {p, q} is a two-finger pair, else the sorted triple is
+    # (min(p, kc), max(p, min(kc, q)), max(q, kc)).
     con = (np.arange(m) >> 1).astype(index.dtype)[None, :]
     anc = batch.anchors.astype(index.dtype)[:, None]
     chunks = dominance_pairs(
         is_b,
         is_c,
-        np.where(is_b, x_hi, x_lo),
-        np.where(is_b, y_hi, y_lo),
+        2 * rank_x + is_b,
+        2 * rank_y + is_b,
         b_tags=(np.minimum(con, anc), np.maximum(con, anc)),
         c_tags=(np.broadcast_to(con, (rows, m)),),
     )
@@ -348,42 +384,15 @@ def exact_anchor_pass(
             rank = rank[~two]
         res.found.add(rank)
 
-    flat_b, fx_lo, fx_hi = is_b.reshape(-1), x_lo.reshape(-1), x_hi.reshape(-1)
-    fy_lo, fy_hi = y_lo.reshape(-1), y_hi.reshape(-1)
-    edge1 = 2 * batch.anchors  # a1 of each row is flat[2 j], a2 is flat[2 j + 1]
-    for is_y in (False, True):
-        lo, hi = (y_lo, y_hi) if is_y else (x_lo, x_hi)
-        order = lo_order(keyed, lo)
-        pu, pv = interval_overlaps(keyed, lo, hi, order)
-        if len(pu) == 0:
-            continue  # no overlapping enclosures: no unproven pair and no exact key tie
-        if case_b:
-            _tie_candidates(flat, batch, sign, keyed, lo, hi, order, is_y, res, index)
-        # Unproven Lemma 5.5 pairs: one point of each side, overlapping in this coordinate;
-        # in the other coordinate not contradicted (Y-overlap pairs: X must be proven,
-        # X-overlap pairs already hold every pair overlapping in both).
-        mixed = flat_b[pu] != flat_b[pv]
-        bb = np.where(flat_b[pu], pu, pv)[mixed]
-        cc = np.where(flat_b[pu], pv, pu)[mixed]
-        if is_y:
-            ok = fx_hi[bb] < fx_lo[cc]
-        else:
-            ok = fy_lo[bb] < fy_hi[cc]
-        bb, cc = bb[ok], cc[ok]
-        if len(bb) == 0:
-            continue
-        r = bb // m
-        cb, ccol = bb - r * m, cc - r * m
-        hit = (orient3d_indexed(flat, cb, edge1[r] + 1, ccol) > 0) & (
-            orient3d_indexed(flat, edge1[r], cb, ccol) > 0
-        )
-        res.exact_checks += 2 * len(bb)
-        h = np.flatnonzero(hit)
-        _record(batch, r[h], cb[h] >> 1, ccol[h] >> 1, res.found, res.pairs, index)
-
     if not case_b:
         return
     res.signs[batch.anchors] = sign
+    # Per (anchor j, contact k): bit 0 if a wrench of k lies above j's plane, bit 1 below.
+    above = (sign[:, 0::2] > 0) | (sign[:, 1::2] > 0)
+    below = (sign[:, 0::2] < 0) | (sign[:, 1::2] < 0)
+    res.sidebits[batch.anchors] = above.astype(np.uint8) | (below.astype(np.uint8) << 1)
+    _tie_candidates(flat, batch, pts_x, cls_x, res, index)
+    _tie_candidates(flat, batch, pts_y, cls_y, res, index)
     zero = (sign == 0) & ~own
     if zero.any():  # v in the anchor's fan plane: dependent {a1, a2, v}
         r, c = np.nonzero(zero)
@@ -416,10 +425,23 @@ def _cat(parts: list, width: int | None = None) -> np.ndarray:
     return np.concatenate(parts).astype(np.int64)
 
 
-def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -> Grasps:
-    """Every force-closure triple of ``fans`` (exact); ``case_b=False`` gives Lemma 5.5 only.
+@dataclass
+class Enumerated:
+    """What :func:`enumerate_findfg` found: the triple ranks (a RankSet), pairs and stats."""
 
-    batch_points: (anchor, wrench) points processed together; bounds the working memory.
+    index: TripleIndex
+    found: RankSet
+    pairs: np.ndarray
+    stats: dict
+
+
+def enumerate_findfg(
+    fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS
+) -> Enumerated:
+    """The anchor passes, two-finger pairs and Case (b): every force-closure triple's rank.
+
+    The ranks stay in their deduplicating RankSet (a bitmap once many), so callers can
+    turn them into triples all at once (:func:`findfg`) or chunk by chunk (:func:`iter_findfg`).
     """
     w = np.asarray(fans.wrenches, dtype=np.float64)
     n = len(w)
@@ -428,6 +450,9 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
     res = PassResult(RankSet(index.total))
     if case_b:
         res.signs = np.zeros((n, 2 * n), dtype=np.int8)
+        forces = w[:, :, :2].reshape(n, 4) + 0.0  # + 0.0: -0.0 and 0.0 are one force
+        res.cone = np.unique(forces, axis=0, return_inverse=True)[1].reshape(-1)
+        res.sidebits = np.full((n, n), 3, dtype=np.uint8)
     if n >= 3:
         with progress(n, "findfg" if case_b else "findfg-no-case-b", unit="anchor") as bar:
             for batch in anchor_batches(w, batch_points):
@@ -436,10 +461,10 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
     t1 = time.perf_counter()
     pairs = _cat(res.pairs, 2)
     pairs = unique_pairs(pairs[:, 0], pairs[:, 1], n) if len(pairs) else pairs
+    found = res.found
     for s in range(0, len(pairs), _PAIR_CHUNK):
-        res.found.add(index.with_pair(pairs[s : s + _PAIR_CHUNK]))
-    found, reported = res.found.sorted(), res.found.added
-    res.found = None  # free the bitmap before the result is built
+        found.add(index.with_pair(pairs[s : s + _PAIR_CHUNK]))
+    reported = found.added
     t2 = time.perf_counter()
     touched = tested = exclusive = 0
     if case_b and n >= 3:
@@ -456,40 +481,98 @@ def findfg(fans: Fans, case_b: bool = True, batch_points: int = _BATCH_POINTS) -
         for s in range(0, len(both), _PAIR_CHUNK):
             cands.add(index.with_pair(both[s : s + _PAIR_CHUNK]))
         cand = cands.sorted()
-        at = np.searchsorted(found, cand)
-        known = found[np.minimum(at, len(found) - 1)] == cand if len(found) else at < 0
-        cand, at = cand[~known], at[~known]
+        del cands
+        cand = cand[~found.contains(cand)]
         touched = len(cand)
         tri = index.unrank(cand)
         keep = splits_every_anchor(res.signs, tri, deg)
-        cand, at, tri = cand[keep], at[keep], tri[keep]
+        cand, tri = cand[keep], tri[keep]
         tested = len(cand)
         if tested:
             fc = exact_force_closure(w, tri)
             exclusive = int(fc.sum())
-            found = np.insert(found, at[fc], cand[fc])
+            found.add(cand[fc].astype(index.dtype))
     t3 = time.perf_counter()
-    triples = index.unrank(found)
     stats = {
         "method": "findfg" if case_b else "findfg-no-case-b",
         "found": int(reported),
-        "unique": int(len(found)),
+        "unique": len(found),
         "two_finger_pairs": int(len(pairs)),
         "exact_checks": int(res.exact_checks),
+        "seconds_exact": float(res.exact_seconds),
         "case_b_candidates": int(touched),
         "case_b_tested": int(tested),
         "case_b_exclusive": int(exclusive),
+        "dedup_bytes": int(found.seen.nbytes if found.seen is not None else found.size * 8),
         "seconds_anchor_passes": t1 - t0,
         "seconds_dedup": t2 - t1,
         "seconds_case_b": t3 - t2,
-        "seconds": time.perf_counter() - t0,
     }
-    return Grasps(triples, n=n, pairs=pairs, stats=stats, proven=True)
+    stats["seconds"] = time.perf_counter() - t0
+    return Enumerated(index, found, pairs, stats)
+
+
+def findfg(fans: Fans, case_b: bool = True, batch_points: PositiveInt = _BATCH_POINTS) -> Grasps:
+    """Every force-closure triple of ``fans`` (exact); ``case_b=False`` gives Lemma 5.5 only.
+
+    batch_points: (anchor, wrench) points processed together; bounds the working memory.
+    The triples are written chunk by chunk into one array of the compact index dtype.
+    """
+    t0 = time.perf_counter()
+    e = enumerate_findfg(fans, case_b, batch_points)
+    n = len(fans)
+    triples = np.empty((e.stats["unique"], 3), dtype=index_dtype(max(n, 1)))
+    at = 0
+    for ranks in e.found.chunks(_UNRANK_CHUNK):
+        triples[at : at + len(ranks)] = e.index.unrank(ranks, triples.dtype)
+        at += len(ranks)
+    e.found = None  # free the bitmap before the result is built
+    stats = {**e.stats, "seconds": time.perf_counter() - t0}
+    return Grasps(triples, n=n, pairs=e.pairs, stats=stats, proven=True)
+
+
+def iter_findfg(
+    fans: Fans, chunk: int = 1 << 20, case_b: bool = True, batch_points: int = _BATCH_POINTS
+) -> Iterator[Grasps]:
+    """:func:`findfg`'s triples as lexicographic chunks of at most about ``chunk`` rows.
+
+    The enumeration runs to its end before the first chunk (every chunk carries the same
+    stats, whose "unique" is the whole count K); then only the deduplication bitmap and one
+    chunk are held, never all K triples.
+    """
+    e = enumerate_findfg(fans, case_b, batch_points)
+    dtype = index_dtype(max(len(fans), 1))
+    for ranks in e.found.chunks(max(1, int(chunk))):
+        tri = e.index.unrank(ranks, dtype)
+        yield Grasps(tri, n=len(fans), pairs=e.pairs, stats=e.stats, proven=True)
+
+
+def _findfg_memory(n: int, case_b: bool = True, batch_points: int = _BATCH_POINTS) -> int:
+    """Bytes findfg needs whatever it finds: the triple bitmap (one byte per triple, used once
+    more than 1/32 of the triples are reported, as force closure typically is) and Case (b)'s
+    (n, 2n) int8 sign and (n, n) side tables; the batch arrays are bounded by
+    ``batch_points``."""
+    return n * (n - 1) * (n - 2) // 6 + (3 * n * n if case_b else 0) + 1000 * batch_points
+
+
+findfg.memory_estimate = _findfg_memory  # read by fcgrasp.budget
 
 
 def findfg_no_case_b(fans: Fans) -> Grasps:
     """Lemma 5.5 only: exactly the triples holding a positively spanning four-wrench subset."""
     return findfg(fans, case_b=False)
+
+
+findfg_no_case_b.memory_estimate = lambda n: _findfg_memory(n, case_b=False)
+
+
+def iter_findfg_no_case_b(fans: Fans, chunk: int = 1 << 20) -> Iterator[Grasps]:
+    """:func:`findfg_no_case_b` in chunks (see :func:`iter_findfg`)."""
+    return iter_findfg(fans, chunk, case_b=False)
+
+
+findfg.chunks = iter_findfg  # type: ignore[attr-defined]
+findfg_no_case_b.chunks = iter_findfg_no_case_b  # type: ignore[attr-defined]
 
 
 # ---------------------------------------------------------------- dense float baseline

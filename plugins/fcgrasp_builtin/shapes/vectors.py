@@ -26,18 +26,18 @@ from __future__ import annotations
 import io
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
 from fcgrasp.errors import read_input_file
+from fcgrasp.options import NonNegativeInt, Positive, checked
 from fcgrasp.polygon import PolygonShape
 
 from .regions import (
     choose_bodies,
     fill_geometry,
     geometry_errors,
-    parse_body,
     region_of,
     size_of,
 )
@@ -47,14 +47,6 @@ CURVE_POINTS = 16  # points per Bezier segment
 CIRCLE_POINTS = 96  # points per full turn of an arc, circle or ellipse
 SVG_SHAPES = ("path", "rect", "circle", "ellipse", "polygon", "polyline")
 NOT_RENDERED = ("defs", "clipPath", "mask", "symbol", "marker", "pattern", "title", "metadata")
-
-
-def _positive_scale(scale: Any, source: str) -> float:
-    if isinstance(scale, bool) or not isinstance(scale, int | float) or not np.isfinite(scale):
-        raise InputError(f"{source}: scale must be a positive number, got {scale!r}")
-    if scale <= 0:
-        raise InputError(f"{source}: scale must be a positive number, got {scale!r}")
-    return float(scale)
 
 
 def _local(tag: Any) -> str:
@@ -202,12 +194,13 @@ def dxf_segments(data: bytes, source: str) -> np.ndarray:
     return segments_of_loops([v[:, :2] for v in lines if len(v) >= 2], closed=False)
 
 
+@checked("object")
 def vector(
     file: str,
-    scale: float = 1.0,
+    scale: Positive = 1.0,
     flip_y: bool | None = None,
-    body: Any = "largest",
-    fill_rule: str | None = None,
+    body: Literal["largest", "all"] | NonNegativeInt | None = "largest",
+    fill_rule: Literal["nonzero", "evenodd"] | None = None,
 ) -> PolygonShape:
     """The filled outline of an SVG or DXF file, scaled by ``scale`` (module docstring).
     ``fill_rule`` overrides the file's (SVG) or the even-odd default (DXF)."""
@@ -218,10 +211,6 @@ def vector(
     kind = p.suffix.lower().lstrip(".")
     if kind not in VECTOR_TYPES:
         raise InputError(f"{p}: unsupported vector file type {p.suffix!r} (use .svg or .dxf)")
-    scale = _positive_scale(scale, source)
-    body = parse_body(body, source)
-    if fill_rule is not None and fill_rule not in ("nonzero", "evenodd"):
-        raise InputError(f"{source}: fill_rule must be nonzero or evenodd, got {fill_rule!r}")
     data = read_input_file(p, "vector file", binary=True)
     if not data.strip():
         raise InputError(f"{p}: the file is empty")
