@@ -101,7 +101,7 @@ def svg_figure(outdir: Path) -> Path:
         a, b = axes[2 * col], axes[2 * col + 1]
         elements = svg_filled_segments(f.read_bytes(), str(f))
         k = 0
-        for seg, rule in elements:
+        for seg, _rule in elements:
             # subpaths: consecutive segments whose ends meet
             breaks = np.nonzero(np.any(seg[1:, 0] != seg[:-1, 1], axis=1))[0] + 1
             for piece in np.split(seg, breaks):
