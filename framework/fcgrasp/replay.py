@@ -337,12 +337,13 @@ def _log_stage_timings(rec: Any, timings: dict[str, float]) -> None:
     if not names:
         return
     ms = np.array([timings[s] * 1e3 for s in names])
-    width = 4.0 * ms / (ms.max() if ms.max() > 0 else 1.0)  # bars up to 4 rows long
+    width = 6.0 * ms / (ms.max() if ms.max() > 0 else 1.0)  # the slowest stage: 6 units
+    rows = -2.0 * np.arange(len(ms), dtype=float)  # rows 2 apart, so labels stand clear
     rec.log(
         "/plots/stage_timings",
         rr.Boxes2D(
-            mins=np.stack([np.zeros(len(ms)), -np.arange(len(ms), dtype=float) - 0.4], 1),
-            sizes=np.stack([np.maximum(width, 0.02), np.full(len(ms), 0.8)], 1),
+            mins=np.stack([np.zeros(len(ms)), rows - 0.6], 1),
+            sizes=np.stack([np.maximum(width, 0.05), np.full(len(ms), 1.2)], 1),
             labels=[f"{s}: {t:.2f} ms" for s, t in zip(names, ms, strict=True)],
             colors=_BLUE,
             show_labels=True,
