@@ -11,6 +11,7 @@ import pytest
 from fcgrasp import ConfigError, Contacts, InputError, rank_grasps
 from fcgrasp.closure import exact_force_closure
 from fcgrasp.config import packaged_config_path
+from fcgrasp.errors import RunFailed
 from fcgrasp.friction import critical_friction
 from fcgrasp.pipeline import build_shape, sample_contacts
 from fcgrasp.regions import contact_regions, loop_neighbours, region_windows
@@ -293,8 +294,9 @@ def test_contacts_loop_order_validation():
 
 def test_keep_top_icr_is_an_error_friction_margin_works():
     base = {"contacts": {"count": 30}, "log": {"output": None}}
-    with pytest.raises(ConfigError, match="rank.keep: all"):
+    with pytest.raises(RunFailed, match="rank.keep: all") as failed:
         fcgrasp.run_pipeline({**base, "rank": {"metric": "icr", "keep": "top", "chunk": 200}})
+    assert isinstance(failed.value.cause, ConfigError)
     spec = {"metrics": {"friction-margin": 1.0, "triangle-area": 0.1}, "top": 7}
     top = fcgrasp.run_pipeline({**base, "rank": {**spec, "keep": "top", "chunk": 200}})
     full = fcgrasp.run_pipeline({**base, "rank": spec})
