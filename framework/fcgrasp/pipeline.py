@@ -18,8 +18,8 @@ from .errors import (
     FcgraspError,
     InputError,
     PluginError,
-    RunFailed,
     RunInterrupted,
+    run_failed,
 )
 from .events import running
 from .options import PipelineConfig, validate_options
@@ -208,6 +208,11 @@ def run_pipeline(
     Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
     or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
     """
+    if config is not None and not isinstance(config, Mapping):
+        raise TypeError(
+            f"run_pipeline: config must be a mapping (load a file with fcgrasp.load_config), "
+            f"got {type(config).__name__}"
+        )
     cfg = resolve_config(dict(config or {}), source=source)
     check_config(cfg, source)
     log = cfg["log"]
@@ -278,7 +283,7 @@ def run_pipeline(
         log_path = run.out if run.out and str(run.out) in failed else None
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(at[0], log_path, tuple(files)) from exc
-        raise RunFailed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
+        raise run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
     files += _call_each(run, "fcgrasp_run_finished", run=run, result=result)
     return dataclasses.replace(
         result,
