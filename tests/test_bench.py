@@ -283,6 +283,13 @@ def test_seed_figures_are_self_consistent():
     assert TABLE_5_2["(a)"][0] == pytest.approx(TABLE_5_1["(a)"][0], abs=0.005)
 
 
+def test_bench_table_unknown_object_is_one_line(capsys) -> None:
+    assert main(["bench", "table", "--objects", "z"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("fcgrasp: error: bench table --objects: no gallery config for 'z'")
+
+
 def test_keep_suite(tmp_path, capsys):
     argv = ["bench", "keep", "--quick", "--ratio-ns", "40", "--ns-all", "40", "--ns-top", "40"]
     out = _run([*argv, "--top", "5", "--repeats", "1", "--out", str(tmp_path)], capsys)

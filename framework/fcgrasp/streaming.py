@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from .api import call_with_options, checked_grasps, rank_grasps, top_k
+from .api import call_with_options, checked_grasps, need, rank_grasps, top_k
 from .config import default_config
 from .plugins import lookup
 from .types import Fans, Grasps
@@ -36,6 +36,7 @@ def iter_grasps(
     Each chunk is a :class:`Grasps` whose ``stats`` are the whole run's (``stats["unique"]``
     is the total count K). Chained, the chunks are exactly ``enumerate_grasps(fans, method)``.
     """
+    need(fans, Fans, "fans", "iter_grasps")
     method = method or default_config()["closure"]["enumerator"]
     chunk = chunk or default_config()["rank"]["chunk"]
     chunk = int(chunk)
@@ -101,6 +102,7 @@ def rank_top(
     attribute (``epsilon`` has), a full set of kept rows prunes each later chunk: only rows
     whose proven bound exceeds the lowest kept score are scored (``stats["scored"]``).
     """
+    need(fans, Fans, "fans", "rank_top")
     top = max(0, int(top))
     bound = _bound(metric, options)
     kept_t = np.zeros((0, 3), dtype=np.int64)
