@@ -56,7 +56,7 @@ def test_run_round_trips_exactly(tmp_path: Path) -> None:
 
 
 def test_writer_round_trips_pairs_numpy_stats_and_chunks(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(runlog, "CHUNK_ROWS", 7)  # several chunks per array
+    monkeypatch.setattr(runlog.writer, "CHUNK_ROWS", 7)  # several chunks per array
     rng = np.random.default_rng(3)
     n = 30
     contacts = fcgrasp.Contacts(rng.normal(size=(n, 2)), rng.normal(size=(n, 2)))
@@ -88,7 +88,7 @@ def test_writer_round_trips_pairs_numpy_stats_and_chunks(tmp_path, monkeypatch) 
 
 
 def test_a_format_1_log_is_refused_in_one_line(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(runlog, "FORMAT_VERSION", 1)
+    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 1)
     w = RunLogWriter(tmp_path / "old.mcap")
     w.log_run_info({}, "old")
     w.finish()
@@ -136,7 +136,7 @@ def test_log_that_cannot_be_completed_leaves_nothing(tmp_path, monkeypatch) -> N
     def no_disk(fd):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(runlog.os, "fsync", no_disk)
+    monkeypatch.setattr(runlog.writer.os, "fsync", no_disk)
     res = fcgrasp.run_pipeline(SMALL, out=str(tmp_path / "run.mcap"))
     assert res.log_path is None and res.files == ()
     assert res.failures == (
@@ -249,6 +249,10 @@ def test_log_format_doc_names_every_channel_schema_and_field() -> None:
     doc = (Path(__file__).parents[1] / "docs" / "log-format.md").read_text()
     for topic, (encoding, schema) in runlog.TOPICS.items():
         assert f"| `{topic}` | {encoding} | `{schema}` |" in doc
+    from fcgrasp.runlog.schema import proto_text
+
+    block = doc.split("```proto\n", 1)[1].split("```", 1)[0]
+    assert block == proto_text()  # generated from the one table: python -m fcgrasp.runlog.schema
     for message, fields in runlog._PB_MESSAGES.items():
         assert f"message {message} {{" in doc
         for name, number, *_ in fields:

@@ -21,9 +21,7 @@ Geometry here is display only: no force-closure decision is made from it.
 from __future__ import annotations
 
 import itertools
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -32,6 +30,7 @@ from urllib.parse import quote
 import numpy as np
 
 from .api import top_k
+from .atomic import discard, publish, temp_beside
 from .errors import FcgraspError, InputError
 from .friction import critical_friction, friction_angle
 from .pipeline import STAGES
@@ -535,20 +534,15 @@ def replay(
         except KeyboardInterrupt:
             pass
         return counts
-    save.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(dir=save.parent, prefix=f".{save.name}.", suffix=".part")
-    os.close(fd)
-    tmp = Path(name)
+    file, tmp = temp_beside(save)
+    file.close()  # rerun writes the file itself
     try:
         rec.save(tmp, default_blueprint=bp)
         counts = log_to_rerun(rec, log, rows)
         rec.flush()
         rec.disconnect()  # closes the file sink: the .rrd is complete
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, save)
+        publish(tmp, save)
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        discard(tmp)
         raise
     return counts

@@ -1,0 +1,41 @@
+"""The fcgrasp run log: one MCAP file per run, written while the run goes, read back exactly.
+
+Bulk arrays are protobuf messages (packed repeated fields) whose schemas (FileDescriptorSets)
+are stored in the file, so any MCAP reader with protobuf support decodes them; small metadata
+is JSON with a JSON Schema. Every channel and schema is documented in ``docs/log-format.md``.
+
+One concern per module: :mod:`.schema` (the message and JSON-Schema tables, the topics),
+:mod:`.writer` (:class:`RunLogWriter`), :mod:`.reader` (:func:`read_run_log`, :func:`read_run`).
+"""
+
+from __future__ import annotations
+
+from .reader import RunLog, read_run, read_run_log
+from .schema import (
+    _JSON_SCHEMAS,
+    _PB_MESSAGES,
+    FORMAT,
+    FORMAT_VERSION,
+    PB,
+    PROFILE,
+    TOPICS,
+    jsonable,
+)
+from .writer import RunLogWriter, check_log_target, default_log_path
+
+__all__ = [
+    "FORMAT",
+    "FORMAT_VERSION",
+    "PROFILE",
+    "TOPICS",
+    "PB",
+    "RunLog",
+    "RunLogWriter",
+    "check_log_target",
+    "default_log_path",
+    "jsonable",
+    "read_run",
+    "read_run_log",
+    "_JSON_SCHEMAS",
+    "_PB_MESSAGES",
+]

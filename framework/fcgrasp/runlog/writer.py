@@ -1,0 +1,282 @@
+"""The run log writer: one MCAP file per run, written while the run goes.
+
+The file is written to a temporary file beside the target (:mod:`fcgrasp.atomic`) and
+renamed when complete, so the target path only ever holds a complete MCAP (a finished run,
+or a failed run's record up to the failure, marked ``failed`` in ``/fcgrasp/status``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import re
+import time
+from collections.abc import Iterable, Iterator, Mapping
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+from ..atomic import discard, publish, temp_beside
+from ..errors import FcgraspError
+from ..types import Contacts, Fans, Grasps
+from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
+
+__all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
+
+CHUNK_ROWS = 1 << 20  # rows per bulk message: bounds message size for millions of grasps
+
+
+def _versions() -> dict[str, str]:
+    out = {"python": platform.python_version(), "platform": platform.platform()}
+    for dist in ("fcgrasp", "numpy", "mcap", "protobuf", "pluggy"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = "unknown"
+    return out
+
+
+def default_log_path(name: str, directory: str | Path = "runs") -> Path:
+    """``runs/<name>-<UTC timestamp>.mcap``; a numeric suffix if that file already exists."""
+    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", name) or "run"
+    stem = f"{safe}-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}"
+    path, k = Path(directory) / f"{stem}.mcap", 1
+    while path.exists():
+        k += 1
+        path = Path(directory) / f"{stem}-{k}.mcap"
+    return path
+
+
+def _polyline(loop: np.ndarray) -> Any:
+    return PB["Polyline"](xy=np.asarray(loop, dtype=np.float64).ravel().tolist())
+
+
+def _chunks(total: int) -> Iterator[tuple[int, int]]:
+    """(start, stop) row ranges of at most CHUNK_ROWS rows; one empty range when total is 0."""
+    yield from ((s, min(s + CHUNK_ROWS, total)) for s in range(0, max(total, 1), CHUNK_ROWS))
+
+
+def check_log_target(path: str | Path, force: bool = False, probe: bool = False) -> None:
+    """FcgraspError unless ``path`` can become a log file: not a folder, not an existing file
+    (unless ``force``); ``probe`` also creates and removes a temporary file beside it."""
+    path = Path(path)
+    if path.is_dir():
+        raise FcgraspError(
+            f"{path}: is a folder; name the log file to write (e.g. {path / 'run.mcap'})"
+        )
+    if path.exists() and not force:
+        raise FcgraspError(
+            f"{path}: log file exists; use --force (or log.force: true) to overwrite"
+        )
+    if probe:
+        try:
+            file, tmp = temp_beside(path)
+            discard(tmp, file)
+        except OSError as exc:
+            raise FcgraspError(
+                f"{path}: cannot write the log file in {path.parent}: {exc.strerror or exc}"
+            ) from None
+
+
+class RunLogWriter:
+    """Writes one run log. Use the ``log_*`` methods in run order, then :meth:`finish`
+    (renames the temporary file onto ``path``) or :meth:`abort` (removes it)."""
+
+    def __init__(self, path: str | Path, force: bool = False) -> None:
+        self.path = Path(path)
+        self.force = force
+        check_log_target(self.path, force)
+        try:
+            self._file, self.tmp = temp_beside(self.path)
+        except OSError as exc:
+            raise FcgraspError(
+                f"{self.path}: cannot write the log file in {self.path.parent}: "
+                f"{exc.strerror or exc}"
+            ) from None
+        self._mcap = Writer(self._file, compression=CompressionType.ZSTD)
+        self._mcap.start(profile=PROFILE, library=f"fcgrasp {_versions()['fcgrasp']}")
+        self._channels: dict[str, int] = {}
+        self._schemas: dict[str, int] = {}
+        self._time = 0
+        self._stage_index = 0
+        self._last_stage: str | None = None
+        self._timings: dict[str, float] = {}
+
+    # -- low level
+    def _channel(self, topic: str) -> int:
+        if topic not in self._channels:
+            encoding, schema = TOPICS[topic]
+            if schema not in self._schemas:
+                if encoding == "json":
+                    data = json.dumps(_JSON_SCHEMAS[schema]).encode()
+                    sid = self._mcap.register_schema(schema, "jsonschema", data)
+                else:
+                    sid = self._mcap.register_schema(schema, "protobuf", PB_SCHEMA)
+                self._schemas[schema] = sid
+            self._channels[topic] = self._mcap.register_channel(
+                topic, encoding, self._schemas[schema]
+            )
+        return self._channels[topic]
+
+    def _write(self, topic: str, message: Any) -> None:
+        if TOPICS[topic][0] == "json":
+            data = json.dumps(jsonable(message), separators=(",", ":")).encode()
+        else:
+            data = message.SerializeToString()
+        self._time = max(self._time + 1, time.time_ns())  # strictly increasing log times
+        self._mcap.add_message(self._channel(topic), self._time, data, self._time)
+
+    # -- records
+    def log_run_info(self, config: Mapping[str, Any], name: str) -> None:
+        self._write(
+            "/fcgrasp/run",
+            {
+                "format": FORMAT,
+                "format_version": FORMAT_VERSION,
+                "name": name,
+                "started_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                "config": config,
+                "versions": _versions(),
+            },
+        )
+
+    def log_message(self, level: str, message: str) -> None:
+        self._write("/fcgrasp/log", {"level": str(level), "message": str(message)})
+
+    def log_outline(self, loops: Iterable[np.ndarray] | None) -> None:
+        loops = None if loops is None else list(loops)
+        msg = PB["Outline"](present=loops is not None)
+        msg.loops.extend(_polyline(lp) for lp in loops or ())
+        self._write("/fcgrasp/outline", msg)
+
+    def log_contacts(self, c: Contacts) -> None:
+        msg = PB["Contacts"](
+            count=len(c),
+            points=c.points.ravel().tolist(),
+            normals=c.normals.ravel().tolist(),
+            has_outline=c.outline is not None,
+            meta_json=json.dumps(jsonable(c.meta)),
+            has_loops=c.loop is not None,
+        )
+        if c.loop is not None:
+            msg.loop.extend(c.loop.tolist())
+            msg.order.extend(c.order.tolist())
+        msg.outline.extend(_polyline(lp) for lp in c.outline or ())
+        self._write("/fcgrasp/contacts", msg)
+
+    def log_fans(self, f: Fans) -> None:
+        fr = f.friction
+        msg = PB["Fans"](
+            count=len(f),
+            wrenches=f.wrenches.ravel().tolist(),
+            has_friction=fr is not None,
+            has_contacts=f.contacts is not None,
+        )
+        if fr is not None:
+            msg.mu = fr.mu
+            msg.friction_text = fr.text
+            if fr.ratio is not None:
+                msg.friction_ratio = f"{fr.ratio.numerator}/{fr.ratio.denominator}"
+        self._write("/fcgrasp/fans", msg)
+
+    def log_grasps(self, g: Grasps) -> None:
+        """Triples and pairs, chunked (the closure stage's grasps, logged once)."""
+        total = len(g)
+        for s, e in _chunks(total):
+            msg = PB["GraspChunk"](
+                start=s,
+                total=total,
+                has_contact_count=g.n is not None,
+                ijk=g.triples[s:e].ravel().tolist(),
+            )
+            if g.n is not None:
+                msg.contact_count = g.n
+            self._write("/fcgrasp/grasps", msg)
+        pairs = g.pairs
+        ptotal = 0 if pairs is None else len(pairs)
+        for s, e in _chunks(ptotal):
+            msg = PB["PairChunk"](present=pairs is not None)
+            msg.start, msg.total = s, ptotal
+            if pairs is not None:
+                msg.ij.extend(pairs[s:e].ravel().tolist())
+            self._write("/fcgrasp/pairs", msg)
+
+    def log_scores(self, scores: np.ndarray | None) -> None:
+        total = 0 if scores is None else len(scores)
+        for s, e in _chunks(total):
+            msg = PB["ScoreChunk"](present=scores is not None, start=s, total=total)
+            if scores is not None:
+                msg.scores.extend(np.asarray(scores[s:e], dtype=np.float64).tolist())
+            self._write("/fcgrasp/scores", msg)
+
+    def log_top(self, rows: np.ndarray) -> None:
+        self._write("/fcgrasp/top", PB["Top"](rows=np.asarray(rows, dtype=np.int64).tolist()))
+
+    def log_stage(self, stage: str, result: Any, seconds: float) -> None:
+        """The stage's record (time, summary, stats) and its data on the bulk channels."""
+        summary: dict[str, Any] = {"type": type(result).__name__}
+        stats = None
+        if stage == "object" and hasattr(result, "loops"):
+            summary["name"] = getattr(result, "name", "")
+            if getattr(result, "notes", ()):
+                summary["notes"] = list(result.notes)
+            self.log_outline(result.loops())
+        elif isinstance(result, Contacts):
+            summary["count"] = len(result)
+            self.log_contacts(result)
+        elif isinstance(result, Fans):
+            summary["count"] = len(result)
+            self.log_fans(result)
+        elif isinstance(result, Grasps):
+            summary["count"] = len(result)
+            summary["pairs"] = None if result.pairs is None else len(result.pairs)
+            stats = result.stats
+            self.log_grasps(result)
+            if result.scores is not None:
+                self.log_scores(result.scores)
+        elif stage == "rank" and isinstance(result, np.ndarray):  # the scores
+            summary["count"] = len(result)
+            self.log_scores(result)
+        record = {"stage": stage, "index": self._stage_index, "seconds": float(seconds)}
+        record["summary"] = summary
+        if stats is not None:
+            record["stats"] = stats
+        self._write("/fcgrasp/stage", record)
+        self._stage_index += 1
+        self._timings[stage] = float(seconds)
+
+    # -- completion
+    def finish(
+        self,
+        status: str = "finished",
+        error: BaseException | None = None,
+        stage: str | None = None,
+        failures: Iterable[str] = (),
+    ) -> Path:
+        """Write the status record (``stage``: where the run failed, as the pipeline says;
+        ``failures``: plugin hooks that raised), close the MCAP and rename it onto ``path``."""
+        record: dict[str, Any] = {"status": status, "timings": dict(self._timings)}
+        if error is not None:
+            record["error"] = str(error) or type(error).__name__
+            record["error_type"] = type(error).__name__
+        if stage is not None:
+            record["failed_stage"] = stage
+        if failures:
+            record["plugin_failures"] = list(failures)
+        self._write("/fcgrasp/status", record)
+        self._mcap.finish()
+        self._file.flush()
+        os.fsync(self._file.fileno())  # before the check below: a full disk fails here
+        self._file.close()
+        if self.path.exists() and not self.force:  # appeared while the run went on
+            self.abort()
+            raise FcgraspError(f"{self.path}: log file appeared during the run; not overwritten")
+        return publish(self.tmp, self.path)
+
+    def abort(self) -> None:
+        """Close and delete the temporary file (nothing is left at ``path``)."""
+        discard(self.tmp, self._file)
