@@ -21,6 +21,7 @@ Geometry here is display only: no force-closure decision is made from it.
 from __future__ import annotations
 
 import itertools
+import os
 import sys
 import time
 from pathlib import Path
