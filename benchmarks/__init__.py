@@ -122,6 +122,9 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     f.add_argument(
         "--low-ns", type=_ints, help="output-sensitivity n (100:1600:100; quick 100,200,400)"
     )
+    f.add_argument(
+        "--dense-ns", type=_ints, help="n of the findfg vs dense-float rows (200,400; quick -n)"
+    )
     r = suites.add_parser("rank", parents=[common], help="issue 7 target: epsilon speed")
     r.add_argument("--grasps", type=int, default=500_000, help="grasps to score (500000)")
     r.add_argument(
@@ -182,6 +185,7 @@ def _suite_runner(suite: str, args: argparse.Namespace) -> Callable[[Report, Set
             get("lattice_side", 51),
             get("low_ns", QUICK_LOW_NS if quick else FULL_LOW_NS),
             args.plugins,
+            get("dense_ns", (200, 400)),
         )
     metrics = get("metrics", ("epsilon",) if quick else None)
     return lambda rep, st: run_rank(rep, st, get("grasps", 500_000), friction, metrics)

@@ -6,6 +6,8 @@ An input is named by a spec string, so a child process can rebuild it:
     gallery:d          configs/gallery/d.yaml; the default object, marked, if it is missing
     lattice-square:51  fcgrasp.testing.lattice_square(51): integer contacts, 50 per side
     star               fcgrasp.testing.star_contacts(n, a=0.1, k=5, seed=0): a generic curve
+    shape:rect         a straight-edged object of SHAPES (uniform contacts): rect, L, T
+                       (turned by 0.41 rad, so no coordinate is an integer), hexagon, octagon
 
 The contact count ``n`` and the friction are the benchmark's, whatever the config says.
 """
@@ -15,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 from fcgrasp.api import build_fans_for
 from fcgrasp.config import load_config, packaged_config_path
 from fcgrasp.errors import InputError
@@ -25,7 +28,7 @@ from fcgrasp.types import Contacts, Fans
 
 from .harness import Settings, Timing, time_call
 
-__all__ = ["BenchInput", "GALLERY", "make_input", "gallery_inputs"]
+__all__ = ["BenchInput", "GALLERY", "SHAPES", "make_input", "gallery_inputs"]
 
 GALLERY = tuple("abcdefghi")  # the seed's nine test objects, Figure 3.4
 
@@ -50,6 +53,37 @@ class BenchInput:
     @property
     def n(self) -> int:
         return len(self.fans)
+
+
+def _turned(vertices: list[list[float]], angle: float = 0.41) -> list[list[float]]:
+    """The vertices turned by ``angle`` about the origin (float coordinates, not integers)."""
+    c, s = np.cos(angle), np.sin(angle)
+    return (np.asarray(vertices, dtype=np.float64) @ np.array([[c, s], [-s, c]])).tolist()
+
+
+# Straight-edged objects: parallel edges (contacts on one edge share their edge forces,
+# opposite edges have negated or nearly negated ones), the inputs of exact and near ties.
+SHAPES: dict[str, dict[str, Any]] = {
+    "rect": {
+        "type": "polygon",
+        "label": "rectangle 3 x 1, turned 0.41 rad",
+        "vertices": _turned([[0, 0], [3, 0], [3, 1], [0, 1]]),
+    },
+    "L": {
+        "type": "polygon",
+        "label": "L-shape 2 x 2 (arms 0.7), turned 0.41 rad",
+        "vertices": _turned([[0, 0], [2, 0], [2, 0.7], [0.7, 0.7], [0.7, 2], [0, 2]]),
+    },
+    "T": {
+        "type": "polygon",
+        "label": "T-shape 3 x 2.5, turned 0.41 rad",
+        "vertices": _turned(
+            [[0, 0], [3, 0], [3, 0.8], [1.9, 0.8], [1.9, 2.5], [1.1, 2.5], [1.1, 0.8], [0, 0.8]]
+        ),
+    },
+    "hexagon": {"type": "regular-polygon", "sides": 6},
+    "octagon": {"type": "regular-polygon", "sides": 8},
+}
 
 
 def _gallery_path(letter: str) -> Any:
@@ -126,7 +160,19 @@ def make_input(
             fans,
             ft,
         )
-    raise InputError(f"bench input {spec!r}: expected default, gallery:X, lattice-square:S, star")
+    if kind == "shape":
+        if arg not in SHAPES:
+            raise InputError(
+                f"bench input {spec!r}: unknown shape, expected one of {sorted(SHAPES)}"
+            )
+        obj = SHAPES[arg]
+        cfg = {"object": obj, "contacts": {"sampler": "uniform"}}
+        fans, ft = _fans(_contacts_from_config(cfg, n), friction, None, settings)
+        label = obj.get("label") or f"regular {obj['sides']}-gon"
+        return BenchInput(arg, f"object {label} (uniform contacts)", fans, ft)
+    raise InputError(
+        f"bench input {spec!r}: expected default, gallery:X, lattice-square:S, star, shape:NAME"
+    )
 
 
 def gallery_inputs(

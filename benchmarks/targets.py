@@ -5,9 +5,15 @@ findfg (issue 3), default object, friction "1120/6351":
   - brute force with the fastest registered tester, same run: >= 10 times slower;
   - ``dense-float`` (plain dense float baseline), same run: not faster than findfg;
   - n = 1000 in a fresh process: <= 10 s and peak resident memory <= 2 GiB;
-  - Case (b) overhead over ``findfg-no-case-b``: <= 15 % on generic curved objects
-    (the default object and a star), <= 3 times on a lattice square with 50 contacts a side;
+  - Case (b) overhead over ``findfg-no-case-b`` on inputs where Case (b) has work: <= 3
+    times on a lattice square with 50 contacts a side, <= 15 % on the turned rectangle and
+    L-shape (exact key ties of contacts on one edge);
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
+findfg against ``dense-float`` (issue 13), runs interleaved, n = 200 and 400: at most
+1.0 times its time on straight-edged objects (turned rectangle, L, T; the rounded
+rectangle; regular hexagon and octagon; the SVG and mesh-section outlines), at most 0.6
+times on the curved gallery objects (a)-(d); each row with findfg's exact checks and
+exact-stage time.
 rank (issue 7): ``epsilon`` over 500,000 force-closure grasps in <= 1 s.
 """
 
@@ -63,8 +69,9 @@ def run_findfg(
     lattice_side: int = 51,
     low_ns: Sequence[int] = (),
     plugins: Sequence[str] = (),
+    straight_ns: Sequence[int] = (200, 400),
 ) -> None:
-    """The issue 3 targets; ``plugins`` are modules the n-large child process must load."""
+    """The issue 3 and 13 targets; ``plugins`` are modules the n-large child must load."""
     t = Table(
         "findfg", "Measurements (times from Fans)", ["measurement", "input", "n", "time", "K"]
     )
@@ -147,6 +154,7 @@ def run_findfg(
 
     _large(report, t, settings, n_large, friction, plugins)
     _case_b(report, t, settings, n, friction, lattice_side)
+    _against_dense(report, settings, straight_ns, friction)
     if low_ns:
         low = measure_curve(settings, "default", low_ns, LOW_FRICTION, ("findfg",))
         for p in low:
@@ -218,8 +226,74 @@ def _large(
     )
 
 
+# findfg against the plain dense float reference (issue 13): at most this ratio of its time.
+STRAIGHT = ("shape:rect", "shape:L", "shape:T", "gallery:e", "shape:hexagon", "shape:octagon")
+OUTLINES = ("gallery:h", "gallery:i")  # SVG and mesh-section outlines
+CURVED = ("gallery:a", "gallery:b", "gallery:c", "gallery:d")
+STRAIGHT_BOUND, CURVED_BOUND = 1.0, 0.6
+
+
+def _against_dense(report: Report, settings: Settings, ns: Sequence[int], friction: str) -> None:
+    """findfg / dense-float, runs interleaved, on straight-edged objects and outlines
+    (<= 1.0) and curved objects (<= 0.6), with findfg's exact-stage work."""
+    t = Table(
+        "findfg_vs_dense",
+        "findfg against the dense float reference (runs interleaved; times from Fans)",
+        ["input", "n", "findfg", "dense-float", "ratio", "exact checks", "exact stage", "sets"],
+    )
+    if not (is_registered("enumerators", "findfg") and is_registered("enumerators", "dense-float")):
+        report.target("findfg vs dense-float on straight-edged objects", NOT_REGISTERED, "", None)
+        return
+    for spec in STRAIGHT + OUTLINES + CURVED:
+        bound = CURVED_BOUND if spec in CURVED else STRAIGHT_BOUND
+        for n in ns:
+            inp = make_input(spec, n, friction)
+            say(f"findfg vs dense-float: {inp.label} n = {n}")
+            pair = measure_enumerators(inp, ("findfg", "dense-float"), settings)
+            (tf, ff), (td, dd) = pair["findfg"], pair["dense-float"]
+            d = count_missing(dd.triples, ff.triples, n) + count_missing(ff.triples, dd.triples, n)
+            ratio = tf.median / td.median
+            checks, exact_s = ff.stats.get("exact_checks"), ff.stats.get("seconds_exact")
+            t.rows.append(
+                [
+                    inp.label,
+                    str(n),
+                    tf.cell(),
+                    td.cell(),
+                    f"{ratio:.2f}",
+                    f"{checks:,}" if checks is not None else "-",
+                    fmt_seconds(exact_s) if exact_s is not None else "-",
+                    "same" if d == 0 else f"{d} triples differ",
+                ]
+            )
+            t.records.append(
+                {
+                    "input": inp.label,
+                    "source": inp.source,
+                    "n": n,
+                    "K": len(ff),
+                    "findfg_median_s": tf.median,
+                    "dense_median_s": td.median,
+                    "ratio": ratio,
+                    "exact_checks": checks,
+                    "seconds_exact": exact_s,
+                    "differ": d,
+                }
+            )
+            report.target(
+                f"findfg / dense-float on {inp.label} at n = {n}",
+                f"{ratio:.2f} ({fmt_seconds(tf.median)} / {fmt_seconds(td.median)}; "
+                f"{checks:,} exact checks in {fmt_seconds(exact_s or 0.0)})",
+                f"<= {bound:g}",
+                ratio <= bound,
+            )
+    report.add(t)
+
+
 def _case_b(report: Report, t: Table, settings: Settings, n: int, friction: str, side: int) -> None:
-    cases = [("default", 1.15), ("star", 1.15), (f"lattice-square:{side}", 3.0)]
+    # Inputs where Case (b) has work: exact key ties (contacts on one straight edge share
+    # their edge forces) and lattice inputs; on generic curved objects it has none.
+    cases = [(f"lattice-square:{side}", 3.0), ("shape:rect", 1.15), ("shape:L", 1.15)]
     for spec, bound in cases:
         inp = make_input(spec, n, friction)
         say(f"findfg: Case (b) overhead on {inp.label}")

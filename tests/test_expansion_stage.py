@@ -141,3 +141,46 @@ def test_indexed_signs_on_rotated_rectangle_wrenches(turn: float) -> None:
     ]
     assert got.tolist() == want
     assert nexact > 0 and want.count(0) > 0
+
+
+def test_sort_by_exact_key_ranks_match_fraction_keys() -> None:
+    """Ranks and ties of the FINDFG keys X = [v a2 e] / [a1 a2 v], Y = [a1 v e] / [a1 a2 v]
+    against Fractions, on points with exactly equal and nearly equal keys."""
+    rng = np.random.default_rng(5)
+    f = np.array([0.6, 0.8])
+    g = np.array([0.8, -0.6])
+    rows = [[*f, 0.3], [*g, -0.2]]  # a1, a2
+    for _ in range(40):
+        kind = rng.integers(3)
+        if kind == 0:  # force parallel to a2: X ties exactly with the others of this kind
+            rows.append([*(g * rng.choice([-1.0, 1.0, 2.0])), rng.normal()])
+        elif kind == 1:  # near ties
+            rows.append([*(g + 1e-16 * rng.normal(size=2)), rng.normal()])
+        else:
+            rows.append(rng.normal(size=3))
+    table = np.array(rows)
+    a1, a2 = table[0], table[1]
+    e = np.cross(a1, a2)
+    pts = np.arange(2, len(table))
+    side = np.array([sign(fraction_det3(a1, a2, table[p])) for p in range(len(table))])
+    pts = pts[side[pts] != 0]
+    for is_y in (False, True):
+        keys = {}
+        for p in pts:
+            v = table[p]
+            num = fraction_det3(a1, v, e) if is_y else fraction_det3(v, a2, e)
+            keys[p] = num / fraction_det3(a1, a2, v)
+        order, tie, _ = P.sort_by_exact_key(
+            table,
+            pts,
+            np.array([0]),
+            np.array([len(pts)]),
+            np.array([0 if is_y else 1]),
+            side.astype(np.int8),
+            1 if is_y else -1,
+        )
+        got = [keys[p] for p in order]
+        assert got == sorted(got)
+        assert tie[1:].tolist() == [got[i] == got[i - 1] for i in range(1, len(got))]
+        if not is_y:
+            assert tie.sum() > 3  # the parallel-force class

@@ -194,3 +194,32 @@ def test_scaled_float_polygons_and_wide_dynamic_range() -> None:
     for _ in range(40):
         w = rng.integers(-3, 4, size=(7, 2, 3)) * 2.0 ** rng.integers(-40, 40, size=(7, 2, 1))
         check(fcgrasp.Fans(w))
+
+
+def _turned(v, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.asarray(v, dtype=np.float64) @ np.array([[c, s], [-s, c]])
+
+
+STRAIGHT = {
+    "rect": [[0, 0], [3, 0], [3, 1], [0, 1]],
+    "L": [[0, 0], [2, 0], [2, 0.7], [0.7, 0.7], [0.7, 2], [0, 2]],
+    "T": [[0, 0], [3, 0], [3, 0.8], [1.9, 0.8], [1.9, 2.5], [1.1, 2.5], [1.1, 0.8], [0, 0.8]],
+    "hexagon": [[np.cos(t), np.sin(t)] for t in np.arange(6) * np.pi / 3],
+}
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.41, 1.3])
+@pytest.mark.parametrize("name", sorted(STRAIGHT))
+def test_straight_edged_polygons_with_float_coordinates(name: str, angle: float) -> None:
+    """Rotated polygons with parallel edges: exact and near ties of every kind (contacts on
+    one edge share their edge forces; opposite edges have negated or nearly negated ones)."""
+    from fcgrasp.polygon import PolygonShape
+
+    shape = PolygonShape([_turned(STRAIGHT[name], angle)], name=name, source="test")
+    for n, friction in [(48, "1120/6351"), (41, 0.3)]:
+        fans = build_fans_for(uniform(shape, n), friction)
+        got, _ = check(fans)
+        assert len(got) > 0
+        small = fcgrasp.enumerate_grasps(fans, "findfg", batch_points=3 * 2 * n)  # 16 batches
+        assert np.array_equal(small.triples, got.triples)
