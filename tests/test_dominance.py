@@ -1,9 +1,9 @@
-"""Batched dominance-pair, interval-overlap and overlap-group reporting against brute force."""
+"""Batched dominance-pair reporting and runs of overlapping intervals against brute force."""
 
 from __future__ import annotations
 
 import numpy as np
-from fcgrasp_builtin.findfg.dominance import dominance_pairs, interval_overlaps, overlap_groups
+from fcgrasp_builtin.findfg.dominance import dominance_pairs, overlap_runs
 
 
 def test_dominance_pairs_match_brute_force() -> None:
@@ -27,28 +27,32 @@ def test_dominance_pairs_match_brute_force() -> None:
         assert got == want
 
 
-def test_overlaps_and_groups_match_brute_force() -> None:
+def test_overlap_runs_match_brute_force() -> None:
+    """Runs = connected components (size >= 2) of the overlap graph of kept intervals."""
     rng = np.random.default_rng(1)
     rows, m = 4, 30
     lo = rng.integers(0, 100, size=(rows, m))
     hi = lo + rng.integers(0, 6, size=(rows, m))
     keep = rng.random((rows, m)) < 0.8
-    u, v = interval_overlaps(keep, lo, hi)
-    got = {tuple(sorted(p)) for p in zip(u.tolist(), v.tolist(), strict=True)}
+    order, starts, ends = overlap_runs(keep, lo, hi)
     fl, fh, fk = lo.reshape(-1), hi.reshape(-1), keep.reshape(-1)
-    want = {
-        (r * m + i, r * m + j)
-        for r in range(rows)
-        for i in range(m)
-        for j in range(i + 1, m)
-        if fk[r * m + i]
-        and fk[r * m + j]
-        and fl[r * m + i] <= fh[r * m + j]
-        and fl[r * m + j] <= fh[r * m + i]
-    }
-    assert got == want and len(u) == len(want)
-    pts, grp = overlap_groups(keep, lo, hi)
-    label = dict(zip(pts.tolist(), grp.tolist(), strict=True))
-    for a, b in want:  # overlapping points share a group
-        assert label[a] == label[b]
-    assert np.all(np.diff(grp) >= 0)
+    assert sorted(order.tolist()) == list(range(rows * m))
+    label = {}
+    for g, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
+        rows_of = {p // m for p in order[a:b].tolist()}
+        assert len(rows_of) == 1 and b - a >= 2
+        for p in order[a:b].tolist():
+            assert fk[p]
+            label[p] = g
+    for r in range(rows):
+        kept = [r * m + i for i in range(m) if fk[r * m + i]]
+        for x in kept:
+            for y in kept:
+                if x < y and fl[x] <= fh[y] and fl[y] <= fh[x]:  # overlapping: one run
+                    assert x in label and label.get(x) == label.get(y)
+        # points of different runs (or alone) are ordered: disjoint, increasing positions
+        pos = {p: i for i, p in enumerate(order.tolist())}
+        for x in kept:
+            for y in kept:
+                if label.get(x, -x - 1) != label.get(y, -y - 1) and pos[x] < pos[y]:
+                    assert fh[x] < fl[y]

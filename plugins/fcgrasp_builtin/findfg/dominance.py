@@ -1,4 +1,4 @@
-"""Batched, output-sensitive 2-D dominance-pair and interval-overlap reporting.
+"""Batched, output-sensitive 2-D dominance-pair reporting, and runs of overlapping intervals.
 
 Many independent small problems ("groups", e.g. one per FINDFG anchor) are solved at once
 with a few large numpy operations. The float keys given here only *order* points; the
@@ -13,11 +13,8 @@ import numpy as np
 
 __all__ = [
     "dominance_pairs",
-    "interval_overlaps",
     "lo_order",
-    "overlap_groups",
     "overlap_runs",
-    "pairs_within",
 ]
 
 
@@ -58,12 +55,12 @@ def dominance_pairs(
     Yields chunks (b_out, c_out): lists with, per tag, one array holding one entry per
     pair of the chunk (consumed chunk by chunk, the pairs are never concatenated).
 
-    Per row of m points: O(m log m) to build a merge-sort tree over the c points in
-    descending x (one sorted-by-y array per level), O(log m) range queries per b point
-    (the c points of larger x are a prefix of that order; its binary decomposition names
-    at most log m blocks, and in each the c points of larger y are a suffix), plus O(1)
-    per reported pair. Each level of every row is built with one sort and queried with
-    one searchsorted.
+    Per row of m points: a merge-sort tree over the c points in descending x (one
+    sorted-by-y array per level); the c points of larger x than a b point are a prefix of
+    that order, whose binary decomposition names at most log m blocks, and in each the c
+    points of larger y are a suffix. Each level of every row is built with one full sort
+    and queried with one searchsorted per b point, so the cost is O(m log^2 m) per row
+    (log m levels of O(m log m)), plus O(1) per reported pair.
     """
     rows, m = is_b.shape
     if b_tags is None:
@@ -126,82 +123,8 @@ def dominance_pairs(
 
 
 def lo_order(keep: np.ndarray, lo: np.ndarray) -> np.ndarray:
-    """Row-wise order of the kept points by lo (the others last): the shared first step
-    of :func:`interval_overlaps` and :func:`overlap_groups`."""
+    """Row-wise order of the kept points by lo (the others last)."""
     return np.argsort(np.where(keep, lo, np.iinfo(np.int64).max), axis=1)
-
-
-def interval_overlaps(
-    keep: np.ndarray, lo: np.ndarray, hi: np.ndarray, order: np.ndarray | None = None
-) -> tuple[np.ndarray, ...]:
-    """Every unordered pair of points of one row whose closed intervals [lo, hi] meet.
-
-    keep: (R, m) mask of the points taking part; lo, hi: (R, m) int64 end points, lo <= hi;
-    order: :func:`lo_order` of them, if already computed. Returns (u, v): flat indices
-    ``r * m + column``. In lo order the partners of a point are the next ones while their
-    lo <= its hi: every window grows one step per round, so the work is
-    O(m log m + pairs + longest window) per row.
-    """
-    rows, m = lo.shape
-    order = lo_order(keep, lo) if order is None else order
-    flat = (order + (np.arange(rows) * m)[:, None]).reshape(-1)
-    kept = keep.reshape(-1)[flat]
-    los, his = lo.reshape(-1)[flat], hi.reshape(-1)[flat]
-    col = np.tile(np.arange(m), rows)
-    live = np.flatnonzero(kept & (col < m - 1))
-    out_u, out_v = [], []
-    step = 1
-    while len(live):
-        nxt = live + step
-        ok = (col[live] + step < m) & kept[np.minimum(nxt, len(flat) - 1)]
-        live, nxt = live[ok], nxt[ok]
-        ok = los[nxt] <= his[live]
-        live, nxt = live[ok], nxt[ok]
-        out_u.append(flat[live])
-        out_v.append(flat[nxt])
-        step += 1
-    if not out_u:
-        z = np.zeros(0, dtype=np.int64)
-        return z, z
-    return np.concatenate(out_u), np.concatenate(out_v)
-
-
-def overlap_groups(
-    keep: np.ndarray, lo: np.ndarray, hi: np.ndarray, order: np.ndarray | None = None
-) -> tuple[np.ndarray, ...]:
-    """Connected groups of overlapping closed intervals [lo, hi] within each row.
-
-    keep: (R, m) mask of the points taking part; lo, hi: (R, m) int64, lo <= hi; order as
-    in :func:`interval_overlaps`. Returns
-    (points, group): flat indices ``r * m + column`` of the points lying in groups of two
-    or more, listed group by group, and their group ids (non-decreasing). Two points of
-    one row with equal exact values have overlapping enclosures, so they share a group.
-    O(m log m) per row (a sort and a running maximum).
-    """
-    rows, m = lo.shape
-    order = lo_order(keep, lo) if order is None else order
-    los = np.take_along_axis(lo, order, axis=1)
-    kept = np.take_along_axis(keep, order, axis=1)
-    his = np.where(kept, np.take_along_axis(hi, order, axis=1), np.iinfo(np.int64).min)
-    reach = np.maximum.accumulate(his, axis=1)
-    new = np.ones((rows, m), dtype=bool)
-    new[:, 1:] = los[:, 1:] > reach[:, :-1]
-    new |= ~kept
-    gid = np.cumsum(new.reshape(-1)) - 1
-    flat = (order + (np.arange(rows) * m)[:, None]).reshape(-1)
-    sel = kept.reshape(-1) & (np.bincount(gid)[gid] >= 2)
-    return flat[sel], gid[sel]
-
-
-def pairs_within(group: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """All position pairs (s, t), s < t, with group[s] == group[t]; group non-decreasing."""
-    pos = np.arange(len(group))
-    ln = np.searchsorted(group, group, side="right") - pos - 1
-    nz = np.flatnonzero(ln > 0)
-    if len(nz) == 0:
-        z = np.zeros(0, dtype=np.int64)
-        return z, z
-    return np.repeat(nz, ln[nz]), _expand_ranges(nz + 1, ln[nz])
 
 
 def overlap_runs(keep: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
