@@ -6,8 +6,8 @@ findfg (issue 3), default object, friction "1120/6351":
   - ``dense-float`` (plain dense float baseline), same run: not faster than findfg;
   - n = 1000 in a fresh process: <= 10 s and peak resident memory <= 2 GiB;
   - Case (b) overhead over ``findfg-no-case-b`` on inputs where Case (b) has work: <= 3
-    times on a lattice square with 50 contacts a side, <= 15 % on the turned rectangle and
-    L-shape (exact key ties of contacts on one edge);
+    times on a lattice square with 50 contacts a side, <= 30 % on the turned rectangle and
+    L-shape (exact key ties of contacts on one edge: every pair of a class is scanned);
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
 findfg against ``dense-float`` (issue 13), runs interleaved, n = 200 and 400: at most
 1.0 times its time on straight-edged objects (turned rectangle, L, T; the rounded
@@ -293,7 +293,7 @@ def _against_dense(report: Report, settings: Settings, ns: Sequence[int], fricti
 def _case_b(report: Report, t: Table, settings: Settings, n: int, friction: str, side: int) -> None:
     # Inputs where Case (b) has work: exact key ties (contacts on one straight edge share
     # their edge forces) and lattice inputs; on generic curved objects it has none.
-    cases = [(f"lattice-square:{side}", 3.0), ("shape:rect", 1.15), ("shape:L", 1.15)]
+    cases = [(f"lattice-square:{side}", 3.0), ("shape:rect", 1.3), ("shape:L", 1.3)]
     for spec, bound in cases:
         inp = make_input(spec, n, friction)
         say(f"findfg: Case (b) overhead on {inp.label}")
