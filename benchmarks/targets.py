@@ -1,6 +1,6 @@
-"""``fcgrasp bench findfg`` and ``fcgrasp bench rank``: the issues' speed and memory targets.
+"""``fcgrasp bench findfg`` and ``fcgrasp bench rank``: speed and memory targets.
 
-findfg (issue 3), default object, friction "1120/6351":
+findfg, default object, friction "1120/6351":
   - n = 200: fans to sorted unique triples, median <= 0.1 s;
   - brute force with the fastest registered tester, same run: >= 10 times slower;
   - ``dense-float`` (plain dense float baseline), same run: not faster than findfg;
@@ -9,12 +9,13 @@ findfg (issue 3), default object, friction "1120/6351":
     times on a lattice square with 50 contacts a side, <= 30 % on the turned rectangle and
     L-shape (exact key ties of contacts on one edge: every pair of a class is scanned);
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
-findfg against ``dense-float`` (issue 13), runs interleaved, n = 200 and 400: at most
+findfg against ``dense-float``, runs interleaved, n = 200 and 400: at most
 1.0 times its time on straight-edged objects (turned rectangle, L, T; the rounded
 rectangle; regular hexagon and octagon; the SVG and mesh-section outlines), at most 0.6
 times on the curved gallery objects (a)-(d); each row with findfg's exact checks and
 exact-stage time.
-rank (issue 7): ``epsilon`` over 500,000 force-closure grasps in <= 1 s.
+rank: ``epsilon`` over 500,000 force-closure grasps in <= 0.25 s (the grasps keep findfg's
+proven mark; the time without it is reported too).
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ def run_findfg(
     plugins: Sequence[str] = (),
     straight_ns: Sequence[int] = (200, 400),
 ) -> None:
-    """The issue 3 and 13 targets; ``plugins`` are modules the n-large child must load."""
+    """The findfg targets; ``plugins`` are modules the n-large child process must load."""
     t = Table(
         "findfg", "Measurements (times from Fans)", ["measurement", "input", "n", "time", "K"]
     )
@@ -226,7 +227,7 @@ def _large(
     )
 
 
-# findfg against the plain dense float reference (issue 13): at most this ratio of its time.
+# findfg against the plain dense float reference: at most this ratio of its time.
 STRAIGHT = ("shape:rect", "shape:L", "shape:T", "gallery:e", "shape:hexagon", "shape:octagon")
 OUTLINES = ("gallery:h", "gallery:i")  # SVG and mesh-section outlines
 CURVED = ("gallery:a", "gallery:b", "gallery:c", "gallery:d")
@@ -366,7 +367,7 @@ def run_rank(
     for m in names:
         if not is_registered("metrics", m):
             t.rows.append([m, NOT_REGISTERED, "-"])
-            report.target("epsilon over 500,000 grasps", NOT_REGISTERED, "<= 1 s median", None)
+            report.target("epsilon over 500,000 grasps", NOT_REGISTERED, "<= 0.25 s median", None)
             continue
         say(f"rank: metric {m}")
         timing, _ = time_call(lambda m=m: rank_grasps(inp.fans, grasps, m), settings)
@@ -381,7 +382,15 @@ def run_rank(
             report.target(
                 "epsilon over 500,000 grasps",
                 measured,
-                "<= 1 s median",
-                (timing.median <= 1.0) if full else None,
+                "<= 0.25 s median",
+                (timing.median <= 0.25) if full else None,
             )
+            # the same grasps without the proven mark: the exact oracle re-decides closure
+            say("rank: metric epsilon on grasps not marked proven")
+            bare = grasps.replace(proven=False)
+            timing, _ = time_call(lambda b=bare: rank_grasps(inp.fans, b, "epsilon"), settings)
+            t.rows.append(
+                ["epsilon (not proven)", timing.cell(), fmt_seconds(timing.median / len(grasps))]
+            )
+            t.records.append({"metric": "epsilon-unproven", "grasps": len(grasps), **timing.row()})
     report.add(t)
