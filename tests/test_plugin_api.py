@@ -28,6 +28,7 @@ PLUGIN_API = {
     "fcgrasp.events",
     "fcgrasp.friction",
     "fcgrasp.hookspecs",
+    "fcgrasp.options",
     "fcgrasp.pipeline",
     "fcgrasp.plugins",
     "fcgrasp.polygon",

@@ -79,7 +79,7 @@ def test_broken_and_clashing_plugins_leave_the_rest_working(site, tmp_path, caps
 
     assert main(["validate", str(cfg)]) == 0
     io = capsys.readouterr()
-    assert io.out == f"{cfg}: ok\n"
+    assert io.out.startswith(f"{cfg}: ok (object ")
     warnings = io.err.splitlines()
     assert all(w.startswith("fcgrasp: warning: plugin") or "epsilon" in w for w in warnings)
     assert any("broken-dist 0.1" in w for w in warnings)
