@@ -166,7 +166,7 @@ def make_input(
                 f"bench input {spec!r}: unknown shape, expected one of {sorted(SHAPES)}"
             )
         obj = SHAPES[arg]
-        cfg = {"object": obj, "contacts": {"sampler": "uniform"}}
+        cfg = {"object": obj, "contacts": {"sampler": "uniform", "count": n, "seed": 0}}
         fans, ft = _fans(_contacts_from_config(cfg, n), friction, None, settings)
         label = obj.get("label") or f"regular {obj['sides']}-gon"
         return BenchInput(arg, f"object {label} (uniform contacts)", fans, ft)
