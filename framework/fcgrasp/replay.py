@@ -337,12 +337,13 @@ def _log_stage_timings(rec: Any, timings: dict[str, float]) -> None:
     if not names:
         return
     ms = np.array([timings[s] * 1e3 for s in names])
-    width = 4.0 * ms / (ms.max() if ms.max() > 0 else 1.0)  # bars up to 4 rows long
+    width = 6.0 * ms / (ms.max() if ms.max() > 0 else 1.0)  # the slowest stage: 6 units
+    rows = -2.0 * np.arange(len(ms), dtype=float)  # rows 2 apart, so labels stand clear
     rec.log(
         "/plots/stage_timings",
         rr.Boxes2D(
-            mins=np.stack([np.zeros(len(ms)), -np.arange(len(ms), dtype=float) - 0.4], 1),
-            sizes=np.stack([np.maximum(width, 0.02), np.full(len(ms), 0.8)], 1),
+            mins=np.stack([np.zeros(len(ms)), rows - 0.6], 1),
+            sizes=np.stack([np.maximum(width, 0.05), np.full(len(ms), 1.2)], 1),
             labels=[f"{s}: {t:.2f} ms" for s, t in zip(names, ms, strict=True)],
             colors=_BLUE,
             show_labels=True,
@@ -473,6 +474,21 @@ def _cone_strips(points: np.ndarray, dirs: np.ndarray, length: float) -> np.ndar
     return np.stack([points + length * dirs[:, 0], points, points + length * dirs[:, 1]], axis=1)
 
 
+def _check_display() -> None:
+    """Refuse ``--spawn`` where a native viewer cannot open a window (Linux without X11 or
+    Wayland), before a viewer is started: it would fail with its own log and the SDK would
+    wait for it to connect."""
+    if not sys.platform.startswith("linux"):
+        return
+    if any(os.environ.get(v) for v in ("DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET")):
+        return
+    raise FcgraspError(
+        "replay --spawn: no display (DISPLAY and WAYLAND_DISPLAY are unset), so the rerun "
+        "viewer cannot open a window; use --save OUT.rrd (then `rerun OUT.rrd` where there is "
+        "a display) or --serve-web"
+    )
+
+
 def replay(
     path: str | Path,
     *,
@@ -507,6 +523,7 @@ def replay(
     rec.set_log_tick_enabled(False)
     bp = blueprint(with_log=bool(log.messages))
     if spawn:
+        _check_display()
         # the viewer ships in rerun-sdk beside this Python, which need not be on PATH
         beside = Path(sys.executable).with_name("rerun")
         try:
@@ -515,10 +532,10 @@ def replay(
                 default_blueprint=bp,
                 executable_path=str(beside) if beside.exists() else None,
             )
+            counts = log_to_rerun(rec, log, rows)
+            rec.flush()
         except RuntimeError as exc:
-            raise FcgraspError(f"replay --spawn: cannot start the rerun viewer: {exc}") from None
-        counts = log_to_rerun(rec, log, rows)
-        rec.flush()
+            raise FcgraspError(f"replay --spawn: cannot reach the rerun viewer: {exc}") from None
         return counts
     if serve_web:
         url = rec.serve_grpc(default_blueprint=bp)
