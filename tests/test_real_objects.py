@@ -2,7 +2,8 @@
 near-duplicate vertices, mesh silhouettes (fcgrasp_builtin.shapes.regions and meshes).
 
 The real meshes are two of pybullet_data's random_urdfs objects, packaged with the gallery
-(licence: tests/data/LICENSE-pybullet_data.txt).
+(blob807.obj as shipped; blob099-top.obj keeps only the upward faces of 099.obj, an open
+mesh); licence: tests/data/LICENSE-pybullet_data.txt.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import trimesh
 from fcgrasp import ConfigError, InputError, load_config, run_pipeline
 from fcgrasp.config import packaged_config_path
 from fcgrasp.plugins import lookup
+from fcgrasp.polygon import PolygonShape
 from fcgrasp_builtin.samplers import uniform
 from fcgrasp_builtin.shapes import regions
 from shape_checks import assert_inward
@@ -146,7 +148,7 @@ def test_fill_rules_and_tolerances_on_segments() -> None:
     # a loop of area below AREA_TOL * size**2 is dropped
     speck = square * 1e-5 + 3
     tiny = regions.fill(regions.segments_of_loops([square, speck]), "nonzero", "t")
-    assert len(tiny.bodies) == 1 and tiny.repairs["tiny loops dropped"] == 1
+    assert len(tiny.bodies) == 1 and tiny.repairs["tiny or sliver loops dropped"] == 1
     with pytest.raises(InputError, match="no closed area"):
         regions.fill(regions.segments_of_loops([square[::-1], square]), "nonzero", "t")
     # an open chain with a gap wider than GAP_TOL is an error naming the loose ends
@@ -193,9 +195,16 @@ def test_silhouette_equals_the_union_of_projected_triangles() -> None:
     assert polygon_area(shape.loops()) == pytest.approx(union.area, rel=1e-9)
 
 
-@pytest.mark.parametrize("kind", ["mesh-section", "mesh-silhouette"])
-@pytest.mark.parametrize("mesh", ["blob807.obj", "blob099.obj"])
+@pytest.mark.parametrize(
+    "kind,mesh",
+    [
+        ("mesh-section", "blob807.obj"),
+        ("mesh-silhouette", "blob807.obj"),
+        ("mesh-silhouette", "blob099-top.obj"),
+    ],
+)
 def test_real_meshes_run_end_to_end(kind: str, mesh: str) -> None:
+    """The compound mesh and the open one (upward faces only) through findfg, n = 60."""
     cfg = load_config(packaged_config_path("gallery/i.yaml"))
     cfg["object"] = {"type": kind, "file": str(packaged_config_path(f"gallery/{mesh}"))}
     cfg["contacts"]["count"] = 60
@@ -203,3 +212,93 @@ def test_real_meshes_run_end_to_end(kind: str, mesh: str) -> None:
     result = run_pipeline(cfg)
     assert len(result.contacts) == 60 and len(result.grasps) > 0
     assert any("bod" in n for n in result.object_notes)
+
+
+@pytest.mark.parametrize("kind", ["short", "long"])
+def test_candidate_pairs_match_brute_force(kind: str) -> None:
+    # short boxes take the sweep; long diagonal ones (overlapping along both axes) the tree
+    from fcgrasp.polygon import _candidate_pairs
+
+    rng = np.random.default_rng(5)
+    m = 400 if kind == "short" else 1500
+    a = rng.uniform(0, 100, (m, 2))
+    b = a + rng.uniform(0, 3 if kind == "short" else 80, (m, 2))
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    lo[:7, 1] = hi[:7, 1]  # degenerate (horizontal) boxes too
+    i, j = _candidate_pairs(lo, hi)
+    got = {(min(p, q), max(p, q)) for p, q in zip(i.tolist(), j.tolist(), strict=True)}
+    ii, jj = np.triu_indices(m, 1)
+    want = np.all((lo[ii] <= hi[jj]) & (lo[jj] <= hi[ii]), axis=1)
+    assert got == set(zip(ii[want].tolist(), jj[want].tolist(), strict=True))
+
+
+def test_a_long_meander_validates() -> None:
+    # 1,500 long parallel stripes joined at alternate ends: every edge overlaps every other
+    # along x, so an x sweep alone would visit ~10**7 pairs
+    pts = []
+    for k in range(1500):
+        a, b = (0.0, 2.0 * k), (100.0, 2.0 * k)
+        pts += [a, b] if k % 2 == 0 else [b, a]
+    outline = shapely.LineString(pts).buffer(0.4, cap_style="flat", join_style="mitre")
+    shape = PolygonShape([np.asarray(outline.exterior.coords)])
+    assert len(shape.vertex_loops()[0]) == 6000
+
+
+def test_open_mesh_has_a_silhouette_but_no_section() -> None:
+    f = str(packaged_config_path("gallery/blob099-top.obj"))
+    full = "/".join(f.split("/")[:-1]) + "/blob807.obj"
+    assert make("mesh-silhouette", file=full).parts == (1,)
+    top = make("mesh-silhouette", file=f)
+    assert polygon_area(top.loops()) > 0
+    with pytest.raises(InputError, match=r"\(section\): open boundary: \d+ loose end"):
+        make("mesh-section", file=f)
+
+
+DATA = Path(__file__).parent / "data"
+
+
+def test_real_icons_fill_by_their_rules() -> None:
+    # bootstrap-icons bag-check-fill: even-odd, the handle and the check mark are holes
+    bag = make("vector", file=str(DATA / "bootstrap-bag-check-fill.svg"))
+    assert bag.parts == (3,)
+    assert 0.5 * 14 * 14 < polygon_area(bag.loops()) < 14 * 16  # within its 14 x 16 box
+    # simple-icons github: one non-zero subpath, a disc the cat cuts into from below
+    cat = make("vector", file=str(DATA / "simple-icons-github.svg"))
+    assert cat.parts == (1,)
+    area = polygon_area(cat.loops())
+    disc = math.pi * 12**2
+    assert 0.4 * disc < area < 0.8 * disc
+    assert_inward(uniform(cat, 60))
+
+
+def test_real_icon_whose_holes_touch_its_outline() -> None:
+    # simple-icons bmw: after the union, holes touch the outer boundary and each other at
+    # vertices; each touch is opened by moving the hole's copy of the vertex into the hole
+    bmw = make("vector", file=str(DATA / "simple-icons-bmw.svg"))
+    assert any("touching vert" in n for n in bmw.notes)
+    assert len(bmw.parts) == 1 and bmw.parts[0] > 1
+    assert_inward(uniform(bmw, 60))
+    outline = shapely.Polygon(bmw.loops()[0], bmw.loops()[1:])
+    assert outline.is_valid and outline.area == pytest.approx(polygon_area(bmw.loops()))
+
+
+def _dxf_lines(lines: list[tuple[float, float, float, float]]) -> str:
+    body = "".join(
+        f"0\nLINE\n8\n0\n10\n{x0}\n20\n{y0}\n30\n0.0\n11\n{x1}\n21\n{y1}\n31\n0.0\n"
+        for x0, y0, x1, y1 in lines
+    )
+    return f"0\nSECTION\n2\nENTITIES\n{body}0\nENDSEC\n0\nEOF\n"
+
+
+def test_dxf_open_chains_are_joined(tmp_path: Path) -> None:
+    # a 10 x 4 plate of four LINE entities drawn in any direction, corners 5e-3 apart
+    # (5e-4 of the size: within the gap tolerance)
+    e = 5e-3
+    f = tmp_path / "plate.dxf"
+    f.write_text(_dxf_lines([(0, 0, 10, 0), (10, 4, 10, e), (10 - e, 4, 0, 4), (0, e, 0, 4 - e)]))
+    shape = make("vector", file=str(f))
+    assert polygon_area(shape.loops()) == pytest.approx(40, rel=1e-3)
+    assert any("gaps closed" in n for n in shape.notes)
+    f.write_text(_dxf_lines([(0, 0, 10, 0), (10, 0, 10, 4), (10, 4, 0, 4)]))
+    with pytest.raises(InputError, match="open boundary: 2 loose end"):
+        make("vector", file=str(f))
