@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import __version__
+from ._startup import restore_interrupt
 from .budget import check_memory, format_bytes
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
@@ -282,9 +283,28 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    code = _main(argv)
+    restore_interrupt()  # from here on Ctrl-C is a KeyboardInterrupt that _main handles
+    try:
+        code = _main(argv)
+    except KeyboardInterrupt:  # while plugins load, before a command runs
+        print("fcgrasp: interrupted", file=sys.stderr)
+        return 130
     _warn_problems()
     return code
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is Ctrl-C: a KeyboardInterrupt, or the SystemError a compiled (numba)
+    function raises when the interrupt arrived while it ran ("returned a result with an
+    exception set", the KeyboardInterrupt as its cause)."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return False
 
 
 def _warn_problems() -> None:
@@ -309,6 +329,10 @@ def _main(argv: Sequence[str] | None) -> int:
     try:
         return handler(args)
     except RunFailed as exc:
+        if _interrupted(exc.cause):  # Ctrl-C inside a compiled kernel: numba's SystemError
+            note = _log_note(exc.log_path, "failed", exc.stage)
+            print(f"fcgrasp: interrupted at stage {exc.stage} ({note})", file=sys.stderr)
+            return 130
         if args.debug:
             raise
         note = _log_note(exc.log_path, "failed", exc.stage)
@@ -329,7 +353,9 @@ def _main(argv: Sequence[str] | None) -> int:
         msg = str(exc).replace("\n", " ") or type(exc).__name__
         print(f"fcgrasp: error: {msg}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not _interrupted(exc) or (args.debug and not isinstance(exc, KeyboardInterrupt)):
+            raise
         print("fcgrasp: interrupted", file=sys.stderr)
         return 130
 

@@ -208,6 +208,11 @@ def run_pipeline(
     Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
     or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
     """
+    if config is not None and not isinstance(config, Mapping):
+        raise TypeError(
+            f"run_pipeline: config must be a mapping (load a file with fcgrasp.load_config), "
+            f"got {type(config).__name__}"
+        )
     cfg = resolve_config(dict(config or {}), source=source)
     check_config(cfg, source)
     log = cfg["log"]
