@@ -25,7 +25,6 @@ from .shape import Shape
 
 __all__ = [
     "PolygonShape",
-    "split_bodies",
     "orient_points",
     "nest_loops",
     "segments_intersect",
@@ -64,22 +63,38 @@ def segments_intersect(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarra
     )
 
 
-def _candidate_pairs(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs (i, j), i != j unordered, of boxes [lo, hi] (E, 2) that overlap.
-
-    Sweep in x: boxes sorted by their left side; box i meets the boxes whose left side lies
-    in [lo_i.x, hi_i.x] (found with searchsorted), then the y intervals are compared.
-    """
-    order = np.argsort(lo[:, 0], kind="stable")
-    xs = lo[order, 0]
+def _sweep_counts(lo: np.ndarray, hi: np.ndarray, axis: int) -> tuple[np.ndarray, ...]:
+    order = np.argsort(lo[:, axis], kind="stable")
+    xs = lo[order, axis]
     start = np.arange(len(order)) + 1
-    stop = np.searchsorted(xs, hi[order, 0], side="right")
-    counts = np.maximum(stop - start, 0)
-    i = np.repeat(np.arange(len(order)), counts)
-    offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-    j = start[i] + offs
-    i, j = order[i], order[j]
-    keep = (lo[i, 1] <= hi[j, 1]) & (lo[j, 1] <= hi[i, 1])
+    stop = np.searchsorted(xs, hi[order, axis], side="right")
+    return order, start, np.maximum(stop - start, 0)
+
+
+def _candidate_pairs(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i, j), i != j unordered, of boxes [lo, hi] (E, 2) that overlap (closed).
+
+    Sweep along the axis where fewer boxes overlap: boxes sorted by their low side; box i
+    meets the boxes whose low side lies in its interval (found with searchsorted), then the
+    other axis is compared. The sweep visits every pair that overlaps along its axis, which
+    is quadratic on a meander of long parallel edges; when that count exceeds a few per
+    box, an STR-tree (shapely/GEOS) of the boxes finds the overlapping pairs instead, at a
+    cost that follows their number.
+    """
+    sweeps = [_sweep_counts(lo, hi, axis) for axis in (0, 1)]
+    axis = int(sweeps[1][2].sum() < sweeps[0][2].sum())
+    order, start, counts = sweeps[axis]
+    if counts.sum() > 16 * len(lo) + 4096:
+        import shapely
+
+        boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+        i, j = shapely.STRtree(boxes).query(boxes)  # envelopes: degenerate boxes are fine
+        i, j = i[i < j], j[i < j]
+    else:
+        i = np.repeat(np.arange(len(order)), counts)
+        offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        i, j = order[i], order[start[i] + offs]
+    keep = np.all((lo[i] <= hi[j]) & (lo[j] <= hi[i]), axis=1)  # the exact closed test
     return i[keep], j[keep]
 
 
@@ -164,42 +179,6 @@ def _clean_loop(raw: Any, where: str) -> np.ndarray:
         if len(v) < 3:
             raise InputError(f"{where}: all vertices are collinear (the polygon has no area)")
     return v
-
-
-def _area(loop: np.ndarray) -> float:
-    x, y = loop[:, 0], loop[:, 1]
-    return abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))) / 2
-
-
-def split_bodies(loops: Sequence[Any], source: str) -> list[list[np.ndarray]]:
-    """Group closed loops (from a vector file or a mesh section) into bodies.
-
-    Loops at even nesting depth are outer boundaries, each owning the loops of the next
-    depth directly inside it as holes. Returns the bodies, each ``[outer, *holes]``, the
-    largest area first (holes by their lowest vertex). Raises InputError if loops cross or
-    touch, or are degenerate.
-    """
-    cleaned = [_clean_loop(raw, f"{source}: loop {k}") for k, raw in enumerate(loops)]
-    if not cleaned:
-        raise InputError(f"{source}: no closed outline")
-    # Canonical form, independent of the reader's traversal order: each loop starts at its
-    # lowest (then leftmost) vertex, and loops are ordered by that vertex.
-    cleaned = [np.roll(v, -int(np.lexsort((v[:, 0], v[:, 1]))[0]), axis=0) for v in cleaned]
-    cleaned.sort(key=lambda v: (v[0, 1], v[0, 0]))
-    PolygonShape._check_simple(cleaned, source)
-    depth = nest_loops(cleaned)
-    bodies: dict[int, list[np.ndarray]] = {
-        k: [loop] for k, loop in enumerate(cleaned) if depth[k] % 2 == 0
-    }
-    for k, loop in enumerate(cleaned):
-        if depth[k] % 2 == 1:  # a hole of the containing outer loop one level up
-            parent = next(
-                ell
-                for ell in bodies
-                if depth[ell] == depth[k] - 1 and _point_in_loop(loop[0], cleaned[ell])
-            )
-            bodies[parent].append(loop)
-    return sorted(bodies.values(), key=lambda b: -(_area(b[0]) - sum(_area(h) for h in b[1:])))
 
 
 class PolygonShape(Shape):

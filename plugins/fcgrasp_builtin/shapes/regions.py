@@ -18,11 +18,20 @@ all its segments):
   chain in a DXF), a loose end is joined by a straight edge to the nearest loose start no
   farther than ``GAP_TOL * L``; loose ends farther apart are an error.
 - ``AREA_TOL`` (1e-7): bodies and holes of area below ``AREA_TOL * L**2`` are dropped.
+- ``SLIVER_TOL`` (1e-4): so are slivers, bodies and holes thinner than ``SLIVER_TOL * L``
+  (mean width 2 area / perimeter): the thin voids left between parts whose faces nearly
+  coincide, or a thin flake of material.
+- ``TOUCH_TOL`` (1e-6): where a hole touches the outer boundary or another hole at a
+  vertex (GEOS allows it, PolygonShape does not: the boundary would pass the point twice),
+  the hole's copy of that vertex moves into the hole along its angle's bisector by
+  ``TOUCH_TOL * L`` (at most a quarter of its edges' length); where two bodies touch at a
+  vertex, the smaller body's copy moves into that body. No other vertex moves.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,6 +42,8 @@ from fcgrasp.polygon import PolygonShape, orient_points
 VERTEX_TOL = 1e-7
 GAP_TOL = 1e-3
 AREA_TOL = 1e-7
+SLIVER_TOL = 1e-4
+TOUCH_TOL = 1e-6
 FILL_RULES = ("nonzero", "evenodd", "positive")
 
 
@@ -45,6 +56,17 @@ class Region:
     size: float
     repairs: dict[str, int] = field(default_factory=dict)
     max_gap: float = 0.0
+
+
+@contextmanager
+def geometry_errors(source: str) -> Iterator[None]:
+    """Turn a GEOS failure on a degenerate input into the one-line InputError of ``source``."""
+    import shapely
+
+    try:
+        yield
+    except shapely.errors.ShapelyError as exc:
+        raise InputError(f"{source}: geometry error: {exc}".replace("\n", " ")) from None
 
 
 def size_of(seg: np.ndarray) -> float:
@@ -86,32 +108,42 @@ def merge_vertices(seg: np.ndarray, radius: float) -> tuple[np.ndarray, int, int
     return out[keep], merged, int(np.count_nonzero(~keep))
 
 
-def close_gaps(seg: np.ndarray, radius: float) -> tuple[np.ndarray, int, float, int]:
-    """Join each loose end of the directed segments (a vertex with more edges in than out)
-    to the nearest loose start within ``radius``, nearest pairs first. Returns
-    (segments, gaps closed, largest gap closed, loose ends left)."""
-    pts, idx = np.unique(seg.reshape(-1, 2), axis=0, return_inverse=True)
-    idx = idx.reshape(-1, 2)
-    balance = np.bincount(idx[:, 1], minlength=len(pts)) - np.bincount(
-        idx[:, 0], minlength=len(pts)
-    )
-    ends = np.repeat(np.nonzero(balance > 0)[0], balance[balance > 0])
-    starts = np.repeat(np.nonzero(balance < 0)[0], -balance[balance < 0])
-    if len(ends) == 0:
-        return seg, 0, 0.0, 0
+def close_gaps(
+    seg: np.ndarray, radius: float, directed: bool = True
+) -> tuple[np.ndarray, int, float, int]:
+    """Join each loose end of the segments to the nearest loose start within ``radius``,
+    nearest pairs first. Directed: an end has more edges in than out, a start more out than
+    in. Undirected: every vertex of odd degree is both. Returns (segments, gaps closed,
+    largest gap closed, loose ends left)."""
     from scipy.spatial import cKDTree
 
+    pts, idx = np.unique(seg.reshape(-1, 2), axis=0, return_inverse=True)
+    idx = idx.reshape(-1, 2)
+    n_in = np.bincount(idx[:, 1], minlength=len(pts))
+    n_out = np.bincount(idx[:, 0], minlength=len(pts))
+    if directed:
+        balance = n_in - n_out
+        ends = np.repeat(np.nonzero(balance > 0)[0], balance[balance > 0])
+        starts = np.repeat(np.nonzero(balance < 0)[0], -balance[balance < 0])
+    else:
+        ends = starts = np.nonzero((n_in + n_out) % 2 == 1)[0]
+    if len(ends) == 0:
+        return seg, 0, 0.0, 0
     near = cKDTree(pts[ends]).sparse_distance_matrix(
         cKDTree(pts[starts]), radius, output_type="ndarray"
     )
+    if not directed:  # each unordered pair once, never a vertex with itself
+        near = near[near["i"] < near["j"]]
     near = near[np.lexsort((near["j"], near["i"], near["v"]))]  # nearest pairs first
     used_e = np.zeros(len(ends), bool)
     used_s = np.zeros(len(starts), bool)
     joins, gap = [], 0.0
     for e, s, dist in zip(near["i"].tolist(), near["j"].tolist(), near["v"].tolist(), strict=True):
-        if used_e[e] or used_s[s]:
+        if used_e[e] or used_s[s] or (not directed and (used_e[s] or used_s[e])):
             continue
         used_e[e] = used_s[s] = True
+        if not directed:
+            used_e[s] = used_s[e] = True
         joins.append((e, s))
         gap = max(gap, dist)
     if joins:
@@ -131,16 +163,18 @@ def winding_numbers(points: np.ndarray, seg: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.int64)
     xmax = float(seg[:, :, 0].max()) + 1.0
     tree = shapely.STRtree(shapely.linestrings(seg))
-    rays = shapely.linestrings(
-        np.stack([points, np.stack([np.full(len(points), xmax), points[:, 1]], 1)], axis=1)
-    )
-    pi, sj = tree.query(rays)
-    a, b, p = seg[sj, 0], seg[sj, 1], points[pi]
-    crosses = (a[:, 1] > p[:, 1]) != (b[:, 1] > p[:, 1])
-    o = orient_points(a, b, p)
-    up = b[:, 1] > a[:, 1]
-    w = np.where(up, o > 0, 0).astype(np.int64) - np.where(~up, o < 0, 0)
-    return np.bincount(pi, weights=w * crosses, minlength=len(points)).astype(np.int64)
+    out = np.zeros(len(points), dtype=np.int64)
+    for lo in range(0, len(points), 4096):  # rays in chunks: bounded memory
+        chunk = points[lo : lo + 4096]
+        ends = np.stack([np.full(len(chunk), xmax), chunk[:, 1]], axis=1)
+        pi, sj = tree.query(shapely.linestrings(np.stack([chunk, ends], axis=1)))
+        a, b, p = seg[sj, 0], seg[sj, 1], chunk[pi]
+        crosses = (a[:, 1] > p[:, 1]) != (b[:, 1] > p[:, 1])
+        o = orient_points(a, b, p)
+        up = b[:, 1] > a[:, 1]
+        w = np.where(up, o > 0, 0).astype(np.int64) - np.where(~up, o < 0, 0)
+        out[lo : lo + 4096] = np.bincount(pi, weights=w * crosses, minlength=len(chunk))
+    return out
 
 
 def _polygons(geom: Any) -> list[Any]:
@@ -156,16 +190,19 @@ def _polygons(geom: Any) -> list[Any]:
     return out
 
 
-def fill(
+def fill_geometry(
     seg: Any,
     rule: str,
     source: str,
     *,
-    gaps: bool = True,
+    gaps: str | None = "directed",
     size: float | None = None,
-) -> Region:
-    """The region of directed segments (S, 2, 2) under ``rule`` (nonzero, evenodd, or
-    positive: winding > 0), repaired (module docstring), split into bodies."""
+) -> tuple[Any, dict[str, int], float]:
+    """The region (a shapely geometry, None if nothing is filled) of directed segments
+    (S, 2, 2) under ``rule`` (nonzero, evenodd, or positive: winding > 0), before the
+    output repairs. ``gaps``: how loose ends are joined: "directed" (an end to a start),
+    "undirected" (odd-degree vertices in pairs, for even-odd fills of undirected chains)
+    or None (not at all). Returns (geometry, repair counts, largest gap closed)."""
     import shapely
 
     if rule not in FILL_RULES:
@@ -173,19 +210,19 @@ def fill(
             f"{source}: fill rule must be one of {', '.join(FILL_RULES)}, got {rule!r}"
         )
     seg = np.asarray(seg, dtype=np.float64).reshape(-1, 2, 2)
-    seg = seg[np.any(seg[:, 0] != seg[:, 1], axis=1)]
-    if len(seg) == 0:
-        raise InputError(f"{source}: no closed area")
     if not np.isfinite(seg).all():
         raise InputError(f"{source}: the outline has non-finite coordinates")
+    seg = seg[np.any(seg[:, 0] != seg[:, 1], axis=1)]
+    repairs = {"vertices merged": 0, "short edges dropped": 0, "gaps closed": 0}
+    if len(seg) == 0:
+        return None, repairs, 0.0
     size = size_of(seg) if size is None else size
-    repairs: dict[str, int] = {}
     seg, merged, dropped = merge_vertices(seg, VERTEX_TOL * size)
     repairs["vertices merged"] = merged
     repairs["short edges dropped"] = dropped
     max_gap = 0.0
-    if gaps and len(seg):
-        seg, joined, max_gap, loose = close_gaps(seg, GAP_TOL * size)
+    if gaps is not None and len(seg):
+        seg, joined, max_gap, loose = close_gaps(seg, GAP_TOL * size, gaps == "directed")
         repairs["gaps closed"] = joined
         if loose:
             raise InputError(
@@ -193,25 +230,101 @@ def fill(
                 f"tolerance {GAP_TOL:g} x size ({GAP_TOL * size:.3g}) from any other"
             )
     if len(seg) == 0:
-        raise InputError(f"{source}: no closed area")
+        return None, repairs, max_gap
     noded = shapely.node(shapely.multilinestrings(shapely.linestrings(seg)))
     faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(noded)))
     faces = faces[shapely.area(faces) > 0]
     if len(faces) == 0:
-        raise InputError(f"{source}: no closed area")
+        return None, repairs, max_gap
     reps = shapely.get_coordinates(shapely.point_on_surface(faces))
     w = winding_numbers(reps, seg)
     keep = {"nonzero": w != 0, "evenodd": w % 2 == 1, "positive": w > 0}[rule]
     if not keep.any():
-        raise InputError(f"{source}: no closed area (nothing is filled by the {rule} rule)")
+        return None, repairs, max_gap
     try:
         region = shapely.coverage_union_all(faces[keep])
     except shapely.errors.GEOSException:
         region = shapely.union_all(faces[keep])
-    return _repair(region, size, repairs, max_gap, source)
+    return region, repairs, max_gap
 
 
-def _repair(region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str):
+def fill(
+    seg: Any, rule: str, source: str, *, gaps: str | None = "directed", size: float | None = None
+) -> Region:
+    """:func:`fill_geometry`, repaired and split into bodies (:func:`region_of`)."""
+    seg = np.asarray(seg, dtype=np.float64).reshape(-1, 2, 2)
+    if len(seg) == 0:
+        raise InputError(f"{source}: no closed area")
+    size = size_of(seg) if size is None else size
+    geom, repairs, gap = fill_geometry(seg, rule, source, gaps=gaps, size=size)
+    if geom is None:
+        raise InputError(f"{source}: no closed area (nothing is filled by the {rule} rule)")
+    return region_of(geom, size, repairs, gap, source)
+
+
+def _nudged(ring: np.ndarray, k: int, delta: float, inside: Any) -> np.ndarray | None:
+    """Vertex k of the ring moved by up to ``delta`` along the bisector of its angle, to
+    the side that lies in the shapely polygon ``inside``; None if neither side does."""
+    import shapely
+
+    p = ring[k]
+    a, b = ring[k - 1] - p, ring[(k + 1) % len(ring)] - p
+    la, lb = float(np.hypot(*a)), float(np.hypot(*b))
+    step = min(delta, 0.25 * la, 0.25 * lb)
+    d = a / la + b / lb
+    if not np.any(d):  # the boundary goes straight on: the edge's normal
+        d = np.array([-a[1], a[0]]) / la
+    d = d / np.hypot(*d)
+    for side in (1.0, -1.0):
+        q = p + side * step * d
+        if shapely.contains_xy(inside, q[0], q[1]):
+            return q
+    return None
+
+
+def _open_touches(bodies: list[Any], delta: float) -> tuple[list[Any], int]:
+    """Bodies (shapely Polygons, largest first) with every vertex their rings share opened
+    (module docstring, ``TOUCH_TOL``). Returns (bodies, vertices moved)."""
+    import shapely
+
+    rings = []  # (body, ring index in the body: 0 outer, then holes, coordinates)
+    for i, poly in enumerate(bodies):
+        rings.append((i, 0, np.asarray(poly.exterior.coords)[:-1]))
+        rings += [(i, h + 1, np.asarray(r.coords)[:-1]) for h, r in enumerate(poly.interiors)]
+    pts = np.concatenate([r for _, _, r in rings])
+    of = np.repeat(np.arange(len(rings)), [len(r) for _, _, r in rings])
+    at = np.concatenate([np.arange(len(r)) for _, _, r in rings])
+    _, inv, cnt = np.unique(pts, axis=0, return_inverse=True, return_counts=True)
+    inv = inv.reshape(-1)
+    shared = np.nonzero(cnt[inv] > 1)[0]
+    if len(shared) == 0:
+        return bodies, 0
+    coords = [r.copy() for _, _, r in rings]
+    moved = 0
+    for g in np.unique(inv[shared]):
+        occ = np.nonzero(inv == g)[0]
+        # keep the copy on the largest body's outer boundary; move the others
+        occ = sorted(occ.tolist(), key=lambda o: rings[of[o]][:2])
+        for o in occ[1:]:
+            r = int(of[o])
+            body, kind, _ = rings[r]
+            if r == of[occ[0]]:
+                continue  # a ring touching itself: left to validation
+            q = _nudged(coords[r], int(at[o]), delta, shapely.Polygon(coords[r]))
+            if q is not None:
+                coords[r][int(at[o])] = q
+                moved += 1
+    out = []
+    for i in range(len(bodies)):
+        mine = [c for (b, _, _), c in zip(rings, coords, strict=True) if b == i]
+        out.append(shapely.Polygon(mine[0], mine[1:]))
+    return out, moved
+
+
+def region_of(
+    region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str
+) -> Region:
+    """The output repairs (module docstring) of a filled geometry, split into bodies."""
     import shapely
 
     before = shapely.get_num_coordinates(region)
@@ -219,19 +332,26 @@ def _repair(region: Any, size: float, repairs: dict[str, int], max_gap: float, s
     repairs["vertices merged"] += int(before - shapely.get_num_coordinates(region))
     if not shapely.is_valid(region):
         region = shapely.make_valid(region)
-    tiny = AREA_TOL * size * size
+    tiny, thin = AREA_TOL * size * size, SLIVER_TOL * size
+
+    def negligible(ring: Any) -> bool:
+        poly = shapely.Polygon(ring)
+        return poly.area < tiny or 2 * poly.area < thin * poly.length
+
     bodies, small = [], 0
     for poly in _polygons(region):
-        if poly.area < tiny:
+        if negligible(poly.exterior):
             small += 1
             continue
-        holes = [r for r in poly.interiors if shapely.Polygon(r).area >= tiny]
+        holes = [r for r in poly.interiors if not negligible(r)]
         small += len(poly.interiors) - len(holes)
         bodies.append(shapely.Polygon(poly.exterior, holes))
-    repairs["tiny loops dropped"] = small
+    repairs["tiny or sliver loops dropped"] = small
     if not bodies:
         raise InputError(f"{source}: no closed area above the area tolerance")
     bodies.sort(key=lambda b: (-b.area, b.bounds[1], b.bounds[0]))
+    bodies, moved = _open_touches(bodies, TOUCH_TOL * size)
+    repairs["touching vertices opened"] = moved
     return Region(bodies, size, repairs, max_gap)
 
 
@@ -244,6 +364,15 @@ def parse_body(body: Any, source: str) -> str | int:
     if isinstance(body, bool) or not isinstance(body, int) or body < 0:
         raise InputError(f"{source}: body must be 'largest', 'all' or an index >= 0, got {body!r}")
     return body
+
+
+def _singular(what: str) -> str:
+    return (
+        what.replace("vertices", "vertex")
+        .replace("edges", "edge")
+        .replace("gaps", "gap")
+        .replace("loops", "loop")
+    )
 
 
 def _canonical(ring: Any) -> np.ndarray:
@@ -286,7 +415,7 @@ def choose_bodies(region: Region, body: Any, source: str, name: str) -> PolygonS
         why = "the largest" if taken == [0] else f"body {taken[0]}, by decreasing area"
         what = f"{k} bodies, took {why} ({share:.1%} of the area)"
     notes = [f"{source}: {what}"]
-    done = [f"{v} {key}" for key, v in region.repairs.items() if v]
+    done = [f"{v} {_singular(key) if v == 1 else key}" for key, v in region.repairs.items() if v]
     if done:
         gap = f" (largest gap {region.max_gap:.3g})" if region.repairs.get("gaps closed") else ""
         notes.append(f"{source}: repaired: {', '.join(done)}{gap}")
