@@ -126,6 +126,9 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     f.add_argument(
         "--low-ns", type=_ints, help="output-sensitivity n (100:1600:100; quick 100,200,400)"
     )
+    f.add_argument(
+        "--dense-ns", type=_ints, help="n of the findfg vs dense-float rows (200,400; quick -n)"
+    )
     r = suites.add_parser("rank", parents=[common], help="ranking target: epsilon speed")
     r.add_argument("--grasps", type=int, default=500_000, help="grasps to score (500000)")
     r.add_argument(
@@ -198,6 +201,7 @@ def _suite_runner(suite: str, args: argparse.Namespace) -> Callable[[Report, Set
             get("lattice_side", 51),
             get("low_ns", QUICK_LOW_NS if quick else FULL_LOW_NS),
             args.plugins,
+            get("dense_ns", (200, 400)),
         )
     if suite == "keep":
         from .keep import FULL_ALL_NS, FULL_TOP_NS, QUICK_ALL_NS, QUICK_TOP_NS, run_keep
