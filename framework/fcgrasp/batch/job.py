@@ -42,13 +42,19 @@ def setup() -> None:
     """Prepare a worker process once, before its first object: plugins loaded, registries
     built, the readers' libraries imported. Executors call it (as ``run_object.setup``)
     outside the time limit, so an object's time is its own."""
+    import threading
+
     import trimesh
     import trimesh.path  # noqa: F401  (SVG/DXF and mesh sections)
+    from tqdm import tqdm
 
     from ..plugins import REGISTRIES, get_plugin_manager, registry
     from ..progress import set_quiet
 
     set_quiet(True)  # the batch shows one bar over objects, not one per run
+    # tqdm's default lock is a multiprocessing RLock (a named semaphore); a worker killed on
+    # a timeout or Ctrl-C cannot unlink it, and the resource tracker then warns at exit
+    tqdm.set_lock(threading.RLock())
     get_plugin_manager()
     for kind in REGISTRIES:
         registry(kind)
