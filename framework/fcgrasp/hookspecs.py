@@ -27,9 +27,12 @@ from typing import TYPE_CHECKING, Any, Protocol
 import pluggy
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from .cli import Commands
     from .pipeline import Run
-    from .types import RunResult
+    from .shape import Shape
+    from .types import Contacts, Fans, Grasps, RunResult
 
 __all__ = ["Register", "hookimpl", "hookspec"]
 
@@ -181,7 +184,10 @@ def fcgrasp_run_started(run: Run) -> str | Sequence[str] | None:
 
 @hookspec
 def fcgrasp_stage_finished(
-    run: Run, stage: str, result: Any, seconds: float
+    run: Run,
+    stage: str,
+    result: Shape | Contacts | Fans | Grasps | np.ndarray,
+    seconds: float,
 ) -> str | Sequence[str] | None:
     """A stage finished.
 
