@@ -225,3 +225,69 @@ def test_nsc_refuses_zero_force_edges_it_used_to_answer_wrongly() -> None:
     assert fcgrasp.test_grasps(fans, [[0, 1, 2]], "exact").tolist() == [True]
     with pytest.raises(InputError, match="zero force"):
         fcgrasp.test_grasps(fans, [[0, 1, 2]], "nsc")
+
+
+def test_gjk_distance_equals_the_enumerated_distance() -> None:
+    """The shared GJK (gjk, zw) gives the hull distance that enumerating every simplex of
+    one to four points gives, for queries inside and outside, on random and integer sets."""
+    from fcgrasp_builtin.baselines import _gjk
+
+    rng = np.random.default_rng(5)
+    pts = np.concatenate([rng.normal(size=(2000, 6, 3)), rng.integers(-2, 3, (2000, 6, 3))])
+    query = np.concatenate([rng.normal(size=(2000, 3)), rng.integers(-1, 2, (2000, 3))])
+    got = _gjk.gjk_distance(pts, query, np.full(len(pts), 1e-10))
+    want = _gjk.nearest_by_enumeration(pts, query)
+    assert np.abs(got.dist - want.dist).max() < 1e-9
+    assert 0.1 < (want.dist < 1e-10).mean() < 0.9  # queries inside and outside
+
+
+@pytest.mark.parametrize("cap", [1, 3])
+def test_gjk_and_zw_answer_as_exact_when_gjk_hits_its_iteration_cap(
+    cap: int, monkeypatch, generic_cases
+) -> None:
+    """With the GJK iteration capped low, most rows stop unfinished; those are answered by
+    the enumeration fallback, never by the last iterate, and gjk and zw still equal exact
+    (or zw refuses) on generic, lattice and raw integer fans."""
+    from fcgrasp_builtin.baselines import _gjk
+
+    fallback = [0]
+    enumerate_rows = _gjk.nearest_by_enumeration
+
+    def counted(points: np.ndarray, query: np.ndarray) -> _gjk.GJKResult:
+        fallback[0] += len(points)
+        return enumerate_rows(points, query)
+
+    monkeypatch.setattr(_gjk, "MAX_ITER", cap)
+    monkeypatch.setattr(_gjk, "nearest_by_enumeration", counted)
+    rng = np.random.default_rng(3)
+    cases = [(f, t[:1500]) for f, t in (v[:2] for v in generic_cases.values())]
+    for fans in lattice_fans().values():
+        tri = np.concatenate(list(triples_in_chunks(len(fans))))
+        cases.append((fans, tri[rng.permutation(len(tri))[:1500]]))
+    six = np.concatenate(list(triples_in_chunks(6)))
+    cases += [(_random_integer_fans(rng, s % 2 == 1), six) for s in range(20)]
+    for tester in ("gjk", "zw"):
+        before = fallback[0]
+        for fans, tri in cases:
+            ex = fcgrasp.test_grasps(fans, tri, "exact")
+            try:
+                got = fcgrasp.test_grasps(fans, tri, tester)
+            except InputError as exc:
+                assert tester == "zw" and "converge" in str(exc), exc
+                continue
+            assert got.tolist() == ex.tolist(), (tester, cap, fans.wrenches.tolist()[:2])
+        assert fallback[0] - before > 5000  # the fallback answered many rows
+
+
+def test_gjk_finishes_generic_rows_without_the_fallback(monkeypatch, generic_cases) -> None:
+    """GJK's own stopping test (the support point already on the closest face) ends every
+    row of the generic samples within the cap: the fallback is for cycling, not routine."""
+    from fcgrasp_builtin.baselines import _gjk
+
+    def refuse(points: np.ndarray, query: np.ndarray) -> None:
+        raise AssertionError(f"{len(points)} rows hit the GJK iteration cap")
+
+    monkeypatch.setattr(_gjk, "nearest_by_enumeration", refuse)
+    for fans, tri, ex in generic_cases.values():
+        for tester in ("gjk", "zw"):
+            assert fcgrasp.test_grasps(fans, tri[:4000], tester).tolist() == ex[:4000].tolist()

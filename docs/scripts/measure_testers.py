@@ -5,6 +5,7 @@ and cost per query at n = 200. Ad hoc until ``fcgrasp bench`` exists.
     .venv/bin/python docs/scripts/measure_testers.py cost [--lp-sample 3000]
     .venv/bin/python docs/scripts/measure_testers.py batch
     .venv/bin/python docs/scripts/measure_testers.py paths
+    .venv/bin/python docs/scripts/measure_testers.py gjkcap
     .venv/bin/python docs/scripts/measure_testers.py bruteforce --tester nsc
 """
 
@@ -162,6 +163,43 @@ def paths() -> None:
         )
 
 
+def gjk_cap() -> None:
+    """How many GJK distance rows (of gjk and of zw) reach the iteration cap and go to the
+    enumeration fallback, at the shipped cap and at lower ones, and the answers' agreement."""
+    from fcgrasp_builtin.baselines import _gjk
+
+    shipped, enumerate_rows, count = _gjk.MAX_ITER, _gjk.nearest_by_enumeration, [0]
+
+    def counted(points: np.ndarray, query: np.ndarray) -> _gjk.GJKResult:
+        count[0] += len(points)
+        return enumerate_rows(points, query)
+
+    p, n = fcgrasp.testing.star_contacts(200, 0.3, 5, seed=3)
+    star = fcgrasp.build_fans(p, n, "1120/6351")
+    tri = all_triples(200)
+    tri = tri[np.random.default_rng(0).choice(len(tri), 40_000, replace=False)]
+    square = fcgrasp.build_fans(*lattice_square(12), "3/4")
+    _gjk.nearest_by_enumeration = counted
+    try:
+        for name, fans, t in (
+            ("star 200, 40000 sampled", star, tri),
+            ("square 12, 3/4", square, None),
+        ):
+            t = all_triples(len(fans)) if t is None else t
+            ex = fcgrasp.test_grasps(fans, t, "exact")
+            for cap in (shipped, 8, 4, 2):
+                _gjk.MAX_ITER = cap
+                row = []
+                for tester in ("gjk", "zw"):
+                    count[0] = 0
+                    got = fcgrasp.test_grasps(fans, t, tester)
+                    row.append(f"{tester}: {count[0]} rows to the fallback, "
+                               f"{int((got != ex).sum())} answers unlike exact")  # fmt: skip
+                print(f"{name}, cap {cap}: " + "; ".join(row))
+    finally:
+        _gjk.MAX_ITER, _gjk.nearest_by_enumeration = shipped, enumerate_rows
+
+
 def bruteforce(tester: str) -> None:
     """A full bruteforce at n = 200 (the cost table's input): grasps, seconds, peak memory."""
     import resource
@@ -175,14 +213,14 @@ def bruteforce(tester: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("what", choices=["lattice", "cost", "paths", "bruteforce", "batch"])
+    ap.add_argument("what", choices=["lattice", "cost", "paths", "gjkcap", "bruteforce", "batch"])
     ap.add_argument("--tester", default="exact")
     ap.add_argument("--lp-sample", type=int, default=3000)
     a = ap.parse_args()
     if a.what == "bruteforce":
         bruteforce(a.tester)
     else:
-        run = {"lattice": lattice, "paths": paths, "batch": batch_sizes}
+        run = {"lattice": lattice, "paths": paths, "gjkcap": gjk_cap, "batch": batch_sizes}
         run.get(a.what, lambda: cost(a.lp_sample))()
 
 
