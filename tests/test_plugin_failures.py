@@ -225,3 +225,83 @@ def test_config_folder_module_is_found_first_and_errors_name_the_file(site, tmp_
         f"fcgrasp: error: {typo}: plugins[0]: plugin 'typo_near': 'register_metric' is not an "
         "fcgrasp hook (did you mean 'register_metrics'?)"
     )
+
+
+def _run_and_read(cfg: Path, out: Path, capsys) -> tuple[int, list[str], object]:
+    from fcgrasp.runlog import read_run_log
+
+    code = main(["run", str(cfg), "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err.splitlines()
+    assert [p.name for p in out.parent.iterdir() if p.name.endswith(".part")] == []
+    return code, err, read_run_log(out)
+
+
+def test_raising_register_hook_keeps_the_runs_log(site, tmp_path, capsys):
+    """A run that needs a name of a plugin whose register hook raised fails with its log
+    completed (status failed, naming the plugin) and one line naming plugin and
+    distribution; a run that needs none of its names runs, the problem in its log."""
+    install(
+        site,
+        "raise-dist",
+        "raise_fcgrasp_mod",
+        """
+        import fcgrasp
+
+        @fcgrasp.hookimpl
+        def register_metrics(register):
+            raise RuntimeError("no metrics today")
+        """,
+    )
+    problem = "plugin 'raise_fcgrasp_mod' (raise-dist 0.1): register_metrics raised RuntimeError"
+    code, err, log = _run_and_read(
+        config(tmp_path, rank={"metric": "mine"}), tmp_path / "a.mcap", capsys
+    )
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith("fcgrasp: error: ") and problem in err[0]
+    assert "unknown metric 'mine'" in err[0] and "status failed" in err[0]
+    assert log.status == "failed" and log.failed_stage == "start" and problem in log.error
+
+    code, err, log = _run_and_read(config(tmp_path), tmp_path / "b.mcap", capsys)
+    assert code == 0 and err == [f"fcgrasp: warning: {problem}: no metrics today"]
+    assert log.status == "finished" and log.messages == [
+        ("warning", f"{problem}: no metrics today")
+    ]
+
+
+def test_raising_log_hook_is_contained(site, tmp_path, capsys):
+    """An ``fcgrasp_log`` implementation that raises does not fail the stage that logged:
+    the run finishes, the MCAP logger still records the message and the failure, and the
+    CLI prints one line naming plugin and distribution (exit 2)."""
+    install(
+        site,
+        "loud-dist",
+        "loud_fcgrasp_mod",
+        """
+        import fcgrasp
+        from fcgrasp import events
+
+        def chatty(fans, triples):
+            events.log("info", "scoring")
+            events.log("info", "scored")
+            return triples[:, 0] * 0.0
+
+        @fcgrasp.hookimpl
+        def register_metrics(register):
+            register("chatty", chatty)
+
+        @fcgrasp.hookimpl
+        def fcgrasp_log(run, level, message):
+            raise ValueError("cannot log " + message)
+        """,
+    )
+    code, err, log = _run_and_read(
+        config(tmp_path, rank={"metric": "chatty"}), tmp_path / "c.mcap", capsys
+    )
+    failure = (
+        "plugin 'loud_fcgrasp_mod' (loud-dist 0.1): fcgrasp_log raised ValueError: cannot log "
+        "scoring"
+    )
+    where = f"log {tmp_path / 'c.mcap'}: status finished, the failure recorded"
+    assert code == 2 and err == [f"fcgrasp: error: {failure} ({where})"]
+    assert log.status == "finished" and log.grasps is not None
+    assert log.messages == [("info", "scoring"), ("info", "scored")]  # the logger heard both

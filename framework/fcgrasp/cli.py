@@ -158,7 +158,7 @@ def _run(args: argparse.Namespace) -> int:
     print(summary(result))
     for line in result.failures:  # an observer failed after the result existed
         where = f"log {result.log_path}: status finished, the failure recorded"
-        print(f"fcgrasp: error: {line} ({where if result.log_path else 'no log'})", file=sys.stderr)
+        _error(f"{line} ({where if result.log_path else 'no log'})")
     return 2 if result.failures else 0
 
 
@@ -307,22 +307,34 @@ def _interrupted(exc: BaseException) -> bool:
     return False
 
 
+_SAID: list[str] = []  # the error lines printed by this command
+
+
+def _error(line: str) -> None:
+    """Print one ``fcgrasp: error:`` line (kept, so that no warning repeats it)."""
+    _SAID.append(line)
+    print(f"fcgrasp: error: {line}", file=sys.stderr)
+
+
 def _warn_problems() -> None:
-    """Every plugin problem met, one ``fcgrasp: warning:`` line each (``plugins`` lists them)."""
+    """Every plugin problem met, one ``fcgrasp: warning:`` line each (``plugins`` lists them),
+    except those an error line already gave."""
     if _LISTED:
         return
     for line in problems():
-        print(f"fcgrasp: warning: {line}", file=sys.stderr)
+        if not any(line in said for said in _SAID):
+            print(f"fcgrasp: warning: {line}", file=sys.stderr)
 
 
 def _main(argv: Sequence[str] | None) -> int:
     _LISTED.clear()
+    _SAID.clear()
     try:
         parser = build_parser()
     except FcgraspError as exc:  # the plugin manager itself could not be built
         if "--debug" in (sys.argv[1:] if argv is None else argv):
             raise
-        print(f"fcgrasp: error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return 2
     args = parser.parse_args(argv)
     handler = COMMANDS.get(args.command) or PLUGIN_COMMANDS[args.command].handler
@@ -337,11 +349,11 @@ def _main(argv: Sequence[str] | None) -> int:
             raise
         note = _log_note(exc.log_path, "failed", exc.stage)
         for line in exc.failures[1:] if isinstance(exc.cause, PluginError) else exc.failures:
-            print(f"fcgrasp: error: {line}", file=sys.stderr)  # e.g. the logger's own
+            _error(line)  # e.g. the logger's own
         if not isinstance(exc.cause, FcgraspError | OSError):  # a bug: its traceback
-            print(f"fcgrasp: error: the run failed at stage {exc.stage} ({note})", file=sys.stderr)
+            _error(f"the run failed at stage {exc.stage} ({note})")
             raise exc.cause from None
-        print(f"fcgrasp: error: {exc} ({note})", file=sys.stderr)
+        _error(f"{exc} ({note})")
         return 2
     except RunInterrupted as exc:
         note = _log_note(exc.log_path, "failed", exc.stage)
@@ -350,8 +362,7 @@ def _main(argv: Sequence[str] | None) -> int:
     except (FcgraspError, OSError) as exc:  # user errors and I/O; anything else is a bug
         if args.debug:
             raise
-        msg = str(exc).replace("\n", " ") or type(exc).__name__
-        print(f"fcgrasp: error: {msg}", file=sys.stderr)
+        _error(str(exc).replace("\n", " ") or type(exc).__name__)
         return 2
     except (KeyboardInterrupt, SystemError) as exc:
         if not _interrupted(exc) or (args.debug and not isinstance(exc, KeyboardInterrupt)):

@@ -225,7 +225,9 @@ def fcgrasp_log(run: Run, level: str, message: str) -> None:
     """A message of the run, sent by :func:`fcgrasp.events.log` while the run is going on.
 
     The pipeline sends every plugin problem known at the start of a run as a warning, so a
-    run's log says which plugins were broken; implementations may send their own.
+    run's log says which plugins were broken; implementations may send their own. An
+    implementation that raises does not fail the stage that logged: it is recorded in
+    ``run.failures`` and not called again in this run.
 
     :param run: the run's :class:`fcgrasp.Run`.
     :param level: ``"info"``, ``"warning"`` or ``"error"``.

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import os
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -21,17 +20,17 @@ from .errors import (
     RunInterrupted,
     run_failed,
 )
-from .events import running
+from .events import call_each, running, send
 from .options import PipelineConfig, validate_options
 from .plugins import (
+    REGISTRIES,
     Registered,
+    RegistrationFailed,
     bad_result,
-    describe,
-    distribution_of,
-    get_plugin_manager,
     load_plugin_modules,
     lookup,
     problems,
+    registry,
 )
 from .shape import Shape
 from .streaming import iter_grasps, rank_top
@@ -63,7 +62,9 @@ class Run:
     failures: list[str] = field(default_factory=list)
 
     def log(self, level: str, message: str) -> None:
-        get_plugin_manager().hook.fcgrasp_log(run=self, level=level, message=message)
+        """Send a message to the run's ``fcgrasp_log`` implementations (one that raises is
+        recorded in ``failures``, the others still get it)."""
+        send(self, level, message)
 
 
 # section -> (registry, the key naming the implementation, positional args the host passes)
@@ -135,8 +136,14 @@ def _named(source: str | None) -> Iterator[None]:
 
 
 def check_config(config: Mapping[str, Any], source: str | None = None) -> None:
-    """Load the config's plugins; check every named implementation and its options."""
+    """Load the config's plugins; check every named implementation and its options.
+
+    Every registry is built first, so that each broken plugin is known (a problem) before
+    a run starts, whether or not the config uses it.
+    """
     load_plugin_modules(config["plugins"])
+    for kind in REGISTRIES:
+        registry(kind)
     for section in _IMPLS:
         implementation(config, section, source)
     metrics(config, source)
@@ -165,33 +172,6 @@ def sample_contacts(
     return contacts
 
 
-def _files(value: Any) -> list[str]:
-    if value is None:
-        return []
-    if isinstance(value, str | os.PathLike):
-        return [str(value)]
-    return [str(v) for v in value]
-
-
-def _call_each(
-    run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
-) -> list[str]:
-    """Call every implementation of run-event hook ``name`` in pluggy's order, one at a time:
-    one that raises is recorded in ``run.failures`` (naming its plugin and distribution;
-    the exception in ``errors``) and the others are still called. Returns the files they
-    wrote."""
-    files: list[str] = []
-    for impl in reversed(getattr(get_plugin_manager().hook, name).get_hookimpls()):
-        try:
-            files += _files(impl.function(*[kwargs[a] for a in impl.argnames]))
-        except Exception as exc:
-            who = describe(impl.plugin_name, distribution_of(impl.plugin))
-            run.failures.append(f"{who}: {name} raised {type(exc).__name__}: {exc}")
-            if errors is not None:
-                errors.append(exc)
-    return files
-
-
 def run_pipeline(
     config: Mapping[str, Any] | None = None,
     *,
@@ -214,10 +194,15 @@ def run_pipeline(
             f"got {type(config).__name__}"
         )
     cfg = resolve_config(dict(config or {}), source=source)
-    check_config(cfg, source)
+    broken: RegistrationFailed | None = None
+    try:
+        check_config(cfg, source)
+    except RegistrationFailed as exc:  # a plugin's failure, not bad input: logged below
+        broken = exc
     log = cfg["log"]
     force = force or bool(log["force"])
-    check_memory(cfg, source, force=force)
+    if broken is None:
+        check_memory(cfg, source, force=force)
     run = Run(cfg, cfg["name"], out or log["output"], force)
     timings: dict[str, float] = {}
     files: list[str] = []
@@ -227,7 +212,7 @@ def run_pipeline(
         """Run-event hooks before the result exists: one that raised fails the run (with
         its own error if that is a user error, e.g. a log file that exists)."""
         errors: list[Exception] = []
-        files.extend(_call_each(run, name, errors, run=run, **kwargs))
+        files.extend(call_each(run, name, errors, run=run, **kwargs))
         if errors:
             if isinstance(errors[0], FcgraspError) and not isinstance(errors[0], PluginError):
                 run.failures.pop(-len(errors))
@@ -249,7 +234,9 @@ def run_pipeline(
     try:
         hooks_ok("fcgrasp_run_started")
         for line in problems():  # so that the run's log says which plugins were broken
-            _call_each(run, "fcgrasp_log", run=run, level="warning", message=line)
+            send(run, "warning", line)
+        if broken is not None:
+            raise broken
         shape = stage("object", lambda: build_shape(cfg, source))
         contacts = stage("contacts", lambda: sample_contacts(cfg, shape, source=source))
         freg, fopts = implementation(cfg, "fans", source)
@@ -278,13 +265,13 @@ def run_pipeline(
             cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
         )
     except BaseException as exc:
-        failed = _call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
+        failed = call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
         files += failed
         log_path = run.out if run.out and str(run.out) in failed else None
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(at[0], log_path, tuple(files)) from exc
         raise run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
-    files += _call_each(run, "fcgrasp_run_finished", run=run, result=result)
+    files += call_each(run, "fcgrasp_run_finished", run=run, result=result)
     return dataclasses.replace(
         result,
         log_path=run.out if run.out and str(run.out) in files else None,

@@ -314,18 +314,36 @@ def registry(kind: str) -> dict[str, Registered]:
     return found
 
 
+class RegistrationFailed(PluginError):
+    """A name a config uses is not registered while a plugin's registration hook for that
+    kind failed: the broken plugin may be why, so this is a plugin failure of the run (the
+    pipeline starts the run's log and fails it), not bad input."""
+
+
+def registration_problems(kind: str) -> list[str]:
+    """The problems of the plugins whose ``register_<kind>`` hook raised or called
+    ``register`` wrongly (each contributed nothing to the registry)."""
+    hook = REGISTRIES[kind]
+    return [msg for (_, where), msg in sorted(_problems.items()) if where == hook]
+
+
 def lookup(kind: str, name: str, field: str, source: str | None = None) -> Registered:
     """The implementation ``name`` of ``kind``, or a PluginError listing the available names
-    (prefixed with ``source``, the config file, when given)."""
+    (prefixed with ``source``, the config file, when given); a :class:`RegistrationFailed`
+    naming the broken plugins when a plugin's ``register_<kind>`` hook failed."""
     reg = registry(kind)
     if name not in reg:
         if name in _clashes.get(kind, {}):
             raise PluginError(f"{field}: {_clashes[kind][name]}")
         avail = ", ".join(sorted(reg)) or "none"
         where = f"{source}: " if source else ""
-        raise PluginError(
-            f"{where}{field}: unknown {kind[:-1].replace('_', ' ')} {name!r} (available: {avail})"
-        )
+        msg = f"{where}{field}: unknown {kind[:-1].replace('_', ' ')} {name!r} (available: {avail})"
+        broken = registration_problems(kind)
+        if broken:
+            raise RegistrationFailed(
+                f"{msg}; it may be one a broken plugin did not register: {'; '.join(broken)}"
+            )
+        raise PluginError(msg)
     return reg[name]
 
 
