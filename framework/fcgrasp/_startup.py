@@ -9,8 +9,8 @@ default handler before any command runs.
 
 from __future__ import annotations
 
-import os
-import signal
+import _signal  # builtin (the ``signal`` module would import ``enum`` first: a longer window)
+import os  # already imported by ``site``
 import sys
 
 __all__ = ["quiet_interrupt_while_importing", "restore_interrupt"]
@@ -26,15 +26,15 @@ def quiet_interrupt_while_importing() -> None:
     """Exit quietly on SIGINT, if this process is the ``fcgrasp`` command still importing."""
     argv0 = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
     if argv0 in ("fcgrasp", "fcgrasp.exe") and (
-        signal.getsignal(signal.SIGINT) is signal.default_int_handler
+        _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler
     ):
-        signal.signal(signal.SIGINT, _quiet_exit)
+        _signal.signal(_signal.SIGINT, _quiet_exit)
 
 
 def restore_interrupt() -> None:
     """Back to Python's KeyboardInterrupt (the commands handle it: logs are completed)."""
-    if signal.getsignal(signal.SIGINT) is _quiet_exit:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if _signal.getsignal(_signal.SIGINT) is _quiet_exit:
+        _signal.signal(_signal.SIGINT, _signal.default_int_handler)
 
 
 quiet_interrupt_while_importing()

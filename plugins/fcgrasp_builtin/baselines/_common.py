@@ -68,8 +68,10 @@ def conditioned(w: np.ndarray) -> np.ndarray:
     ``(f, tau) -> (f, tau - c x f)`` of determinant 1, the second a positive scaling of one
     axis: neither changes force closure, both keep a far frame origin from ruining floats.
     """
-    c = np.nanmean(contact_points(w), axis=1)  # (K, 2)
-    c = np.where(np.isfinite(c), c, 0.0)
+    pts = contact_points(w)  # (K, 3, 2), NaN where a contact's edges are dependent
+    known = np.isfinite(pts).all(axis=-1)
+    count = np.maximum(known.sum(axis=1), 1)[:, None]
+    c = np.where(known[..., None], pts, 0.0).sum(axis=1) / count  # (K, 2); 0 if none known
     out = w.copy()
     out[..., 2] -= c[:, None, 0] * w[..., 1] - c[:, None, 1] * w[..., 0]
     return torque_normalised(out)
