@@ -180,7 +180,7 @@ def test_validate_force_accepts_the_memory_estimate(tmp_path: Path) -> None:
 @pytest.mark.parametrize("command", ["validate", "run"])
 @pytest.mark.parametrize("case", list(MORE))
 def test_more_bad_input_in_process(tmp_path: Path, monkeypatch, capsys, command, case) -> None:
-    from fcgrasp.cli import main
+    from fcgrasp._cli import main
     from fcgrasp.plugins import reset
 
     reset()

@@ -21,8 +21,8 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import trimesh
+from fcgrasp._cli import main
 from fcgrasp.batch import COLUMNS, read_summary
-from fcgrasp.cli import main
 from fcgrasp.config import packaged_config_path
 
 TESTS = Path(__file__).parent
@@ -169,7 +169,7 @@ def test_resume_skips_ok_rows_and_force_reruns(dataset, local_run, tmp_path):
 
 
 def test_replay_opens_an_objects_log(local_run, tmp_path):
-    from fcgrasp.replay import replay
+    from fcgrasp import replay
 
     row = next(r for r in local_run["rows"].values() if r["status"] == "ok")
     counts = replay(row["log"], save=str(tmp_path / "obj.rrd"), ranked=5)
@@ -292,7 +292,7 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     objs = [str(p) for p in sorted(dataset["real"].glob("*.obj"))[:4]]
     objs += [_script(tmp_path, f"s{i}.job", "sleep 1") for i in range(4)]
     out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "fcgrasp.cli", "batch", str(cfg), "--objects", *objs]
+    cmd = [sys.executable, "-m", "fcgrasp", "batch", str(cfg), "--objects", *objs]
     cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5"]
     env = {**os.environ, "PYTHONPATH": str(TESTS / "plugins")}
     proc = subprocess.Popen(

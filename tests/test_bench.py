@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 import yaml
 from fcgrasp import enumerate_grasps, plugins, read_run
-from fcgrasp.cli import main
+from fcgrasp._cli import main
 from fcgrasp.triples import all_triples
 from fcgrasp_bench import inputs, preset
 from fcgrasp_bench.harness import (

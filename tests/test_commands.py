@@ -7,7 +7,7 @@ import types
 
 import pytest
 from fcgrasp import FcgraspError, hookimpl, plugins
-from fcgrasp.cli import main
+from fcgrasp._cli import main
 
 
 @pytest.fixture

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 from fcgrasp import ConfigError, PluginError
-from fcgrasp.cli import main
+from fcgrasp._cli import main
 from fcgrasp.config import load_config, packaged_config_path
 from fcgrasp.plugins import load_plugin_modules, registry, reset
 

@@ -6,9 +6,8 @@ from __future__ import annotations
 import types
 
 import pytest
-from fcgrasp import PluginError, events, hookimpl, plugins, run_pipeline
-from fcgrasp.cli import main
-from fcgrasp.runlog import read_run_log
+from fcgrasp import PluginError, events, hookimpl, plugins, read_run_log, run_pipeline
+from fcgrasp._cli import main
 
 SMALL = {"contacts": {"count": 12}, "closure": {"enumerator": "bruteforce"}}
 

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from fcgrasp.runlog import read_run_log
+from fcgrasp import read_run_log
 
 EXE = str(Path(sys.executable).parent / "fcgrasp")
 SMALL = "contacts: {count: 12}\nclosure: {enumerator: bruteforce}\nplugins: [boom]\n"

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from fcgrasp.runlog import read_run_log
+from fcgrasp import read_run_log
 
 FCGRASP = Path(sys.executable).with_name("fcgrasp")
 WATCH = """

@@ -15,7 +15,7 @@ import tomllib
 import trimesh
 import yaml
 from fcgrasp import ConfigError, InputError
-from fcgrasp.cli import main
+from fcgrasp._cli import main
 from fcgrasp.config import load_config, packaged_config_path
 from fcgrasp.pipeline import build_shape, sample_contacts
 from fcgrasp.plugins import lookup

@@ -1,9 +1,13 @@
 """Plugins import only the documented plugin API (docs/plugins.md): the benchmarks, the
-test plugins and the built-ins are held to it, so the list stays true."""
+test plugins and the built-ins are held to it, so the list stays true; every other host
+module is private (its name starts with an underscore)."""
 
 from __future__ import annotations
 
 import ast
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -41,8 +45,9 @@ PLUGIN_API = {
     "fcgrasp.triples",
     "fcgrasp.types",
 }
-# built-ins that are the other side of an internal module
-INTERNAL_USERS = {"plugins/fcgrasp_builtin/mcap_log.py": {"fcgrasp.runlog"}}
+# the one built-in allowed an internal module: the log's writing half (docs/plugins.md)
+INTERNAL_USERS = {"plugins/fcgrasp_builtin/mcap_log.py": {"fcgrasp._runlog"}}
+HOST = ROOT / "framework" / "fcgrasp"
 
 
 def fcgrasp_imports(path: Path) -> set[str]:
@@ -67,6 +72,43 @@ SOURCES = sorted(
 def test_plugins_import_only_the_plugin_api(path: Path) -> None:
     allowed = PLUGIN_API | INTERNAL_USERS.get(str(path.relative_to(ROOT)), set())
     assert fcgrasp_imports(path) <= allowed
+
+
+def host_modules() -> set[str]:
+    names = set()
+    for path in HOST.rglob("*.py"):
+        parts = ("fcgrasp", *path.relative_to(HOST).with_suffix("").parts)
+        names.add(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return names - {"fcgrasp.__main__"}
+
+
+def test_every_host_module_is_plugin_api_or_private() -> None:
+    public = {m for m in host_modules() if not any(p.startswith("_") for p in m.split("."))}
+    assert public == PLUGIN_API
+
+
+def test_the_documented_api_is_the_checked_one() -> None:
+    text = (ROOT / "docs" / "plugins.md").read_text()
+    section = text.split("## What a plugin may import")[1].split("\n## ")[0]
+    table = [line for line in section.splitlines() if line.startswith("| `fcgrasp")]
+    documented = {m for line in table for m in re.findall(r"`(fcgrasp[.\w]*)`", line.split("|")[1])}
+    assert documented | {"fcgrasp"} == PLUGIN_API
+
+
+def test_public_entry_points_of_private_modules() -> None:
+    import fcgrasp
+    from fcgrasp._cli import Commands
+    from fcgrasp._replay import replay
+    from fcgrasp._runlog import RunLog, read_run_log
+
+    assert fcgrasp.Commands is Commands and fcgrasp.replay is replay
+    assert fcgrasp.read_run_log is read_run_log and fcgrasp.RunLog is RunLog
+    assert set(fcgrasp.__all__) <= set(dir(fcgrasp)) | {"run_batch", "replay", "Commands"}
+    assert all(getattr(fcgrasp, name) is not None for name in fcgrasp.__all__)
+    script = Path(sys.executable).with_name("fcgrasp")  # the console script of pyproject
+    for cmd in ([sys.executable, "-m", "fcgrasp"], [str(script)]):
+        out = subprocess.run([*cmd, "--version"], capture_output=True, text=True, check=True)
+        assert out.stdout.strip() == f"fcgrasp {fcgrasp.__version__}"
 
 
 def test_triples_generate_key_and_deduplicate() -> None:

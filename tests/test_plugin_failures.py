@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 from fcgrasp import PluginError, plugins
-from fcgrasp.cli import main
+from fcgrasp._cli import main
 from fcgrasp.config import load_config
 
 SMALL = {"contacts": {"count": 12}, "closure": {"enumerator": "bruteforce"}}

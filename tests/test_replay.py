@@ -12,9 +12,9 @@ import fcgrasp
 import numpy as np
 import pytest
 from fcgrasp import rank_grasps
-from fcgrasp.cli import main
+from fcgrasp._cli import main
+from fcgrasp._replay import hull_triangles
 from fcgrasp.pipeline import STAGES
-from fcgrasp.replay import hull_triangles
 from rerun.chunk import RrdReader
 
 RERUN = Path(sys.executable).with_name("rerun")

@@ -7,13 +7,13 @@ import os
 from pathlib import Path
 
 import fcgrasp
+import fcgrasp._runlog as runlog
 import fcgrasp.api
 import fcgrasp.pipeline
-import fcgrasp.runlog as runlog
 import numpy as np
 import pytest
-from fcgrasp.cli import main
-from fcgrasp.runlog import RunLogWriter, jsonable, read_run, read_run_log
+from fcgrasp._cli import main
+from fcgrasp._runlog import RunLogWriter, jsonable, read_run, read_run_log
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
@@ -249,10 +249,10 @@ def test_log_format_doc_names_every_channel_schema_and_field() -> None:
     doc = (Path(__file__).parents[1] / "docs" / "log-format.md").read_text()
     for topic, (encoding, schema) in runlog.TOPICS.items():
         assert f"| `{topic}` | {encoding} | `{schema}` |" in doc
-    from fcgrasp.runlog.schema import proto_text
+    from fcgrasp._runlog.schema import proto_text
 
     block = doc.split("```proto\n", 1)[1].split("```", 1)[0]
-    assert block == proto_text()  # generated from the one table: python -m fcgrasp.runlog.schema
+    assert block == proto_text()  # generated from the one table: python -m fcgrasp._runlog.schema
     for message, fields in runlog._PB_MESSAGES.items():
         assert f"message {message} {{" in doc
         for name, number, *_ in fields:

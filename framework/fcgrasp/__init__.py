@@ -10,12 +10,24 @@ Public API (stable)::
     alpha_star = fcgrasp.critical_friction(contacts, triples)  # least closing friction
     result = fcgrasp.run_pipeline(config, out="run.mcap")
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
+    log = fcgrasp.read_run_log("failed.mcap")            # any log, finished or not
+    fcgrasp.replay("run.mcap", save="run.rrd")           # the run in rerun (docs/replay.md)
     batch = fcgrasp.run_batch("cfg.yaml", ["meshes/*.stl"], "out")  # docs/batch.md
+
+Plugins import these names and the modules docs/plugins.md lists (the plugin API, checked
+by tests/test_plugin_api.py). Modules whose names start with an underscore (``_cli``,
+``_runlog``, ``_replay``, ``_streaming``, ``_budget``, ``_atomic``, ``batch._job``, ...) are
+internal and may change; their public entry points are the names below (``Commands`` is what
+a ``register_commands`` hook receives) and the ``fcgrasp`` command (``python -m fcgrasp``).
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from . import _startup  # noqa: F401  (first: Ctrl-C while the `fcgrasp` command imports)
+from ._runlog import RunLog, read_run, read_run_log
+from ._streaming import iter_grasps, rank_top
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
 from .errors import (
@@ -29,10 +41,12 @@ from .errors import (
 from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
-from .runlog import read_run
 from .shape import Shape
-from .streaming import iter_grasps, rank_top
 from .types import Contacts, Fans, Friction, Grasps, RunResult
+
+if TYPE_CHECKING:
+    from ._cli import Commands
+    from ._replay import replay
 
 __version__ = "0.1.0"
 
@@ -48,6 +62,10 @@ __all__ = [
     "critical_friction",
     "run_pipeline",
     "read_run",
+    "read_run_log",
+    "RunLog",
+    "replay",
+    "Commands",
     "load_config",
     "hookimpl",
     "Run",
@@ -67,9 +85,18 @@ __all__ = [
 
 
 def __getattr__(name: str) -> object:
-    # run_batch is imported on first use: it brings in pyarrow, which a single run never needs
+    # imported on first use: run_batch brings in pyarrow and replay rerun, which a single
+    # run never needs; Commands lives with the command line, which imports this package
     if name == "run_batch":
         from .batch import run_batch
 
         return run_batch
+    if name == "replay":
+        from ._replay import replay
+
+        return replay
+    if name == "Commands":
+        from ._cli import Commands
+
+        return Commands
     raise AttributeError(f"module 'fcgrasp' has no attribute {name!r}")

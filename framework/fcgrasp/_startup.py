@@ -3,7 +3,7 @@
 Importing numpy, scipy, mcap and the plugins takes a noticeable time on a busy machine, and
 an interrupt there would otherwise print Python's traceback of the import machinery. Only
 the console script is affected (a program that imports fcgrasp keeps its own SIGINT
-handling), nothing has been written yet, and :func:`fcgrasp.cli.main` restores Python's
+handling), nothing has been written yet, and :func:`fcgrasp._cli.main` restores Python's
 default handler before any command runs.
 """
 

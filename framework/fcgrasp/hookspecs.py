@@ -29,7 +29,7 @@ import pluggy
 if TYPE_CHECKING:
     import numpy as np
 
-    from .cli import Commands
+    from ._cli import Commands
     from .pipeline import Run
     from .shape import Shape
     from .types import Contacts, Fans, Grasps, RunResult
@@ -160,7 +160,7 @@ def register_executors(register: Register) -> None:
 def register_commands(cli: Commands) -> None:
     """Add subcommands to the ``fcgrasp`` command line (``fcgrasp bench`` is added so).
 
-    :param cli: a :class:`fcgrasp.cli.Commands`; ``cli.add_command(name, handler, help="")``
+    :param cli: a :class:`fcgrasp.Commands`; ``cli.add_command(name, handler, help="")``
         adds ``fcgrasp NAME`` and returns its :class:`argparse.ArgumentParser`, to which the
         plugin adds its own arguments. ``handler(args: argparse.Namespace) -> int`` runs the
         command and returns its exit code; an :class:`fcgrasp.FcgraspError` it raises is

@@ -10,8 +10,9 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ._budget import check_memory
+from ._streaming import iter_grasps, rank_top
 from .api import build_fans_for, enumerate_grasps, rank_grasps, top_k
-from .budget import check_memory
 from .config import resolve_config
 from .errors import (
     ConfigError,
@@ -34,7 +35,6 @@ from .plugins import (
     problems,
 )
 from .shape import Shape
-from .streaming import iter_grasps, rank_top
 from .types import Contacts, RunResult
 
 __all__ = [

@@ -14,7 +14,7 @@ temporary file is removed, nothing is left, and the hook raises (the pipeline re
 from __future__ import annotations
 
 from fcgrasp import hookimpl
-from fcgrasp.runlog import RunLogWriter
+from fcgrasp._runlog import RunLogWriter
 
 _KEY = "mcap_log.writer"
 

@@ -9,11 +9,11 @@ date. See docs/batch.md.
 
 from __future__ import annotations
 
-from .job import run_object
-from .objects import FILE_TYPES, match_objects, object_config
-from .plot import plot_summary
-from .runner import BatchResult, run_batch
-from .summary import COLUMNS, SCHEMA, Summary, read_summary
+from ._job import run_object
+from ._objects import FILE_TYPES, match_objects, object_config
+from ._plot import plot_summary
+from ._runner import BatchResult, run_batch
+from ._summary import COLUMNS, SCHEMA, Summary, read_summary
 
 __all__ = [
     "run_batch",

@@ -78,7 +78,7 @@ def _context() -> Any:
     # the caller) that has the job's modules imported once
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["fcgrasp.batch.job"])
+        ctx.set_forkserver_preload(["fcgrasp.batch"])
         return ctx
     return mp.get_context("spawn")
 

@@ -555,7 +555,7 @@ def _findfg_memory(n: int, case_b: bool = True, batch_points: int = _BATCH_POINT
     return n * (n - 1) * (n - 2) // 6 + (3 * n * n if case_b else 0) + 1000 * batch_points
 
 
-findfg.memory_estimate = _findfg_memory  # read by fcgrasp.budget
+findfg.memory_estimate = _findfg_memory  # read by fcgrasp._budget
 
 
 def findfg_no_case_b(fans: Fans) -> Grasps:

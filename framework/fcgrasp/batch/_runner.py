@@ -2,7 +2,7 @@
 
 The settings come from the arguments, else the config's ``batch:`` section, else the
 defaults (executor ``local``, its default workers, no time limit, files up to 512 MB).
-Each object runs the whole pipeline in isolation (:func:`fcgrasp.batch.job.run_object`)
+Each object runs the whole pipeline in isolation (:func:`fcgrasp.batch._job.run_object`)
 and logs to ``OUT/logs/<stem>-<hash>.mcap``; its row goes to ``OUT/summary.parquet`` as
 soon as it arrives. Objects whose row is already ok (and whose log is still there) are
 skipped unless ``force``, so running the same batch again goes on where it stopped.
@@ -22,10 +22,10 @@ from ..errors import ConfigError, FcgraspError
 from ..pipeline import check_config
 from ..plugins import load_plugin_modules, lookup
 from ..progress import progress
-from .job import failed_row, run_object
-from .objects import log_name, match_objects, object_config
-from .plot import plot_summary
-from .summary import Summary
+from ._job import failed_row, run_object
+from ._objects import log_name, match_objects, object_config
+from ._plot import plot_summary
+from ._summary import Summary
 
 __all__ = ["run_batch", "BatchResult", "DEFAULT_MAX_FILE_MB"]
 

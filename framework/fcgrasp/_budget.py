@@ -20,7 +20,7 @@ __all__ = ["BYTES_PER_CONTACT", "estimate_peak", "machine_memory", "check_memory
 
 # Bytes per contact of the contacts and fans stages at their peak, with the run log's
 # encoding of them: contacts (n, 2) points and normals, fans (n, 2, 3) wrenches, the
-# samplers' arc-length temporaries and the log's protobuf copies (`python -m fcgrasp.budget`
+# samplers' arc-length temporaries and the log's protobuf copies (`python -m fcgrasp._budget`
 # measures them with tracemalloc).
 BYTES_PER_CONTACT = 300
 
@@ -74,13 +74,13 @@ def check_memory(config: Mapping[str, Any], source: str | None = None, force: bo
     return total
 
 
-def _measure() -> None:  # pragma: no cover - `python -m fcgrasp.budget` prints the figures
+def _measure() -> None:  # pragma: no cover - `python -m fcgrasp._budget` prints the figures
     import tempfile
     import tracemalloc
 
+    from ._runlog import RunLogWriter
     from .config import default_config
     from .pipeline import build_fans, build_shape, check_config, sample_contacts
-    from .runlog import RunLogWriter
 
     cfg = default_config()
     check_config(cfg)

@@ -17,8 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import __version__
+from ._budget import check_memory, format_bytes
+from ._runlog import check_log_target, default_log_path
 from ._startup import restore_interrupt
-from .budget import check_memory, format_bytes
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
 from .pipeline import build_shape, check_config, run_pipeline
@@ -31,7 +32,6 @@ from .plugins import (
     report_problem,
 )
 from .progress import set_quiet
-from .runlog import check_log_target, default_log_path
 from .types import RunResult
 
 Handler = Callable[[argparse.Namespace], int]
@@ -164,7 +164,7 @@ def _run(args: argparse.Namespace) -> int:
 
 @command("replay")
 def _replay(args: argparse.Namespace) -> int:
-    from .replay import replay  # rerun is imported only for this command
+    from ._replay import replay  # rerun is imported only for this command
 
     ranked = None if args.ranked == 0 else args.ranked
     counts = replay(

@@ -59,7 +59,7 @@ class RunLog:
             raise InputError(
                 f"{self.path}: the logged run is {self.status}"
                 + (f" at stage {self.failed_stage}" if self.failed_stage else "")
-                + f"{why} (fcgrasp.runlog.read_run_log reads the partial record)"
+                + f"{why} (fcgrasp.read_run_log reads the partial record)"
             )
         missing = [
             name for name in ("contacts", "fans", "grasps", "top") if getattr(self, name) is None

@@ -1,6 +1,6 @@
 """The run log writer: one MCAP file per run, written while the run goes.
 
-The file is written to a temporary file beside the target (:mod:`fcgrasp.atomic`) and
+The file is written to a temporary file beside the target (:mod:`fcgrasp._atomic`) and
 renamed when complete, so the target path only ever holds a complete MCAP (a finished run,
 or a failed run's record up to the failure, marked ``failed`` in ``/fcgrasp/status``).
 """
@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
-from ..atomic import discard, publish, temp_beside
+from .._atomic import discard, publish, temp_beside
 from ..errors import FcgraspError
 from ..types import Contacts, Fans, Grasps
 from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable

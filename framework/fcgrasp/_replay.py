@@ -1,6 +1,6 @@
 """Replay a run log (MCAP) in the rerun viewer: ``fcgrasp replay RUN.mcap``.
 
-The log is read completely first (:func:`fcgrasp.runlog.read_run_log`), so a bad file is an
+The log is read completely first (:func:`fcgrasp.read_run_log`), so a bad file is an
 error before anything is written or spawned. Entities (see ``docs/replay.md``):
 
     /object/{outline,contacts}                      static 2-D scene
@@ -30,13 +30,13 @@ from urllib.parse import quote
 
 import numpy as np
 
+from ._atomic import discard, publish, temp_beside
+from ._runlog import RunLog, read_run_log
 from .api import top_k
-from .atomic import discard, publish, temp_beside
 from .errors import FcgraspError, InputError
 from .friction import critical_friction, friction_angle
 from .pipeline import STAGES
 from .regions import MAX_DENSE_CONTACTS, contact_regions, windows_of
-from .runlog import RunLog, read_run_log
 
 __all__ = ["replay", "ranked_rows", "blueprint", "log_to_rerun", "DEFAULT_RANKED"]
 

@@ -1,0 +1,7 @@
+"""``python -m fcgrasp``: the ``fcgrasp`` command."""
+
+import sys
+
+from ._cli import main
+
+sys.exit(main())
