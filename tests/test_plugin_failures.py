@@ -228,7 +228,7 @@ def test_config_folder_module_is_found_first_and_errors_name_the_file(site, tmp_
 
 
 def _run_and_read(cfg: Path, out: Path, capsys) -> tuple[int, list[str], object]:
-    from fcgrasp.runlog import read_run_log
+    from fcgrasp import read_run_log
 
     code = main(["run", str(cfg), "--quiet", "--out", str(out)])
     err = capsys.readouterr().err.splitlines()
