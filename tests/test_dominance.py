@@ -1,30 +1,73 @@
-"""Batched dominance-pair reporting and runs of overlapping intervals against brute force."""
+"""Per-anchor dominance reporting and runs of overlapping intervals against brute force."""
 
 from __future__ import annotations
 
+from collections import Counter
+
 import numpy as np
-from fcgrasp_builtin.findfg.dominance import dominance_pairs, overlap_runs
+import pytest
+from fcgrasp.triples import TripleIndex
+from fcgrasp_builtin.findfg.dominance import dominance_triples, overlap_runs
 
 
-def test_dominance_pairs_match_brute_force() -> None:
+def _exact_order(keys: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Flat ids of each row sorted by key (ties in random order), and the tie marks."""
+    rows, m = keys.shape
+    order = np.empty(rows * m, dtype=np.int64)
+    tie = np.zeros(rows * m, dtype=bool)
+    for r in range(rows):
+        perm = rng.permutation(m)
+        o = perm[np.argsort(keys[r, perm], kind="stable")]
+        order[r * m : (r + 1) * m] = r * m + o
+        tie[r * m + 1 : (r + 1) * m] = keys[r, o[1:]] == keys[r, o[:-1]]
+    return order, tie
+
+
+@pytest.mark.parametrize("mode", ["arrays", "bytes", "bits", "resumed"])
+def test_dominance_triples_match_brute_force(mode) -> None:
     rng = np.random.default_rng(0)
-    for rows, m in [(1, 1), (3, 7), (5, 40), (2, 300)]:
-        side = rng.integers(0, 3, size=(rows, m))  # 0 b, 1 c, 2 neither
-        is_b, is_c = side == 0, side == 1
-        kx = 2 * rng.integers(0, 20, size=(rows, m)) + is_b  # b keys odd, c keys even
-        ky = 2 * rng.integers(0, 20, size=(rows, m)) + is_b
-        got = set()
-        for (b,), (c,) in dominance_pairs(is_b, is_c, kx, ky):
-            got |= set(zip(b.tolist(), c.tolist(), strict=True))
-        fx, fy = kx.reshape(-1), ky.reshape(-1)
-        want = {
-            (r * m + i, r * m + j)
-            for r in range(rows)
-            for i in np.flatnonzero(is_b[r])
-            for j in np.flatnonzero(is_c[r])
-            if fx[r * m + i] < fx[r * m + j] and fy[r * m + i] < fy[r * m + j]
-        }
-        assert got == want
+    for n, rows in [(3, 2), (6, 5), (25, 7), (150, 3)]:
+        m = 2 * n
+        index = TripleIndex(n)
+        anchors = rng.choice(n, size=rows, replace=rows > n)
+        sign = rng.integers(-1, 2, size=(rows, m)).astype(np.int8)
+        sign[(np.arange(m)[None, :] >> 1) == anchors[:, None]] = 0  # the anchor's own edges
+        kx = rng.integers(0, max(2, m // 3), size=(rows, m))  # many ties
+        ky = rng.integers(0, max(2, m // 3), size=(rows, m))
+        ox, tx = _exact_order(kx, rng)
+        oy, ty = _exact_order(ky, rng)
+        want_ranks, want_pairs = Counter(), Counter()
+        for r in range(rows):
+            j = int(anchors[r])
+            for b in np.flatnonzero(sign[r] > 0):
+                for c in np.flatnonzero(sign[r] < 0):
+                    if kx[r, b] < kx[r, c] and ky[r, b] < ky[r, c]:
+                        kb, kc = int(b) >> 1, int(c) >> 1
+                        if kb == kc:
+                            want_pairs[(min(j, kb), max(j, kb))] += 1
+                        else:
+                            want_ranks[int(index.rank([j], [kb], [kc])[0])] += 1
+        args = (ox, tx, oy, ty, sign.reshape(-1), anchors, index)
+        got_ranks, got_pairs, reports = Counter(), Counter(), 0
+        if mode in ("bytes", "bits"):
+            bits = 1 if mode == "bytes" else 2
+            seen = np.zeros(index.total if bits == 1 else (index.total + 7) // 8, np.uint8)
+            ranks, pairs, reports, row = dominance_triples(*args, seen, bits)
+            assert len(ranks) == 0 and row == rows
+            marked = seen.astype(bool) if bits == 1 else np.unpackbits(seen, bitorder="little")
+            assert set(np.flatnonzero(marked[: index.total]).tolist()) == set(want_ranks)
+            got_ranks = want_ranks  # multiplicities are not kept by a bitmap
+        else:
+            row, limit = 0, (3 if mode == "resumed" else 1 << 62)
+            while row < rows:
+                ranks, pairs, rep, nxt = dominance_triples(*args, None, 0, row, limit)
+                assert nxt > row and rep == len(ranks)
+                got_ranks.update(ranks.tolist())
+                got_pairs.update(map(tuple, pairs.tolist()))
+                reports += rep
+                row = nxt
+            assert got_pairs == want_pairs
+        assert got_ranks == want_ranks and reports == sum(want_ranks.values())
 
 
 def test_overlap_runs_match_brute_force() -> None:

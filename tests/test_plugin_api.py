@@ -91,6 +91,12 @@ def test_triple_index_ranks_in_the_generation_order() -> None:
     ranks = index.rank(t[:, 2], t[:, 0], t[:, 1])  # any order of the three indices
     assert np.array_equal(ranks, np.arange(len(t)))
     assert np.array_equal(index.unrank(np.arange(len(t))), t)
+    rng = np.random.default_rng(0)  # subsets and runs starting inside a block (i, j)
+    for size in (1, 2, 17, len(t) // 3):
+        sel = np.sort(rng.choice(len(t), size=size, replace=False))
+        assert np.array_equal(index.unrank(sel, np.int16), t[sel])
+    for s in range(0, len(t), 7):
+        assert np.array_equal(index.unrank(np.arange(s, min(s + 5, len(t)))), t[s : s + 5])
     with_pair = np.sort(index.with_pair(np.array([[3, 7]])))
     expected = [r for r, row in enumerate(t.tolist()) if 3 in row and 7 in row]
     assert with_pair.tolist() == expected

@@ -12,11 +12,14 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+import numba
 import numpy as np
 
 __all__ = [
     "TripleIndex",
     "all_triples",
+    "mark_rank",
+    "mark_ranks",
     "sorted_unique",
     "triple_keys",
     "triples_in_chunks",
@@ -103,6 +106,11 @@ class TripleIndex:
         lo, mid = np.divmod(np.arange(n * n, dtype=np.int64), n)
         base = self.f[lo] + self.g[mid] - self.g[np.minimum(lo + 1, n)] - mid - 1
         self.base = base.astype(self.dtype)
+        # The same split in two short tables: rank(lo, mid, hi) = first[lo] + second[mid] + hi
+        # (what compiled loops use: 2n entries stay in cache, n^2 do not).
+        r = np.arange(n, dtype=np.int64)
+        self.first = self.f[:n] - self.g[np.minimum(r + 1, n)]
+        self.second = self.g[:n] - r - 1
 
     def rank(self, i: np.ndarray, j: np.ndarray, k: np.ndarray) -> np.ndarray:
         """Ranks of triples given as three arrays of distinct indices in any order."""
@@ -113,38 +121,93 @@ class TripleIndex:
         return self.base[lo * self.n + mid] + hi
 
     def unrank(self, idx: np.ndarray, dtype: type = np.int64) -> np.ndarray:
-        """(K, 3) triples (of ``dtype``) of strictly increasing ranks idx (K,), in O(K + n^2).
+        """(K, 3) triples (of ``dtype``) of strictly increasing ranks idx (K,), in O(K + B).
 
-        The rows of one first index i, and of one (i, j), are consecutive: their counts come
-        from searchsorted over the n + C(n, 2) block boundaries, the rows from repeats.
+        The rows of one (i, j) are consecutive ranks (a block): the first rank's block is
+        found by two binary searches, then one compiled pass walks the blocks along with
+        the ranks, so B is the number of blocks the ranks span (at most C(n, 2)).
         """
-        n = self.n
         out = np.empty((len(idx), 3), dtype=dtype)
-        if len(idx) == 0:
-            return out
-        i_of, j_of = np.triu_indices(n, k=1)  # every (i, j), lexicographic
-        start = self.f[i_of] + self.g[j_of] - self.g[i_of + 1]  # first rank of block (i, j)
-        cnt = np.diff(np.searchsorted(idx, np.append(start, self.total)))
-        # Chunks of about 2**20 rows keep the temporaries small (and their pages reused).
-        cuts = np.searchsorted(np.cumsum(cnt), np.arange(1 << 20, len(idx), 1 << 20))
-        lo_b = lo_r = 0
-        for hi_b in [*cuts.tolist(), len(cnt)]:
-            c = cnt[lo_b:hi_b]
-            hi_r = lo_r + int(c.sum())
-            part = out[lo_r:hi_r]
-            part[:, 0] = np.repeat(i_of[lo_b:hi_b], c)
-            part[:, 1] = np.repeat(j_of[lo_b:hi_b], c)
-            part[:, 2] = idx[lo_r:hi_r] - np.repeat(start[lo_b:hi_b] - j_of[lo_b:hi_b] - 1, c)
-            lo_b, lo_r = hi_b, hi_r
+        if len(idx):
+            _unrank_kernel(np.ascontiguousarray(idx, dtype=np.int64), self.n, self.f, self.g, out)
         return out
 
     def with_pair(self, pairs: np.ndarray) -> np.ndarray:
-        """Ranks of every triple {a, b, *} for each row (a, b) of pairs (P, 2)."""
-        if len(pairs) == 0:
-            return np.zeros(0, dtype=self.dtype)
-        third = np.arange(self.n, dtype=np.int64)
-        a = np.repeat(pairs[:, 0], self.n)
-        b = np.repeat(pairs[:, 1], self.n)
-        c = np.tile(third, len(pairs))
-        ok = (c != a) & (c != b)
-        return self.rank(a[ok], b[ok], c[ok])
+        """Ranks of every triple {a, b, *} for each row (a, b), a != b, of pairs (P, 2)."""
+        pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
+        out = np.empty(len(pairs) * max(self.n - 2, 0), dtype=self.dtype)
+        _pair_ranks(pairs, self.n, self.first, self.second, _NO_BITMAP, 0, out)
+        return out
+
+    def mark_with_pair(self, pairs: np.ndarray, seen: np.ndarray, bits: int) -> int:
+        """Mark the ranks of :meth:`with_pair` in a bitmap (:func:`mark_ranks`); their count."""
+        pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
+        empty = np.zeros(0, dtype=self.dtype)
+        return _pair_ranks(pairs, self.n, self.first, self.second, seen, bits, empty)
+
+
+_NO_BITMAP = np.zeros(0, dtype=np.uint8)
+
+
+@numba.njit(cache=True, inline="always")
+def mark_rank(seen, bits, rank):
+    """Mark rank in the uint8 bitmap seen: one byte per rank (bits == 1) or one bit (2)."""
+    if bits == 1:
+        seen[rank] = 1
+    else:
+        q = rank >> 3
+        seen[q] = seen[q] | np.uint8(1 << (rank & 7))
+
+
+@numba.njit(cache=True)
+def mark_ranks(seen: np.ndarray, bits: int, ranks: np.ndarray) -> None:
+    """Mark every rank of ``ranks`` in ``seen`` (see :func:`mark_rank`)."""
+    for t in range(ranks.shape[0]):
+        mark_rank(seen, bits, ranks[t])
+
+
+@numba.njit(cache=True)
+def _pair_ranks(pairs, n, first, second, seen, bits, out):
+    """Ranks of {a, b, c}, c != a, b, of each pair: marked (bits 1, 2) or written to out."""
+    count = 0
+    for p in range(pairs.shape[0]):
+        a, b = min(pairs[p, 0], pairs[p, 1]), max(pairs[p, 0], pairs[p, 1])
+        for c in range(n):
+            if c < a:
+                rank = first[c] + second[a] + b
+            elif a < c < b:
+                rank = first[a] + second[c] + b
+            elif c > b:
+                rank = first[a] + second[b] + c
+            else:
+                continue
+            if bits:
+                mark_rank(seen, bits, rank)
+            else:
+                out[count] = rank
+            count += 1
+    return count
+
+
+@numba.njit(cache=True)
+def _unrank_kernel(idx, n, f, g, out):
+    """Write the triples of the increasing ranks idx to out (see TripleIndex.unrank)."""
+    r = idx[0]
+    i = np.searchsorted(f, r, side="right") - 1  # f[i]: first rank with first index i
+    off = f[i] - g[i + 1]  # block (i, j) starts at off + g[j]
+    j = np.searchsorted(g, r - off, side="right") - 1
+    start = off + g[j]
+    end = start + (n - 1 - j)
+    for t in range(idx.shape[0]):
+        r = idx[t]
+        while r >= end:
+            j += 1
+            if j > n - 2:
+                i += 1
+                j = i + 1
+                off = f[i] - g[i + 1]
+            start = off + g[j]
+            end = start + (n - 1 - j)
+        out[t, 0] = i
+        out[t, 1] = j
+        out[t, 2] = j + 1 + (r - start)

@@ -1,125 +1,208 @@
-"""Batched, output-sensitive 2-D dominance-pair reporting, and runs of overlapping intervals.
+"""Per-anchor 2-D dominance reporting (FINDFG's pairs), and runs of overlapping intervals.
 
-Many independent small problems ("groups", e.g. one per FINDFG anchor) are solved at once
-with a few large numpy operations. The float keys given here only *order* points; the
-callers pass certified enclosures and decide every sign through ``fcgrasp.predicates``.
+Many independent small problems (one per FINDFG anchor row) are solved in one compiled
+call. The float keys given here only *order* points; the callers pass certified
+enclosures and exact orders, deciding every sign through ``fcgrasp.predicates``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-
+import numba
 import numpy as np
+from fcgrasp.triples import TripleIndex, mark_rank
 
 __all__ = [
-    "dominance_pairs",
+    "dominance_triples",
     "lo_order",
     "overlap_runs",
 ]
 
 
-def _inverse_rows(order: np.ndarray) -> np.ndarray:
-    """Row-wise inverse permutation of order (R, m): rank[r, order[r, t]] = t."""
-    rank = np.empty_like(order)
-    np.put_along_axis(rank, order, np.arange(order.shape[1])[None, :], axis=1)
-    return rank
+@numba.njit(cache=True)
+def _merge(key, tag, a0, a1, a2, tk, tt):
+    """Merge the sorted ranges [a0, a1) and [a1, a2) of key (tag moves along), in place."""
+    i, j, o = a0, a1, 0
+    while i < a1 and j < a2:
+        if key[j] < key[i]:
+            tk[o] = key[j]
+            tt[o] = tag[j]
+            j += 1
+        else:
+            tk[o] = key[i]
+            tt[o] = tag[i]
+            i += 1
+        o += 1
+    while i < a1:
+        tk[o] = key[i]
+        tt[o] = tag[i]
+        i += 1
+        o += 1
+    for t in range(o):  # what is left of the right range is in place already
+        key[a0 + t] = tk[t]
+        tag[a0 + t] = tt[t]
 
 
-def _expand_ranges(lo: np.ndarray, ln: np.ndarray) -> np.ndarray:
-    """Positions of the concatenated ranges [lo, lo + ln) (all ln > 0), as one array."""
-    total = int(ln.sum())
-    starts = np.cumsum(ln) - ln
-    return np.arange(total, dtype=lo.dtype) + np.repeat(lo - starts, ln)
+@numba.njit(cache=True)
+def _dominance_kernel(
+    xorder, xtie, yorder, ytie, sign, anchors, m, first, second, seen, bits, start, limit, out
+):
+    rows = anchors.shape[0]
+    ky = np.empty(m, np.int64)
+    bk = np.empty(m, np.int64)  # b points: Y key and contact, X order then merged by Y
+    bc = np.empty(m, np.int64)
+    ck = np.empty(m, np.int64)  # c points likewise
+    cc = np.empty(m, np.int64)
+    tk = np.empty(m, np.int64)
+    tt = np.empty(m, np.int64)
+    nb = np.empty(m + 1, np.int64)  # b points before each X position
+    nc = np.empty(m + 1, np.int64)
+    pairs = np.empty((max(rows - start, 0) * (m // 2 + 1), 2), np.int64)
+    count = 0  # ranks written to out
+    npairs = 0
+    reports = 0
+    r = start
+    while r < rows and count < limit:
+        p0 = r * m
+        # Y keys 2 class + is_b: b < c exactly when Y(b) < Y(c) (no b key equals a c key).
+        cls = 0
+        for p in range(p0, p0 + m):
+            v = yorder[p]
+            if not ytie[p]:
+                cls = p - p0
+            s = sign[v]
+            if s != 0:
+                ky[v - p0] = 2 * cls + (1 if s > 0 else 0)
+        # Keyed points in X order, c before b inside a class of equal X: then a b point
+        # precedes a c point exactly when X(b) < X(c).
+        g = ib = ic = 0
+        p = p0
+        while p < p0 + m:
+            q = p + 1
+            while q < p0 + m and xtie[q]:
+                q += 1
+            for want in range(-1, 2, 2):
+                for t in range(p, q):
+                    v = xorder[t]
+                    if sign[v] != want:
+                        continue
+                    nb[g] = ib
+                    nc[g] = ic
+                    g += 1
+                    if want > 0:
+                        bk[ib] = ky[v - p0]
+                        bc[ib] = (v - p0) >> 1
+                        ib += 1
+                    else:
+                        ck[ic] = ky[v - p0]
+                        cc[ic] = (v - p0) >> 1
+                        ic += 1
+            p = q
+        nb[g] = ib
+        nc[g] = ic
+        j = anchors[r]
+        # Bottom-up merge sort by Y over the X positions: when the blocks [s, mid) and
+        # [mid, e) merge, every b of the left block and c of the right one has
+        # X(b) < X(c); the c's of larger Y are a suffix of the right block's c list.
+        w = 1
+        while w < g:
+            for s in range(0, g - w, 2 * w):
+                mid = s + w
+                e = min(s + 2 * w, g)
+                b0, b1, b2 = nb[s], nb[mid], nb[e]
+                c0, c1, c2 = nc[s], nc[mid], nc[e]
+                t = c1
+                for i in range(b0, b1):
+                    while t < c2 and ck[t] < bk[i]:
+                        t += 1
+                    if t == c2:
+                        break
+                    kb = bc[i]
+                    lo, hi = min(j, kb), max(j, kb)
+                    for u in range(t, c2):
+                        kc = cc[u]
+                        if kc == kb:  # both edges of contact kb: the two-finger pair {j, kb}
+                            pairs[npairs, 0] = lo
+                            pairs[npairs, 1] = hi
+                            npairs += 1
+                            continue
+                        if kc < lo:
+                            rank = first[kc] + second[lo] + hi
+                        elif kc < hi:
+                            rank = first[lo] + second[kc] + hi
+                        else:
+                            rank = first[lo] + second[hi] + kc
+                        reports += 1
+                        if bits:
+                            mark_rank(seen, bits, rank)
+                        else:
+                            if count == out.shape[0]:
+                                grown = np.empty(2 * out.shape[0] + 1024, out.dtype)
+                                grown[:count] = out[:count]
+                                out = grown
+                            out[count] = rank
+                            count += 1
+                _merge(bk, bc, b0, b1, b2, tk, tt)
+                _merge(ck, cc, c0, c1, c2, tk, tt)
+            w *= 2
+        r += 1
+    return out[:count], pairs[:npairs], reports, r
 
 
-# Prefix bits below this level are answered by direct comparison (at most 2**_DIRECT - 1
-# points per query), which is cheaper than tree levels of tiny blocks.
-_DIRECT = 3
+def dominance_triples(
+    xorder: np.ndarray,
+    xtie: np.ndarray,
+    yorder: np.ndarray,
+    ytie: np.ndarray,
+    sign: np.ndarray,
+    anchors: np.ndarray,
+    index: TripleIndex,
+    seen: np.ndarray | None = None,
+    bits: int = 0,
+    start: int = 0,
+    limit: int = 1 << 62,
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """Every pair (b, c) of one anchor row with X(b) < X(c) and Y(b) < Y(c), as FINDFG reports.
 
+    Row r of R rows holds the points ``r * m + column`` (column = 2 * contact + edge);
+    sign: (R * m,) int8, +1 for a b point, -1 for a c point, 0 for neither. xorder, yorder:
+    (R * m,) point ids, each row's block ``[r m, (r + 1) m)`` sorted by the exact X (Y)
+    key, and xtie, ytie: True where a point's key equals the previous one's (in its
+    block), so equal keys are exactly the runs of ties. anchors: (R,) the anchor contact
+    of each row. A pair from contacts k != l of anchor j is the triple {j, k, l}, given
+    by its rank ``base[lo * n + mid] + hi`` (:class:`fcgrasp.triples.TripleIndex`); a
+    pair from one contact k is the two-finger pair {j, k}.
 
-def dominance_pairs(
-    is_b: np.ndarray,
-    is_c: np.ndarray,
-    kx: np.ndarray,
-    ky: np.ndarray,
-    b_tags: tuple[np.ndarray, ...] | None = None,
-    c_tags: tuple[np.ndarray, ...] | None = None,
-) -> Iterator[tuple[list[np.ndarray], list[np.ndarray]]]:
-    """Every pair (b, c) of one row with ``kx[b] < kx[c]`` and ``ky[b] < ky[c]``.
+    With ``bits`` 1 or 2 the ranks are marked in the uint8 bitmap ``seen`` (a byte or a
+    bit per rank) instead of returned. Rows from ``start`` on are done, stopping after the
+    first row that brings the returned ranks to ``limit`` or more. Returns (ranks, pairs,
+    reports, next_row): ranks int64 (with repeats), pairs (P, 2) sorted rows, reports the
+    number of triple reports (marked or returned), next_row the first row not done.
 
-    is_b, is_c: (R, m) disjoint masks of the "b" and "c" points of each row (group);
-    kx, ky: (R, m) int64 or float keys (any value where neither mask is set) such that no
-    b key equals a c key (ties between them may or may not be reported).
-    b_tags, c_tags: (R, m) arrays to report for the b and the c point of each pair
-    (default: the flat index ``r * m + column``).
-    Yields chunks (b_out, c_out): lists with, per tag, one array holding one entry per
-    pair of the chunk (consumed chunk by chunk, the pairs are never concatenated).
-
-    Per row of m points: a merge-sort tree over the c points in descending x (one
-    sorted-by-y array per level); the c points of larger x than a b point are a prefix of
-    that order, whose binary decomposition names at most log m blocks, and in each the c
-    points of larger y are a suffix. Each level of every row is built with one full sort
-    and queried with one searchsorted per b point, so the cost is O(m log^2 m) per row
-    (log m levels of O(m log m)), plus O(1) per reported pair.
+    Per row of g keyed points: a bottom-up merge sort by Y over the points in X order,
+    with separate b and c lists; at each merge every b of the left block precedes every
+    c of the right block in X, and the c's above the b in Y are a suffix of the right
+    block's c list, found by one pointer moving with the b's. So each row costs
+    O(g log g) plus O(1) per reported pair (ALGORITHM section 3's O(m log m + k)).
     """
-    rows, m = is_b.shape
-    if b_tags is None:
-        b_tags = (np.arange(rows * m, dtype=np.int64).reshape(rows, m),)
-    if c_tags is None:
-        c_tags = (np.arange(rows * m, dtype=np.int64).reshape(rows, m),)
-    ox = np.argsort(-kx, axis=1)
-    c_sorted = np.take_along_axis(is_c, ox, axis=1)
-    before = np.cumsum(c_sorted, axis=1, dtype=np.int64) - c_sorted  # earlier c points
-    rank_x = np.empty_like(before)
-    np.put_along_axis(rank_x, ox, before, axis=1)
-    rank_y = _inverse_rows(np.argsort(ky, axis=1)) + (np.arange(rows) * m)[:, None]
-
-    bid, cid = np.flatnonzero(is_b), np.flatnonzero(is_c)
-    bt = [t.reshape(-1)[bid] for t in b_tags]
-    ct = [t.reshape(-1)[cid] for t in c_tags]
-
-    def emit(b_index: np.ndarray, c_pos: np.ndarray, c_tab: list[np.ndarray]):
-        return [t[b_index] for t in bt], [t[c_pos] for t in c_tab]
-
-    if len(bid) and len(cid):
-        rank_x, rank_y = rank_x.reshape(-1), rank_y.reshape(-1)
-        prefix, xpos = rank_x[bid], rank_x[cid]
-        ry_c, ry_b = rank_y[cid], rank_y[bid]
-        span = rows * m
-        levels = max(1, int(is_c.sum(axis=1).max())).bit_length()
-        width = 1 << levels  # padded row width in x positions
-        gx = (cid // m) * width + xpos  # global x slot of each c point
-        row_b = bid // m
-
-        # Low bits: the last (prefix mod 2**_DIRECT) c points of the prefix, compared directly.
-        slot_c = np.full(rows * width, -1, dtype=np.int64)
-        slot_c[gx] = np.arange(len(cid))
-        base = row_b * width + (prefix >> _DIRECT << _DIRECT)
-        low = prefix & ((1 << _DIRECT) - 1)
-        for o in range(min((1 << _DIRECT) - 1, width)):
-            sel = np.flatnonzero(low > o)
-            if len(sel) == 0:
-                break
-            c = slot_c[base[sel] + o]
-            hit = ry_c[c] > ry_b[sel]
-            yield emit(sel[hit], c[hit], ct)
-
-        for lev in range(_DIRECT, levels + 1):
-            take = np.flatnonzero((prefix >> lev) & 1)
-            if len(take) == 0:
-                continue
-            comp = gx >> lev  # block of each c point at this level (rows never mix)
-            keys = comp * span + ry_c
-            order = np.argsort(keys)
-            qcomp = row_b[take] * (width >> lev) + (prefix[take] >> lev) - 1
-            lo = np.searchsorted(keys[order], qcomp * span + ry_b[take], side="right")
-            ends = np.cumsum(np.bincount(comp, minlength=int(qcomp.max()) + 1))
-            ln = ends[qcomp] - lo
-            nz = np.flatnonzero(ln)
-            if len(nz) == 0:
-                continue
-            pos = _expand_ranges(lo[nz], ln[nz])
-            yield emit(np.repeat(take[nz], ln[nz]), pos, [t[order] for t in ct])
+    rows = len(anchors)
+    m = len(sign) // max(rows, 1)
+    out = np.empty(0 if bits else 1 << 16, dtype=np.int64)
+    return _dominance_kernel(
+        np.ascontiguousarray(xorder, dtype=np.int64),
+        np.ascontiguousarray(xtie, dtype=np.bool_),
+        np.ascontiguousarray(yorder, dtype=np.int64),
+        np.ascontiguousarray(ytie, dtype=np.bool_),
+        np.ascontiguousarray(sign, dtype=np.int8),
+        np.ascontiguousarray(anchors, dtype=np.int64),
+        m,
+        index.first,
+        index.second,
+        seen if seen is not None else np.zeros(0, dtype=np.uint8),
+        int(bits),
+        int(start),
+        int(limit),
+        out,
+    )
 
 
 def lo_order(keep: np.ndarray, lo: np.ndarray) -> np.ndarray:

@@ -33,10 +33,10 @@ from fcgrasp.predicates import (
     sort_by_exact_key,
 )
 from fcgrasp.progress import progress
-from fcgrasp.triples import TripleIndex, sorted_unique
+from fcgrasp.triples import TripleIndex, mark_ranks, sorted_unique
 from fcgrasp.types import index_dtype
 
-from .dominance import dominance_pairs, overlap_runs
+from .dominance import dominance_triples, overlap_runs
 
 # Points (anchor, wrench) per batch: bounds the working memory of one batch (~25 MB).
 # Smaller batches fault fewer fresh pages per call: measured in one process, alternating
@@ -73,8 +73,12 @@ class RankSet:
         self.added = 0
         self.merged = True  # array mode: parts is [] or one sorted, duplicate-free array
 
-    def add(self, ranks: np.ndarray) -> None:
-        self.added += len(ranks)
+    def add(self, ranks: np.ndarray, reported: int | None = None) -> None:
+        """Add ranks; ``reported`` (default len(ranks)) counts reports marked directly in
+        :meth:`bitmap` besides them."""
+        self.added += len(ranks) if reported is None else reported
+        if not len(ranks):
+            return
         if self.seen is not None:
             self._mark(ranks)
             return
@@ -94,7 +98,18 @@ class RankSet:
         if not self.bits:
             self.seen[ranks] = True
         elif len(ranks):
-            np.bitwise_or.at(self.seen, ranks >> 3, _BIT[ranks & 7])
+            mark_ranks(self.seen, 2, ranks)
+
+    def bitmap(self) -> tuple[np.ndarray | None, int]:
+        """(uint8 view of the bitmap, 1 for a byte per rank or 2 for a bit), or (None, 0)
+        while the set holds arrays: for kernels that mark ranks themselves."""
+        if self.seen is None:
+            return None, 0
+        return self.seen.view(np.uint8), 2 if self.bits else 1
+
+    def room(self) -> int:
+        """Ranks that can be added as arrays before the set moves to its bitmap."""
+        return max(1, self.total // 32 + 1 - self.size) if self.seen is None else 1 << 62
 
     def contains(self, ranks: np.ndarray) -> np.ndarray:
         """(len(ranks),) bool: which of ``ranks`` are in the set."""
@@ -151,6 +166,7 @@ class RankSet:
 
 
 _BIT = (1 << np.arange(8)).astype(np.uint8)
+_NO_RANKS = np.zeros(0, dtype=np.int64)
 _POPCOUNT = np.array([bin(i).count("1") for i in range(256)], dtype=np.int64)
 
 
@@ -217,35 +233,21 @@ class PassResult:
     sidebits: np.ndarray | None = None
 
 
-def _record(batch, rows: np.ndarray, ku: np.ndarray, kv: np.ndarray, triples, pairs: list, index):
-    """Point pairs of contacts (ku, kv) seen by anchor rows: a triple, or a pair if ku == kv.
-
-    triples: a list or RankSet receiving the ranks; pairs: a list receiving (P, 2) rows.
-    """
-    anchor = batch.anchors[rows]
-    two = np.flatnonzero(ku == kv)
-    if len(two):
-        pairs.append(np.stack([anchor[two], ku[two]], axis=1))
-        keep = np.ones(len(ku), dtype=bool)
-        keep[two] = False
-        anchor, ku, kv = anchor[keep], ku[keep], kv[keep]
-    (triples.add if isinstance(triples, RankSet) else triples.append)(index.rank(anchor, ku, kv))
-
-
-def exact_key_ranks(
+def exact_key_order(
     flat: np.ndarray, batch: AnchorBatch, sign: np.ndarray, keyed, lo, hi, is_y: bool, res
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Exact ranks of the X (or Y) keys of the keyed points of every anchor row.
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every anchor row's points in exact order of their X (or Y) keys, ties marked.
 
     The enclosures order every pair of points whose intervals are disjoint; only the
     connected runs of overlapping intervals are sorted by the exact key comparison
     (``predicates.sort_by_exact_key``), O(g log g) signs per run of g points. Returns
-    (rank, class_points, class_start): rank (R, m) int64, equal exactly where the keys
-    are equal, increasing with the key within a row; and the points lying in a class of
-    two or more equal keys (flat indices), listed class by class, with their class ids.
+    (order, tie): flat indices ``row * m + column``, row by row, keyed points first in
+    increasing key; tie[p] is True where the key of order[p] equals that of order[p - 1].
     """
-    rows, m = sign.shape
     order, starts, ends = overlap_runs(keyed, lo, hi)
+    if len(starts) == 0:  # every enclosure apart: the order is proven, no tie
+        return order, np.zeros(len(order), dtype=bool)
+    rows, m = sign.shape
     row_of = order[starts] // m
     fixed = 2 * batch.anchors[row_of] + (0 if is_y else 1)  # a1 for Y, a2 for X
     t0 = time.perf_counter()
@@ -254,20 +256,24 @@ def exact_key_ranks(
     )
     res.exact_seconds += time.perf_counter() - t0
     res.exact_checks += checks
+    return order, tie
+
+
+def tie_classes(order: np.ndarray, tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The points lying in a class of two or more equal keys (flat indices), class by
+    class, with their class ids (from :func:`exact_key_order`'s order and ties)."""
     pos = np.arange(len(order))
     cls = np.maximum.accumulate(np.where(tie, 0, pos))
-    rank = np.empty(rows * m, dtype=np.int64)
-    rank[order] = cls
     member = tie.copy()
     member[:-1] |= tie[1:]
-    return rank.reshape(rows, m), order[member], cls[member]
+    return order[member], cls[member]
 
 
 def _tie_candidates(flat, batch, pts, cls, res, index) -> None:
     """Case-(b) candidates of exactly equal X (or Y) keys in a batch of anchor rows.
 
     pts, cls: the points in classes of equal keys and their class ids, class by class
-    (:func:`exact_key_ranks`). A pair (u, v) of a class of anchor j is a dependent triple
+    (:func:`tie_classes`). A pair (u, v) of a class of anchor j is a dependent triple
     {a2, u, v} (or {a1, u, v}). It is taken in the pass of the largest of the three
     contacts only: if u, v belong to contacts k, l < j, the same dependence shows in the
     passes of k and l (there a2 of j and v have equal keys, or one of them lies on the
@@ -353,36 +359,31 @@ def exact_anchor_pass(
     (x_lo, y_lo), (x_hi, y_hi) = enclosure_keys(
         *quotient_interval(np.stack([nx, ny]), np.stack([nx_err, ny_err]), side, side_err)
     )
-    is_b, is_c = sign > 0, sign < 0
-    keyed = is_b | is_c
-    rank_x, pts_x, cls_x = exact_key_ranks(flat, batch, sign, keyed, x_lo, x_hi, False, res)
-    rank_y, pts_y, cls_y = exact_key_ranks(flat, batch, sign, keyed, y_lo, y_hi, True, res)
+    keyed = sign != 0
+    ox, tie_x = exact_key_order(flat, batch, sign, keyed, x_lo, x_hi, False, res)
+    oy, tie_y = exact_key_order(flat, batch, sign, keyed, y_lo, y_hi, True, res)
 
-    # Pairs X(b) < X(c) and Y(b) < Y(c): keys 2 rank + 1 for b, 2 rank for c (so b < c
-    # exactly when rank(b) < rank(c), and no b key equals a c key). Reported as (p, q) of
-    # the b point (p < q: its anchor and contact) and the contact kc of the c point; kc in
-    # {p, q} is a two-finger pair, else the sorted triple is
-    # (min(p, kc), max(p, min(kc, q)), max(q, kc)).
-    con = (np.arange(m) >> 1).astype(index.dtype)[None, :]
-    anc = batch.anchors.astype(index.dtype)[:, None]
-    chunks = dominance_pairs(
-        is_b,
-        is_c,
-        2 * rank_x + is_b,
-        2 * rank_y + is_b,
-        b_tags=(np.minimum(con, anc), np.maximum(con, anc)),
-        c_tags=(np.broadcast_to(con, (rows, m)),),
-    )
-    for (p, q), (kc,) in chunks:
-        lo, hi = np.minimum(p, kc), np.maximum(q, kc)
-        mid = np.maximum(p, np.minimum(kc, q))
-        two = (lo == mid) | (mid == hi)
-        rank = index.base[lo * index.n + mid] + hi
-        if two.any():
-            t = np.flatnonzero(two)
-            res.pairs.append(np.stack([p[t], q[t]], axis=1))
-            rank = rank[~two]
-        res.found.add(rank)
+    # Pairs X(b) < X(c) and Y(b) < Y(c): triple ranks marked in the rank set (or returned
+    # while it holds arrays), two-finger pairs returned.
+    found, flat_sign, row = res.found, sign.reshape(-1), 0
+    while row < rows:
+        seen, bits = found.bitmap()
+        ranks, pairs, reports, row = dominance_triples(
+            ox,
+            tie_x,
+            oy,
+            tie_y,
+            flat_sign,
+            batch.anchors,
+            index,
+            seen,
+            bits,
+            row,
+            found.room(),
+        )
+        found.add(ranks, reports)
+        if len(pairs):
+            res.pairs.append(pairs)
 
     if not case_b:
         return
@@ -391,8 +392,9 @@ def exact_anchor_pass(
     above = (sign[:, 0::2] > 0) | (sign[:, 1::2] > 0)
     below = (sign[:, 0::2] < 0) | (sign[:, 1::2] < 0)
     res.sidebits[batch.anchors] = above.astype(np.uint8) | (below.astype(np.uint8) << 1)
-    _tie_candidates(flat, batch, pts_x, cls_x, res, index)
-    _tie_candidates(flat, batch, pts_y, cls_y, res, index)
+    for order, tie in ((ox, tie_x), (oy, tie_y)):
+        if tie.any():
+            _tie_candidates(flat, batch, *tie_classes(order, tie), res, index)
     zero = (sign == 0) & ~own
     if zero.any():  # v in the anchor's fan plane: dependent {a1, a2, v}
         r, c = np.nonzero(zero)
@@ -463,7 +465,12 @@ def enumerate_findfg(
     pairs = unique_pairs(pairs[:, 0], pairs[:, 1], n) if len(pairs) else pairs
     found = res.found
     for s in range(0, len(pairs), _PAIR_CHUNK):
-        found.add(index.with_pair(pairs[s : s + _PAIR_CHUNK]))
+        chunk = pairs[s : s + _PAIR_CHUNK]
+        seen, bits = found.bitmap()
+        if bits:
+            found.add(_NO_RANKS, index.mark_with_pair(chunk, seen, bits))
+        else:
+            found.add(index.with_pair(chunk))
     reported = found.added
     t2 = time.perf_counter()
     touched = tested = exclusive = 0
