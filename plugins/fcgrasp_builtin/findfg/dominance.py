@@ -182,7 +182,7 @@ def dominance_triples(
     with separate b and c lists; at each merge every b of the left block precedes every
     c of the right block in X, and the c's above the b in Y are a suffix of the right
     block's c list, found by one pointer moving with the b's. So each row costs
-    O(g log g) plus O(1) per reported pair (ALGORITHM section 3's O(m log m + k)).
+    O(g log g) plus O(1) per reported pair (docs/algorithm.md section 3: O(m log m + k)).
     """
     rows = len(anchors)
     m = len(sign) // max(rows, 1)

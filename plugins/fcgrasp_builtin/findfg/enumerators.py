@@ -332,9 +332,9 @@ def exact_anchor_pass(
     """Lemma 5.5 for a batch of anchors, every sign exact; optionally the Case-(b) events.
 
     Each point carries certified enclosures of its keys X and Y; they order the points
-    except inside runs of overlapping enclosures, which are sorted by exact signs. With
-    these exact ranks (ties equal) the pairs with X(b) < X(c) and Y(b) < Y(c) are one
-    dominance query, and the classes of equal ranks are the Case-(b) key ties.
+    except inside runs of overlapping enclosures, which are sorted by exact signs. On
+    these exact orders (ties marked) the pairs with X(b) < X(c) and Y(b) < Y(c) are one
+    compiled dominance query, and the classes of equal keys are the Case-(b) key ties.
     """
     flat = w.reshape(-1, 3)
     rows, m = len(batch.anchors), len(flat)
