@@ -36,14 +36,8 @@ from fcgrasp.options import NonNegativeInt, Positive, Vec3, checked
 from fcgrasp.polygon import PolygonShape
 from pydantic import AfterValidator
 
-from .regions import (
-    choose_bodies,
-    fill,
-    fill_geometry,
-    geometry_errors,
-    region_of,
-    size_of,
-)
+from .regions import choose_bodies, fill, geometry_errors, region_of
+from .silhouettes import triangle_union
 
 ORIGINS = ("center", "centroid")
 
@@ -191,68 +185,16 @@ def silhouette_outline(
     name: str = "mesh",
 ) -> PolygonShape:
     """The silhouette of a loaded trimesh.Trimesh along the unit ``normal``: the union of
-    its projected triangles. The frame's origin is the bounding-box centre.
-
-    Triangles are projected and each turned counter-clockwise. Two that share an edge in
-    opposite directions lie side by side in the projection, so they join a patch (an
-    unfolded piece of surface: connected components of that relation); a patch's region is
-    bounded by its edges that do not cancel and is built by even-odd nesting (GEOS
-    ``build_area``). A patch whose region's area is not the sum of its triangles' (it
-    overlaps itself) is filled by the winding number of its boundary instead (positive:
-    covered by at least one of its triangles). The silhouette is the union of
-    the patches: a few large polygons rather than one polygon per triangle."""
-    import shapely
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
+    its projected triangles (``silhouettes.triangle_union``: exact orientations, unfolded
+    patches, hidden patches skipped), repaired and split into bodies as ``regions``
+    documents. The frame's origin is the bounding-box centre."""
     frame = plane_frame(mesh.bounds.mean(axis=0), normal, x_axis)
     v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)
-    f = np.asarray(mesh.faces, dtype=np.int64)
-    a, b, c = v2[f[:, 0]], v2[f[:, 1]], v2[f[:, 2]]
-    det = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    keep = det != 0  # edge-on triangles cover no area
-    f, det = f[keep], det[keep]
-    f[det < 0] = f[det < 0][:, ::-1]
-    area = np.abs(det) / 2
     where = f"{source} (silhouette)"
-    if len(f) == 0:
+    geom, size = triangle_union(v2, np.asarray(mesh.faces, dtype=np.int64), where)
+    if geom is None:
         raise InputError(f"{where}: no closed area (every triangle is edge-on)")
-    m, nv = len(f), len(v2)
-    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    face = np.tile(np.arange(m), 3)
-    forward = edges[:, 0] < edges[:, 1]
-    key = np.minimum(edges[:, 0], edges[:, 1]) * nv + np.maximum(edges[:, 0], edges[:, 1])
-    order = np.argsort(key, kind="stable")
-    ks = key[order]
-    first = np.r_[True, ks[1:] != ks[:-1]]
-    start = np.nonzero(first)[0]
-    size = np.diff(np.r_[start, len(ks)])
-    # an edge used by exactly two triangles, once each way, is inside a patch
-    two = start[size == 2]
-    pair = two[forward[order[two]] != forward[order[two + 1]]]
-    i, j = order[pair], order[pair + 1]
-    g = coo_matrix((np.ones(len(i)), (face[i], face[j])), shape=(m, m))
-    n_patch, patch = connected_components(g, directed=False)
-    inner = np.zeros(len(edges), dtype=bool)
-    inner[i] = inner[j] = True
-    bnd = np.nonzero(~inner)[0]
-    bnd = bnd[np.argsort(patch[face[bnd]], kind="stable")]
-    cuts = np.searchsorted(patch[face[bnd]], np.arange(n_patch + 1))
-    seg = np.stack([v2[edges[bnd, 0]], v2[edges[bnd, 1]]], axis=1)
-    lines = shapely.linestrings(seg)
-    polys = [
-        shapely.build_area(shapely.multilinestrings(lines[cuts[k] : cuts[k + 1]]))
-        for k in range(n_patch)
-    ]
-    want = np.bincount(patch, weights=area, minlength=n_patch)
-    got = shapely.area(np.array(polys, dtype=object))
-    folded = np.nonzero(~np.isclose(got, want, rtol=1e-9, atol=0.0))[0]
-    for k in folded:  # a patch overlapping itself: where its boundary winds positively
-        piece, _, _ = fill_geometry(seg[cuts[k] : cuts[k + 1]], "positive", where, gaps=None)
-        polys[k] = piece if piece is not None else shapely.Polygon()
-    geom = shapely.union_all(np.array(polys, dtype=object))
-    total = size_of(seg) if len(seg) else 1.0
-    region = region_of(geom, total, {"vertices merged": 0, "short edges dropped": 0}, 0.0, where)
+    region = region_of(geom, size, {"vertices merged": 0, "short edges dropped": 0}, 0.0, where)
     return choose_bodies(region, body, where, name)
 
 
