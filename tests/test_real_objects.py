@@ -157,6 +157,19 @@ def test_fill_rules_and_tolerances_on_segments() -> None:
         regions.fill(chain, "nonzero", "t")
 
 
+def test_a_hole_that_collapses_in_the_vertex_repair_is_dropped() -> None:
+    # a union can leave a speck of a hole whose vertices lie closer than VERTEX_TOL: GEOS
+    # refuses to shorten such a ring below three points, so the repair drops it instead
+    square = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    speck = [(0.5, 0.5), (0.5 + 1e-9, 0.5), (0.5, 0.5 + 1e-9)]
+    poly = shapely.Polygon(square, [speck])
+    with pytest.raises(shapely.errors.GEOSException):
+        shapely.remove_repeated_points(poly, regions.VERTEX_TOL)
+    region = regions.region_of(poly, 1.0, {"vertices merged": 0}, 0.0, "t")
+    assert len(region.bodies) == 1 and len(region.bodies[0].interiors) == 0
+    assert region.bodies[0].area == pytest.approx(1.0)
+
+
 def test_winding_numbers_match_shapely_containment() -> None:
     rng = np.random.default_rng(3)
     t = np.sort(rng.uniform(0, 2 * np.pi, 40))
@@ -193,6 +206,93 @@ def test_silhouette_equals_the_union_of_projected_triangles() -> None:
     tri = mesh.triangles[:, :, :2] - mesh.bounds.mean(axis=0)[:2]
     union = shapely.union_all(shapely.polygons(tri))
     assert polygon_area(shape.loops()) == pytest.approx(union.area, rel=1e-9)
+
+
+DATA = Path(__file__).parent / "data"
+REAL_MESHES = {
+    "blob807": packaged_config_path("gallery/blob807.obj"),  # 13 overlapping convex parts
+    "blob099-top": packaged_config_path("gallery/blob099-top.obj"),  # an open sheet
+    "diff_motor_cover": DATA / "pybullet-diff_motor_cover.stl",  # CAD: folded slivers
+    "microtaur_leg": DATA / "pybullet-microtaur-fr13_s102_lowerscaled.stl",  # 29 holes
+}
+
+
+def _union_gap(got, want) -> float:
+    """Area of the symmetric difference of two shapely geometries, relative to ``want``."""
+    return float(got.symmetric_difference(want).area / want.area)
+
+
+@pytest.mark.parametrize("name", sorted(REAL_MESHES))
+def test_triangle_union_of_real_meshes_is_shapely_s_union(name: str) -> None:
+    """silhouettes.triangle_union against shapely.union_all of every projected triangle, on
+    the mesh as read, an unwelded copy with every other face turned over, and a scene of
+    the mesh with smaller copies of itself stacked under it (most of them hidden)."""
+    from fcgrasp_builtin.shapes.silhouettes import triangle_union
+
+    mesh = trimesh.load(str(REAL_MESHES[name]), force="mesh")
+    v2, faces = mesh.vertices[:, :2] - mesh.bounds.mean(axis=0)[:2], mesh.faces
+    want = shapely.union_all(shapely.polygons(v2[faces]))
+    got, size = triangle_union(v2, faces, name)
+    # the only change allowed is the vertex repair of folded patches (VERTEX_TOL * size)
+    assert _union_gap(got, want) < 1e-8
+    assert size == pytest.approx(math.hypot(*np.ptp(v2[faces].reshape(-1, 2), axis=0)))
+    soup = v2[faces].reshape(-1, 2)
+    turned = np.arange(len(soup)).reshape(-1, 3)
+    turned[::2] = turned[::2, ::-1]
+    assert _union_gap(triangle_union(soup, turned, name)[0], want) < 1e-8
+    rng = np.random.default_rng(7)
+    copies = [v2] + [v2 * rng.uniform(0.2, 0.6) + rng.uniform(-0.2, 0.2, 2) for _ in range(12)]
+    scene_v = np.concatenate(copies)
+    scene_f = np.concatenate([faces + k * len(v2) for k in range(len(copies))])
+    scene_want = shapely.union_all(shapely.polygons(scene_v[scene_f]))
+    assert _union_gap(triangle_union(scene_v, scene_f, name)[0], scene_want) < 1e-8
+
+
+@pytest.mark.parametrize("turns,steps", [(1.5, 12), (2.5, 90)])
+def test_a_patch_that_overlaps_itself_is_filled_by_its_triangles(turns: float, steps: int) -> None:
+    # a helicoid ramp: every edge joins two triangles side by side, yet the one patch
+    # covers the annulus more than once (small: replaced by its triangles; large: filled
+    # by the positive winding of its boundary)
+    from fcgrasp_builtin.shapes.silhouettes import FOLDED_AS_TRIANGLES, triangle_union
+
+    t = np.linspace(0, 2 * np.pi * turns, steps + 1)
+    inner = np.stack([0.5 * np.cos(t), 0.5 * np.sin(t), t], 1)
+    outer = np.stack([np.cos(t), np.sin(t), t], 1)
+    v = np.concatenate([inner, outer])
+    k = np.arange(steps)
+    faces = np.concatenate(
+        [np.stack([k, k + steps + 1, k + 1], 1), np.stack([k + 1, k + steps + 1, k + steps + 2], 1)]
+    )
+    assert (len(faces) <= FOLDED_AS_TRIANGLES) == (steps == 12)
+    got, _ = triangle_union(v[:, :2], faces, "helicoid")
+    want = shapely.union_all(shapely.polygons(v[:, :2][faces]))
+    assert _union_gap(got, want) < 1e-9
+    assert got.area == pytest.approx(want.area, rel=1e-12)
+    mesh = trimesh.Trimesh(v, faces, process=False)
+    from fcgrasp_builtin.shapes.meshes import silhouette_outline
+
+    shape = silhouette_outline(mesh, np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]))
+    assert shape.parts == (2,)  # the through-hole is kept
+    assert polygon_area(shape.loops()) == pytest.approx(want.area, rel=1e-9)
+
+
+def test_silhouettes_of_real_meshes_keep_their_holes() -> None:
+    # the repaired outline differs from the union of the triangles only by the documented
+    # repairs: tiny or sliver holes dropped, touching vertices opened
+    for name in ("microtaur_leg", "diff_motor_cover"):
+        f = str(REAL_MESHES[name])
+        mesh = trimesh.load(f, force="mesh")
+        shape = make("mesh-silhouette", file=f, x_axis=[1, 0, 0], body="all")
+        loops, parts, polys = shape.loops(), shape.parts, []
+        for start, n in zip(np.cumsum((0,) + parts[:-1]), parts, strict=True):
+            polys.append(shapely.Polygon(loops[start], loops[start + 1 : start + n]))
+        want = shapely.union_all(
+            shapely.polygons(mesh.triangles[:, :, :2] - mesh.bounds.mean(0)[:2])
+        )
+        assert _union_gap(shapely.union_all(polys), want) < 1e-6
+        holes = sum(len(g.interiors) for g in shapely.get_parts(want))
+        kept = sum(parts) - len(parts)
+        assert kept == {"microtaur_leg": 29, "diff_motor_cover": 0}[name] and kept <= holes
 
 
 @pytest.mark.parametrize(
@@ -252,9 +352,6 @@ def test_open_mesh_has_a_silhouette_but_no_section() -> None:
     assert polygon_area(top.loops()) > 0
     with pytest.raises(InputError, match=r"\(section\): open boundary: \d+ loose end"):
         make("mesh-section", file=f)
-
-
-DATA = Path(__file__).parent / "data"
 
 
 def test_real_icons_fill_by_their_rules() -> None:

@@ -321,6 +321,29 @@ def _open_touches(bodies: list[Any], delta: float) -> tuple[list[Any], int]:
     return out, moved
 
 
+def _without_repeats(region: Any, tol: float) -> Any:
+    """The region with vertices closer than ``tol`` to the previous one removed; a ring
+    that would keep fewer than three vertices (a speck or a sliver between two merged
+    points) is dropped, and a polygon whose outer ring is, with its holes."""
+    import shapely
+
+    try:
+        return shapely.remove_repeated_points(region, tol)
+    except shapely.errors.GEOSException:
+        pass
+    out = []
+    for poly in _polygons(region):
+        rings = []
+        for ring in [poly.exterior, *poly.interiors]:
+            try:
+                rings.append(shapely.remove_repeated_points(shapely.Polygon(ring), tol).exterior)
+            except shapely.errors.GEOSException:
+                rings.append(None)
+        if rings[0] is not None:
+            out.append(shapely.Polygon(rings[0], [r for r in rings[1:] if r is not None]))
+    return shapely.MultiPolygon(out)
+
+
 def region_of(
     region: Any, size: float, repairs: dict[str, int], max_gap: float, source: str
 ) -> Region:
@@ -328,7 +351,7 @@ def region_of(
     import shapely
 
     before = shapely.get_num_coordinates(region)
-    region = shapely.remove_repeated_points(region, VERTEX_TOL * size)
+    region = _without_repeats(region, VERTEX_TOL * size)
     repairs["vertices merged"] += int(before - shapely.get_num_coordinates(region))
     if not shapely.is_valid(region):
         region = shapely.make_valid(region)

@@ -74,6 +74,23 @@ def _ranges(starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
     return np.arange(int(n.sum())) + offset
 
 
+def _build_areas(lines: np.ndarray) -> np.ndarray:
+    """GEOS ``build_area`` of each multilinestring, in one call; where GEOS fails (the
+    boundary of a folded patch can cross itself), one by one, None for the failures."""
+    import shapely
+
+    try:
+        return shapely.build_area(lines)
+    except shapely.errors.GEOSException:
+        out = np.empty(len(lines), dtype=object)
+        for k, g in enumerate(lines):
+            try:
+                out[k] = shapely.build_area(g)
+            except shapely.errors.GEOSException:
+                out[k] = None
+        return out
+
+
 class _Patches:
     """The patches of counter-clockwise triangles (module docstring, step 2), built on
     demand by :meth:`build`."""
@@ -129,10 +146,11 @@ class _Patches:
         if len(multi):
             at = _ranges(self.seg_cuts[multi], self.seg_cuts[multi + 1])
             which = np.repeat(np.arange(len(multi)), np.diff(self.seg_cuts)[multi])
-            polys = shapely.build_area(
+            polys = _build_areas(
                 shapely.multilinestrings(shapely.linestrings(self.seg[at]), indices=which)
             )
-            good = np.isclose(shapely.area(polys), self.area[multi], rtol=1e-9, atol=0.0)
+            got = shapely.area(polys)  # NaN where GEOS failed
+            good = np.isclose(got, self.area[multi], rtol=1e-9, atol=0.0)
             out.append(polys[good])
             folded = multi[~good]
             small = self.ntri[folded] <= FOLDED_AS_TRIANGLES
