@@ -29,7 +29,7 @@ import pluggy
 if TYPE_CHECKING:
     import numpy as np
 
-    from .cli import Commands
+    from ._cli import Commands
     from .pipeline import Run
     from .shape import Shape
     from .types import Contacts, Fans, Grasps, RunResult
@@ -160,7 +160,7 @@ def register_executors(register: Register) -> None:
 def register_commands(cli: Commands) -> None:
     """Add subcommands to the ``fcgrasp`` command line (``fcgrasp bench`` is added so).
 
-    :param cli: a :class:`fcgrasp.cli.Commands`; ``cli.add_command(name, handler, help="")``
+    :param cli: a :class:`fcgrasp.Commands`; ``cli.add_command(name, handler, help="")``
         adds ``fcgrasp NAME`` and returns its :class:`argparse.ArgumentParser`, to which the
         plugin adds its own arguments. ``handler(args: argparse.Namespace) -> int`` runs the
         command and returns its exit code; an :class:`fcgrasp.FcgraspError` it raises is
@@ -225,7 +225,9 @@ def fcgrasp_log(run: Run, level: str, message: str) -> None:
     """A message of the run, sent by :func:`fcgrasp.events.log` while the run is going on.
 
     The pipeline sends every plugin problem known at the start of a run as a warning, so a
-    run's log says which plugins were broken; implementations may send their own.
+    run's log says which plugins were broken; implementations may send their own. An
+    implementation that raises does not fail the stage that logged: it is recorded in
+    ``run.failures`` and not called again in this run.
 
     :param run: the run's :class:`fcgrasp.Run`.
     :param level: ``"info"``, ``"warning"`` or ``"error"``.
