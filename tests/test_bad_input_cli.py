@@ -14,7 +14,7 @@ EXE = str(Path(sys.executable).parent / "fcgrasp")
 SMALL = "contacts: {count: 12}\nclosure: {enumerator: bruteforce}\n"
 
 # case -> (config text, extra CLI arguments, what the one line must say after the file name)
-# The bad inputs of issue 11 section 3: each through `validate` and `run` in a subprocess.
+# Bad inputs, each through `validate` and `run` in a subprocess.
 CASES: dict[str, tuple[str, list[str], str]] = {
     "object without type": ("object: {a: 1.0}\n", [], "object.type: missing (required)"),
     "NaN metric weight": (

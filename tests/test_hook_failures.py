@@ -1,4 +1,4 @@
-"""A run-event hook that raises never loses the run's log (issue 11, section 2): the MCAP
+"""A run-event hook that raises never loses the run's log: the MCAP
 is completed (status failed naming the plugin, or for an observer failing after the result
 exists, finished with the failure recorded), no ``.part`` file is left, and the CLI prints
 one line naming the plugin and its distribution."""

@@ -96,7 +96,7 @@ def test_section_keeps_holes_and_islands_in_them(tmp_path: Path) -> None:
 
 
 def test_origin_defaults_to_the_bounding_box_centre(tmp_path: Path) -> None:
-    # a box far from the world origin: the old default origin (0, 0, 0) missed it
+    # a box far from the world origin: a section through (0, 0, 0) would miss it
     box = trimesh.creation.box(
         extents=[2, 2, 2], transform=trimesh.transformations.translation_matrix([5, 5, 5])
     )

@@ -135,7 +135,7 @@ def lattice_fans() -> dict[str, fcgrasp.Fans]:
 
 # Measured disagreements with exact (false positives, false negatives) on lattice_fans()
 # (docs/testers.md): none. llc refuses the doubled square (coincident contact points are
-# outside its domain; it used to miss 104 force-closure triples there).
+# outside its domain).
 LATTICE_DISAGREEMENTS = {t: (0, 0) for t in BASELINES}
 
 

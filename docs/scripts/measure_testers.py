@@ -1,5 +1,5 @@
 """Measure the baseline testers: disagreements with ``exact`` on degenerate lattice inputs,
-and cost per query at n = 200. Ad hoc until ``fcgrasp bench`` exists.
+and cost per query at n = 200 (docs/testers.md).
 
     .venv/bin/python docs/scripts/measure_testers.py lattice
     .venv/bin/python docs/scripts/measure_testers.py cost [--lp-sample 3000]
@@ -105,7 +105,7 @@ def cost(lp_sample: int) -> None:
     rng = np.random.default_rng(0)
     sample = {"small": tri[np.sort(rng.choice(len(tri), lp_sample, replace=False))]}
     base = None
-    # liu/lp "1 LP per call": the same testers with one LP per HiGHS call (the old path).
+    # liu/lp "1 LP per call": the same testers with one LP per HiGHS call (no stacking).
     for t in ["exact"] + TESTERS + ["liu 1 LP per call", "lp 1 LP per call"]:
         name, per_call = t.split()[0], t.endswith("per call")
         batch = sample["small"] if name in SLOW or per_call else tri[::4]

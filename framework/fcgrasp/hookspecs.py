@@ -130,7 +130,7 @@ def register_metrics(register: Register) -> None:
           ``stats["unique"]`` above its size), a metric that needs them all raises.
         * ``contacts``: ``fans.contacts`` (None for fans built from raw wrenches).
 
-        Metrics without these parameters are called exactly as before. A metric called
+        Metrics without these parameters get only ``fans`` and ``triples``. A metric called
         directly (not through the ranking) gets its defaults, so give them a fallback
         (``icr`` enumerates the set itself when ``grasps`` is None).
     """

@@ -38,10 +38,8 @@ from fcgrasp.types import index_dtype
 
 from .dominance import dominance_pairs, overlap_runs
 
-# Points (anchor, wrench) per batch: bounds the working memory of one batch (~25 MB).
-# Smaller batches fault fewer fresh pages per call: measured in one process, alternating
-# (n = 200 / 400 ms): 1 << 13: 44.5 / 271, 1 << 14: 40.6 / 260, 1 << 15: 42.6 / 261,
-# 1 << 17: 51.7 / 311.
+# Points (anchor, wrench) per batch: bounds the working memory of one batch; smaller
+# batches fault fewer fresh pages per call, much smaller ones pay the per-call overhead.
 _BATCH_POINTS = 1 << 15
 # Two-finger pairs expanded to triples at once (each gives n - 2 ranks).
 _PAIR_CHUNK = 1 << 12

@@ -42,7 +42,7 @@ __all__ = [
 # The smallest positive normal float: the score of force-closure grasps whose float value
 # rounds to <= 0 (the origin within rounding error of the hull's boundary).
 TINY = np.finfo(np.float64).tiny
-_CHUNK = 8192  # grasps per kernel call: (6, 3, C) columns stay in cache (measured best)
+_CHUNK = 8192  # grasps per kernel call: (6, 3, C) columns stay in cache
 _PROVEN_CHUNK = 1 << 16  # grasps per compiled call on a proven set: short calls, same values
 _TRIANGLES = tuple(combinations(range(6), 3))  # the 20 candidate facets of six wrenches
 _CONTACT_PAIRS = ((0, 1), (0, 2), (1, 2))
