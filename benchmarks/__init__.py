@@ -30,11 +30,12 @@ from fcgrasp.errors import FcgraspError
 from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.progress import set_quiet
 
+from .defaults import DEFAULTS, GALLERY, KEEP_BIG_N, SEED_N, default, shown
 from .harness import Settings, machine_info, say
-from .inputs import GALLERY, _gallery_path
+from .inputs import _gallery_path
 from .report import Report
 
-__all__ = ["add_bench_arguments", "register_commands", "run_bench", "preset"]
+__all__ = ["add_bench_arguments", "register_commands", "run_bench", "preset", "suite_args"]
 
 SUITES = ("table", "scaling", "findfg", "rank", "keep")
 
@@ -95,7 +96,7 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
         help="brute force estimated to take longer than this (s) is sampled (30; quick 0.5)",
     )
     g.add_argument("--seed", type=int, help="seed of the random samples (0)")
-    g.add_argument("--friction", default="1120/6351", help='friction (default "1120/6351")')
+    g.add_argument("--friction", help=f"friction ({shown('common', 'friction')})")
     g.add_argument(
         "--plugins",
         type=_names,
@@ -109,36 +110,50 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     )
     suites = b.add_subparsers(dest="suite", required=True)
     t = suites.add_parser("table", parents=[common], help="Tables 5.1-5.3 (gallery objects)")
-    t.add_argument("-n", "--contacts", type=int, help="contacts per object (200; quick 100)")
-    t.add_argument("--objects", type=_names, default=GALLERY, help="gallery letters (a,...,i)")
+    t.add_argument(
+        "-n", "--contacts", type=int, help=f"contacts per object ({shown('table', 'contacts')})"
+    )
+    t.add_argument("--objects", type=_names, help=f"gallery letters ({shown('table', 'objects')})")
     t.add_argument("--testers", type=_names, help="testers to time (default: every registered)")
     s = suites.add_parser("scaling", parents=[common], help="Figure 5.6 (time against n)")
-    s.add_argument("--ns", type=_ints, help="n values (50:1500:50; quick 50,100,200,300,400,600)")
-    s.add_argument("--low-ns", type=_ints, help="n of the low-friction curve (100:1600:100)")
-    s.add_argument("--low-friction", default="349/10000", help="about 2 degrees (349/10000)")
+    s.add_argument("--ns", type=_ints, help=f"n values ({shown('scaling', 'ns')})")
+    s.add_argument(
+        "--low-ns", type=_ints, help=f"n of the low-friction curve ({shown('scaling', 'low_ns')})"
+    )
+    s.add_argument("--low-friction", help=f"about 2 degrees ({shown('scaling', 'low_friction')})")
     s.add_argument("--tester", help="brute-force tester (default: the fastest by a pilot)")
     f = suites.add_parser(
         "findfg", parents=[common], help="findfg speed and memory targets, PASS/FAIL"
     )
-    f.add_argument("-n", "--contacts", type=int, default=200, help="contacts (200)")
-    f.add_argument("--n-large", type=int, default=1000, help="the memory run's n (1000)")
-    f.add_argument("--lattice-side", type=int, default=51, help="lattice square side (51)")
+    f.add_argument("-n", "--contacts", type=int, help=f"contacts ({shown('findfg', 'contacts')})")
+    f.add_argument("--n-large", type=int, help=f"the memory run's n ({shown('findfg', 'n_large')})")
     f.add_argument(
-        "--low-ns", type=_ints, help="output-sensitivity n (100:1600:100; quick 100,200,400)"
+        "--lattice-side", type=int, help=f"lattice square side ({shown('findfg', 'lattice_side')})"
     )
     f.add_argument(
-        "--dense-ns", type=_ints, help="n of the findfg vs dense-float rows (200,400; quick -n)"
+        "--low-ns", type=_ints, help=f"output-sensitivity n ({shown('findfg', 'low_ns')})"
+    )
+    f.add_argument(
+        "--dense-ns",
+        type=_ints,
+        help=f"n of the findfg vs dense-float rows ({shown('findfg', 'dense_ns')})",
     )
     r = suites.add_parser("rank", parents=[common], help="ranking target: epsilon speed")
-    r.add_argument("--grasps", type=int, default=500_000, help="grasps to score (500000)")
+    r.add_argument("--grasps", type=int, help=f"grasps to score ({shown('rank', 'grasps')})")
     r.add_argument(
-        "--metrics", type=_names, help="metrics to time (default: every registered; quick: epsilon)"
+        "--metrics",
+        type=_names,
+        help=f"metrics to time ({shown('rank', 'metrics', 'every registered')})",
     )
     k = suites.add_parser("keep", parents=[common], help="rank vs closure; keep: all vs keep: top")
-    k.add_argument("--ratio-ns", type=_ints, help="n of the rank / closure ratio (200,700)")
-    k.add_argument("--ns-all", type=_ints, help="keep: all growth n (200,400,700,1000,1500)")
-    k.add_argument("--ns-top", type=_ints, help="keep: top growth n (... 1500,2000)")
-    k.add_argument("--top", type=int, default=100, help="grasps kept by keep: top (100)")
+    k.add_argument(
+        "--ratio-ns",
+        type=_ints,
+        help=f"n of the rank / closure ratio ({shown('keep', 'ratio_ns')})",
+    )
+    k.add_argument("--ns-all", type=_ints, help=f"keep: all growth n ({shown('keep', 'ns_all')})")
+    k.add_argument("--ns-top", type=_ints, help=f"keep: top growth n ({shown('keep', 'ns_top')})")
+    k.add_argument("--top", type=int, help=f"grasps kept by keep: top ({shown('keep', 'top')})")
     suites.add_parser("all", parents=[common], help="table, scaling, findfg, rank, keep in turn")
 
 
@@ -159,66 +174,47 @@ def _command(args: argparse.Namespace, suite: str) -> str:
     return " ".join(parts)
 
 
-def _suite_runner(suite: str, args: argparse.Namespace) -> Callable[[Report, Settings], None]:
-    from .scaling import FULL_LOW_NS, FULL_NS, QUICK_LOW_NS, QUICK_NS, run_scaling
+def suite_args(args: argparse.Namespace, suite: str) -> argparse.Namespace:
+    """``args`` with every parameter of ``suite`` that was not given taken from
+    :data:`fcgrasp_bench.defaults.DEFAULTS` (full or ``--quick``)."""
+    out = argparse.Namespace(**vars(args))
+    for name in (*DEFAULTS["common"], *DEFAULTS[suite]):
+        if getattr(out, name, None) is None:
+            setattr(out, name, default(suite, name, args.quick))
+    return out
+
+
+def _suite_runner(suite: str, a: argparse.Namespace) -> Callable[[Report, Settings], None]:
+    """The suite's run on the resolved parameters ``a`` (:func:`suite_args`)."""
+    from .scaling import run_scaling
     from .table import run_table
     from .targets import run_findfg, run_rank
 
-    quick = args.quick
-    friction = args.friction
-    out = Path(args.out)
-    get = lambda name, default: getattr(args, name, None) or default  # noqa: E731
     if suite == "table":
-        n = get("contacts", 100 if quick else 200)
-        asked = getattr(args, "objects", None)
-        if asked and not any(_gallery_path(x) is not None for x in asked):
-            # named objects of which none exists: an error, not the default object's row
-            raise FcgraspError(
-                f"bench table --objects: no gallery config for {', '.join(map(repr, asked))}"
-                f" (the gallery has {','.join(GALLERY)})"
-            )
-        return lambda rep, st: run_table(
-            rep, st, n, friction, get("objects", GALLERY), get("testers", None)
-        )
+        return lambda rep, st: run_table(rep, st, a.contacts, a.friction, a.objects, a.testers)
     if suite == "scaling":
         return lambda rep, st: run_scaling(
-            rep,
-            st,
-            get("ns", QUICK_NS if quick else FULL_NS),
-            friction,
-            get("low_ns", QUICK_LOW_NS if quick else FULL_LOW_NS),
-            get("low_friction", "349/10000"),
-            get("tester", None),
-            out,
+            rep, st, a.ns, a.friction, a.low_ns, a.low_friction, a.tester, Path(a.out)
         )
     if suite == "findfg":
         return lambda rep, st: run_findfg(
             rep,
             st,
-            get("contacts", 200),
-            friction,
-            get("n_large", 1000),
-            get("lattice_side", 51),
-            get("low_ns", QUICK_LOW_NS if quick else FULL_LOW_NS),
-            args.plugins,
-            get("dense_ns", (200, 400)),
+            a.contacts,
+            a.friction,
+            a.n_large,
+            a.lattice_side,
+            a.low_ns,
+            a.plugins,
+            a.dense_ns,
         )
     if suite == "keep":
-        from .keep import FULL_ALL_NS, FULL_TOP_NS, QUICK_ALL_NS, QUICK_TOP_NS, run_keep
+        from .keep import run_keep
 
         return lambda rep, st: run_keep(
-            rep,
-            st,
-            friction,
-            get("ratio_ns", (100,) if quick else (200, 700)),
-            get("ns_all", QUICK_ALL_NS if quick else FULL_ALL_NS),
-            get("ns_top", QUICK_TOP_NS if quick else FULL_TOP_NS),
-            get("top", 100),
-            2000,
-            out,
+            rep, st, a.friction, a.ratio_ns, a.ns_all, a.ns_top, a.top, KEEP_BIG_N, Path(a.out)
         )
-    metrics = get("metrics", ("epsilon",) if quick else None)
-    return lambda rep, st: run_rank(rep, st, get("grasps", 500_000), friction, metrics)
+    return lambda rep, st: run_rank(rep, st, a.grasps, a.friction, a.metrics)
 
 
 def run_bench(args: argparse.Namespace, suites: Sequence[str] | None = None) -> int:
@@ -227,16 +223,24 @@ def run_bench(args: argparse.Namespace, suites: Sequence[str] | None = None) -> 
     load_plugin_modules(args.plugins)
     settings = preset(args.quick, args)
     todo = suites or (SUITES if args.suite == "all" else (args.suite,))
+    asked = getattr(args, "objects", None)
+    if asked and not any(_gallery_path(x) is not None for x in asked):
+        # named objects of which none exists: an error, not the default object's row
+        raise FcgraspError(
+            f"bench table --objects: no gallery config for {', '.join(map(repr, asked))}"
+            f" (the gallery has {','.join(GALLERY)})"
+        )
     for suite in todo:
-        report = Report(suite, _command(args, suite), machine_info(), quick=settings.quick)
-        _suite_runner(suite, args)(report, settings)
+        a = suite_args(args, suite)
+        report = Report(suite, _command(a, suite), machine_info(), quick=settings.quick)
+        _suite_runner(suite, a)(report, settings)
         if args.log:
             from .logrun import log_run
 
-            gallery = {"table": getattr(args, "objects", GALLERY)[0], "scaling": "d"}.get(suite)
-            n = getattr(args, "contacts", None) or 200
+            gallery = {"table": a.objects[0] if suite == "table" else None, "scaling": "d"}
+            n = a.contacts if "contacts" in DEFAULTS[suite] else SEED_N
             log = Path(args.log) if len(todo) == 1 else Path(args.log).with_suffix(f".{suite}.mcap")
-            report.note(log_run(log, gallery, n, args.friction))
+            report.note(log_run(log, gallery.get(suite), n, a.friction))
         paths = report.write(Path(args.out))
         sys.stdout.write(report.markdown())
         sys.stdout.flush()

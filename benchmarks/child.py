@@ -20,23 +20,26 @@ import resource
 import sys
 import time
 
+# the keys a SPEC may leave out, and their values
+SPEC_DEFAULTS = {"options": {}, "warmup_n": 0, "repeats": 1, "plugins": []}
+
 
 def main(argv: list[str]) -> int:
-    spec = json.loads(argv[0])
+    spec = {**SPEC_DEFAULTS, **json.loads(argv[0])}
     from fcgrasp.api import enumerate_grasps
     from fcgrasp.plugins import load_plugin_modules
     from fcgrasp_bench.inputs import make_input
 
-    load_plugin_modules(spec.get("plugins") or [])
+    load_plugin_modules(spec["plugins"])
     if "pipeline" in spec:
         return _pipeline(spec)
-    friction, method, opts = spec["friction"], spec["method"], spec.get("options") or {}
-    if spec.get("warmup_n"):
+    friction, method, opts = spec["friction"], spec["method"], spec["options"]
+    if spec["warmup_n"]:
         enumerate_grasps(make_input(spec["input"], spec["warmup_n"], friction).fans, method, **opts)
     fans = make_input(spec["input"], spec["n"], friction).fans
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     seconds, k = [], 0
-    for _ in range(int(spec.get("repeats", 1))):
+    for _ in range(int(spec["repeats"])):
         t0 = time.perf_counter()
         k = len(enumerate_grasps(fans, method, **opts))
         seconds.append(time.perf_counter() - t0)
@@ -55,11 +58,11 @@ def _pipeline(spec: dict) -> int:
         cfg["log"] = {"output": None}
         return cfg
 
-    if spec.get("warmup_n"):
+    if spec["warmup_n"]:
         run_pipeline(config(spec["warmup_n"]))
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     runs = []
-    for _ in range(int(spec.get("repeats", 1))):
+    for _ in range(int(spec["repeats"])):
         t0 = time.perf_counter()
         r = run_pipeline(config(spec["n"]))
         total = time.perf_counter() - t0

@@ -19,18 +19,17 @@ from typing import Any
 
 import numpy as np
 from fcgrasp.api import build_fans_for
-from fcgrasp.config import load_config, packaged_config_path
+from fcgrasp.config import default_config, load_config, packaged_config_path
 from fcgrasp.errors import InputError
 from fcgrasp.pipeline import build_shape, sample_contacts
 from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.testing import lattice_square, star_contacts
 from fcgrasp.types import Contacts, Fans
 
+from .defaults import GALLERY
 from .harness import Settings, Timing, time_call
 
 __all__ = ["BenchInput", "GALLERY", "SHAPES", "make_input", "gallery_inputs"]
-
-GALLERY = tuple("abcdefghi")  # the seed's nine test objects, Figure 3.4
 
 
 @dataclass(frozen=True)
@@ -93,16 +92,18 @@ def _gallery_path(letter: str) -> Any:
 
 def _contacts_from_config(cfg: dict[str, Any], n: int) -> Contacts:
     """The config's object sampled with ``n`` contacts, the way run_pipeline samples it."""
-    load_plugin_modules(cfg.get("plugins") or [])  # only object, sampler and fans matter
+    load_plugin_modules(cfg["plugins"])  # only object, sampler and fans matter
     return sample_contacts(cfg, build_shape(cfg), count=n)
 
 
 def _fans(
     contacts: Contacts, friction: str, cfg: dict[str, Any] | None, settings: Settings | None
 ) -> tuple[Fans, Timing | None]:
-    fcfg = dict((cfg or {}).get("fans") or {})
-    builder = fcfg.pop("builder", None) or "coulomb"
-    fcfg.pop("friction", None)
+    # the config's fan builder and its options (the default config's for raw contacts);
+    # the friction is the benchmark's
+    fcfg = dict((cfg if cfg is not None else default_config())["fans"])
+    builder = fcfg.pop("builder")
+    fcfg.pop("friction")
 
     def build() -> Fans:
         return build_fans_for(contacts, friction, builder, **fcfg)
@@ -166,7 +167,8 @@ def make_input(
                 f"bench input {spec!r}: unknown shape, expected one of {sorted(SHAPES)}"
             )
         obj = SHAPES[arg]
-        cfg = {"object": obj, "contacts": {"sampler": "uniform", "count": n, "seed": 0}}
+        contacts = {"sampler": "uniform", "count": n, "seed": 0}
+        cfg = {**default_config(), "object": obj, "contacts": contacts}
         fans, ft = _fans(_contacts_from_config(cfg, n), friction, None, settings)
         label = obj.get("label") or f"regular {obj['sides']}-gon"
         return BenchInput(arg, f"object {label} (uniform contacts)", fans, ft)

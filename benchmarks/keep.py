@@ -21,13 +21,9 @@ import numpy as np
 from .harness import Settings, fmt_seconds, run_child, say
 from .report import Report, Table
 
-__all__ = ["run_keep", "FULL_ALL_NS", "FULL_TOP_NS", "QUICK_ALL_NS", "QUICK_TOP_NS"]
+__all__ = ["run_keep"]
 
 GIB = 2**30
-FULL_ALL_NS = (200, 400, 700, 1000, 1500)
-FULL_TOP_NS = (200, 400, 700, 1000, 1500, 2000)
-QUICK_ALL_NS = (100, 200)
-QUICK_TOP_NS = (100, 200, 300)
 
 
 def _child(n: int, rank: dict[str, Any], friction: str, repeats: int, warmup_n: int) -> Any:
@@ -47,13 +43,13 @@ def _median(runs: list[dict], key: str) -> float:
 def run_keep(
     report: Report,
     settings: Settings,
-    friction: str = "1120/6351",
-    ratio_ns: Sequence[int] = (200, 700),
-    ns_all: Sequence[int] = FULL_ALL_NS,
-    ns_top: Sequence[int] = FULL_TOP_NS,
-    top: int = 100,
-    big_n: int = 2000,
-    out: Path | None = None,
+    friction: str,
+    ratio_ns: Sequence[int],
+    ns_all: Sequence[int],
+    ns_top: Sequence[int],
+    top: int,
+    big_n: int,
+    out: Path | None,
 ) -> None:
     """Measure rank / closure at ``ratio_ns`` and the growth of both modes (see module)."""
     ratio = Table(

@@ -30,13 +30,8 @@ from .measure import NOT_REGISTERED, fastest_tester, measure_bruteforce, measure
 from .report import Report, Table
 from .seed import FIG_5_6_CROSSOVER
 
-__all__ = ["run_scaling", "Point", "output_sensitivity", "FULL_NS", "QUICK_NS"]
+__all__ = ["run_scaling", "Point", "output_sensitivity"]
 
-FULL_NS = tuple(range(50, 1501, 50))  # the seed's grid
-QUICK_NS = (50, 100, 200, 300, 400, 600)
-LOW_FRICTION = "349/10000"  # arctan(0.0349) ~ 1.9996 degrees
-FULL_LOW_NS = tuple(range(100, 1601, 100))  # the output-sensitivity range of the findfg targets
-QUICK_LOW_NS = (100, 200, 400)
 ENUMERATORS = ("findfg-no-case-b", "findfg")
 
 
@@ -125,12 +120,12 @@ def measure_curve(
 def run_scaling(
     report: Report,
     settings: Settings,
-    ns: Sequence[int] = FULL_NS,
-    friction: str = "1120/6351",
-    low_ns: Sequence[int] = FULL_LOW_NS,
-    low_friction: str = LOW_FRICTION,
-    tester: str | None = None,
-    out_dir: Path | None = None,
+    ns: Sequence[int],
+    friction: str,
+    low_ns: Sequence[int],
+    low_friction: str,
+    tester: str | None,
+    out_dir: Path | None,
 ) -> list[Point]:
     spec = "gallery:d"
     probe = make_input(spec, min(200, max(ns)), friction)

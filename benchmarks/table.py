@@ -18,7 +18,7 @@ import numpy as np
 from fcgrasp.types import Grasps
 
 from .harness import Settings, Timing, count_missing, fmt_seconds, say
-from .inputs import GALLERY, BenchInput, gallery_inputs
+from .inputs import BenchInput, gallery_inputs
 from .measure import (
     NOT_REGISTERED,
     Brute,
@@ -53,10 +53,10 @@ def _pct(x: float) -> str:
 def run_table(
     report: Report,
     settings: Settings,
-    n: int = 200,
-    friction: str = "1120/6351",
-    objects: Sequence[str] = GALLERY,
-    testers: Sequence[str] | None = None,
+    n: int,
+    friction: str,
+    objects: Sequence[str],
+    testers: Sequence[str] | None,
 ) -> list[ObjectRun]:
     inputs, notes = gallery_inputs(tuple(objects), n, friction, settings)
     for x in notes:

@@ -28,6 +28,7 @@ from fcgrasp.api import enumerate_grasps, rank_grasps
 from fcgrasp.plugins import registry
 from fcgrasp.types import Grasps
 
+from .defaults import LOW_FRICTION
 from .harness import (
     Settings,
     count_missing,
@@ -45,7 +46,7 @@ from .measure import (
     measure_enumerators,
 )
 from .report import Report, Table
-from .scaling import LOW_FRICTION, measure_curve, output_sensitivity
+from .scaling import measure_curve, output_sensitivity
 
 __all__ = ["run_findfg", "run_rank", "draw_grasps"]
 
@@ -64,13 +65,13 @@ def _row(
 def run_findfg(
     report: Report,
     settings: Settings,
-    n: int = 200,
-    friction: str = "1120/6351",
-    n_large: int = 1000,
-    lattice_side: int = 51,
-    low_ns: Sequence[int] = (),
-    plugins: Sequence[str] = (),
-    straight_ns: Sequence[int] = (200, 400),
+    n: int,
+    friction: str,
+    n_large: int,
+    lattice_side: int,
+    low_ns: Sequence[int],
+    plugins: Sequence[str],
+    straight_ns: Sequence[int],
 ) -> None:
     """The findfg targets; ``plugins`` are modules the n-large child process must load."""
     t = Table(
@@ -350,9 +351,9 @@ def draw_grasps(count: int, friction: str, seed: int) -> tuple[BenchInput, Grasp
 def run_rank(
     report: Report,
     settings: Settings,
-    count: int = 500_000,
-    friction: str = "1120/6351",
-    metrics: Sequence[str] | None = None,
+    count: int,
+    friction: str,
+    metrics: Sequence[str] | None,
 ) -> None:
     """Time ``metrics`` (default: epsilon and every other registered metric) over grasps."""
     say(f"rank: drawing {count:,} grasps")

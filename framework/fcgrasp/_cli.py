@@ -147,7 +147,7 @@ def _run(args: argparse.Namespace) -> int:
     set_quiet(args.quiet)
     cfg = load_config(args.config)
     # the CLI always logs: --out, else log.output, else runs/<name>-<timestamp>.mcap
-    out = args.out or (cfg.get("log") or {}).get("output") or default_log_path(cfg["name"])
+    out = args.out or cfg["log"]["output"] or default_log_path(cfg["name"])
     source = args.config or "default.yaml"
     try:  # before any work: a log that cannot be written is known now
         check_log_target(out, args.force, probe=True)

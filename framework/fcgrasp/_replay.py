@@ -36,7 +36,7 @@ from .api import top_k
 from .errors import FcgraspError, InputError
 from .friction import critical_friction, friction_angle
 from .pipeline import STAGES
-from .regions import MAX_DENSE_CONTACTS, contact_regions, windows_of
+from .regions import MAX_DENSE_CONTACTS, MAX_STEPS, contact_regions, windows_of
 
 __all__ = ["replay", "ranked_rows", "blueprint", "log_to_rerun", "DEFAULT_RANKED"]
 
@@ -136,8 +136,10 @@ def robust_of_ranked(log: RunLog, ranked: np.ndarray) -> dict[str, Any]:
     c, f, g = log.contacts, log.fans, log.grasps
     out: dict[str, Any] = {"alpha": None, "alpha_star": None, "margin": None, "icr": None}
     opts = ((log.config.get("rank") or {}).get("options") or {}).get("icr") or {}
-    steps = opts.get("max_steps", 16)
-    out["max_steps"] = steps if isinstance(steps, int) and not isinstance(steps, bool) else 16
+    steps = opts.get("max_steps", MAX_STEPS)  # the run's icr option, else icr's default
+    out["max_steps"] = (
+        steps if isinstance(steps, int) and not isinstance(steps, bool) else MAX_STEPS
+    )
     out["notes"] = []
     if c is None or g is None or len(ranked) == 0:
         return out

@@ -95,7 +95,7 @@ def metrics(
     """``rank``'s metrics: name -> (weight, implementation, checked options)."""
     rank = config["rank"]
     weights = {rank["metric"]: 1.0} if rank.get("metric") else dict(rank["metrics"])
-    options = rank.get("options") or {}
+    options = rank["options"]
     for name in options:
         if name not in weights:
             where = f"{source}: " if source else ""

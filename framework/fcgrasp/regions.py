@@ -29,6 +29,7 @@ __all__ = [
     "windows_of",
     "loop_neighbours",
     "MAX_DENSE_CONTACTS",
+    "MAX_STEPS",
 ]
 
 MAX_DENSE_CONTACTS = 1024  # building the grid takes n^3 bytes (1 GiB at this n)
@@ -143,8 +144,11 @@ def _erode_bits(x: np.ndarray, segments: list[tuple[int, int]]) -> None:
     x &= prv
 
 
+MAX_STEPS = 16  # icr's default cap on r (the icr metric's and the replay's)
+
+
 def contact_regions(
-    contacts: Contacts, closure: np.ndarray, triples: np.ndarray, max_steps: int = 16
+    contacts: Contacts, closure: np.ndarray, triples: np.ndarray, max_steps: int = MAX_STEPS
 ) -> np.ndarray:
     """icr (K,) int64 of each of ``triples`` (K, 3), given every force-closure triple of the
     contacts in ``closure`` (M, 3): the largest r <= max_steps whose windows are disjoint

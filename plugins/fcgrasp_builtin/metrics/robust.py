@@ -13,7 +13,7 @@ from fcgrasp import ConfigError, Contacts, Fans, Grasps, InputError, hookimpl
 from fcgrasp.api import enumerate_grasps
 from fcgrasp.closure import positively_spans
 from fcgrasp.friction import critical_friction, friction_angle
-from fcgrasp.regions import contact_regions
+from fcgrasp.regions import MAX_STEPS, contact_regions
 
 from .wrench_space import TINY, contact_points
 
@@ -75,7 +75,7 @@ def friction_margin(fans: Fans, triples: np.ndarray, proven: bool = False) -> np
 def icr(
     fans: Fans,
     triples: np.ndarray,
-    max_steps: int = 16,
+    max_steps: int = MAX_STEPS,
     unit: str = "steps",
     grasps: Grasps | None = None,
 ) -> np.ndarray:
