@@ -13,13 +13,12 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
-from math import comb
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from fcgrasp.plugins import registry
-from fcgrasp.triples import all_triples, triple_keys
+from fcgrasp.triples import triple_keys
 
 __all__ = [
     "Timing",
@@ -27,7 +26,6 @@ __all__ = [
     "time_call",
     "time_interleaved",
     "is_registered",
-    "sample_triples",
     "loglog_exponent",
     "crossover",
     "machine_info",
@@ -208,25 +206,6 @@ def time_interleaved(
 
 def is_registered(kind: str, name: str) -> bool:
     return name in registry(kind)
-
-
-def sample_triples(n: int, count: int, seed: int) -> np.ndarray:
-    """``count`` distinct triples i < j < k of range(n), drawn uniformly (seeded), sorted.
-
-    All C(n, 3) triples when ``count`` reaches that. Returns (count, 3) int64.
-    """
-    total = comb(n, 3)
-    if count >= total:
-        return all_triples(n)
-    rng = np.random.default_rng(seed)
-    found = np.zeros((0, 3), dtype=np.int64)
-    while len(found) < count:
-        t = np.sort(rng.integers(0, n, size=(2 * (count - len(found)) + 16, 3)), axis=1)
-        t = t[(t[:, 0] < t[:, 1]) & (t[:, 1] < t[:, 2])]
-        found = np.unique(np.concatenate([found, t]), axis=0)
-    # a uniform subset of the distinct ones, back in lexicographic order
-    pick = np.sort(rng.choice(len(found), size=count, replace=False))
-    return np.ascontiguousarray(found[pick])
 
 
 def count_missing(a: np.ndarray, b: np.ndarray, n: int) -> int:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from fcgrasp.api import enumerate_grasps
 from fcgrasp.plugins import lookup, registry
-from fcgrasp.triples import triple_keys
+from fcgrasp.triples import sample_triples, triple_keys
 from fcgrasp.types import Grasps
 
 from .harness import (
@@ -23,7 +23,6 @@ from .harness import (
     Timing,
     count_missing,
     is_registered,
-    sample_triples,
     time_call,
     time_interleaved,
 )

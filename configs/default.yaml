@@ -24,3 +24,13 @@ rank:
 log:
   output: null
   force: false
+batch:             # fcgrasp batch (docs/batch.md): its flags and run_batch's arguments win
+  objects: []      # object files: globs, files or folders
+  out: null        # the output folder
+  executor: local
+  workers: null    # null: the executor's own (the usable cores, every Ray CPU)
+  timeout: null    # seconds per object; null: no limit
+  max_file_mb: 512 # larger files fail their row without being read
+  force: false     # run objects already ok again
+  address: null    # Ray cluster (null: $FCGRASP_RAY_ADDRESS, else a local instance)
+  options: {}      # the executor's options

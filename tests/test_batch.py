@@ -230,9 +230,9 @@ def test_cli_exit_codes_and_one_line_errors(dataset, tmp_path, capsys):
         assert main(["batch", *args]) == 2, args
         err = capsys.readouterr().err
         assert err.startswith("fcgrasp: error: ") and what in err and err.count("\n") == 1, err
-    with pytest.raises(SystemExit) as exc:
-        main(["batch", str(cfg), "--objects", *reals, "--out", out, "--workers", "0"])
-    assert exc.value.code == 2
+    # a flag is checked by the same declaration as the config's key
+    assert main(["batch", str(cfg), "--objects", *reals, "--out", out, "--workers", "0"]) == 2
+    assert "batch.workers: must be > 0, got int 0" in capsys.readouterr().err
 
 
 def test_batch_section_of_the_config_and_cli_precedence(dataset, tmp_path, capsys):

@@ -19,7 +19,7 @@ import pytest
 import yaml
 from fcgrasp import enumerate_grasps, plugins, read_run
 from fcgrasp._cli import main
-from fcgrasp.triples import all_triples
+from fcgrasp.triples import all_triples, sample_triples
 from fcgrasp_bench import inputs, preset
 from fcgrasp_bench.harness import (
     Settings,
@@ -27,7 +27,6 @@ from fcgrasp_bench.harness import (
     count_missing,
     crossover,
     loglog_exponent,
-    sample_triples,
     time_call,
     time_interleaved,
 )

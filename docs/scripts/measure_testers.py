@@ -16,7 +16,7 @@ import time
 import fcgrasp
 import numpy as np
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, random_lattice_polygon
-from fcgrasp.triples import triples_in_chunks
+from fcgrasp.triples import all_triples
 from fcgrasp_builtin.baselines import _lp
 
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
@@ -62,10 +62,6 @@ def lattice_cases() -> list[tuple[str, fcgrasp.Fans]]:
     name = "square 6, each contact twice, 1120/6351"
     cases.append((name, fcgrasp.build_fans(np.repeat(p, 2, 0), np.repeat(n, 2, 0), "1120/6351")))
     return cases
-
-
-def all_triples(n: int) -> np.ndarray:
-    return np.concatenate(list(triples_in_chunks(n)))
 
 
 def lattice() -> None:

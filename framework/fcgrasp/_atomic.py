@@ -1,15 +1,17 @@
 """Files that appear whole or not at all: written to a temporary file beside the target,
-then renamed onto it (``os.replace`` is atomic within a folder). The run log writer and
-``fcgrasp replay --save`` both use it."""
+then renamed onto it (``os.replace`` is atomic within a folder). The run log writer,
+``fcgrasp replay --save`` and the batch summary and plot all use it."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import BinaryIO
 
-__all__ = ["temp_beside", "publish", "discard"]
+__all__ = ["temp_beside", "publish", "discard", "replacing"]
 
 
 def temp_beside(path: str | Path) -> tuple[BinaryIO, Path]:
@@ -42,3 +44,17 @@ def discard(tmp: str | Path, file: BinaryIO | None = None) -> None:
             file.close()
     finally:
         Path(tmp).unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def replacing(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside ``path`` for a writer that takes a file name; renamed onto
+    ``path`` when the block completes, deleted when it raises."""
+    file, tmp = temp_beside(path)
+    file.close()
+    try:
+        yield tmp
+    except BaseException:
+        discard(tmp)
+        raise
+    publish(tmp, path)

@@ -154,8 +154,8 @@ def load_config(path: str | Path | None = None) -> dict[str, Any]:
     obj = cfg["object"]
     if isinstance(obj.get("file"), str) and not Path(obj["file"]).expanduser().is_absolute():
         obj["file"] = str(p.parent / obj["file"])  # relative to the config file
-    batch = cfg.get("batch") or {}
-    if batch.get("objects"):
+    batch = cfg["batch"]
+    if batch["objects"]:
         batch["objects"] = [
             pat if Path(pat).expanduser().is_absolute() else str(p.parent / pat)
             for pat in batch["objects"]

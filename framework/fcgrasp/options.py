@@ -187,19 +187,20 @@ class LogSection(_Closed):
 
 
 class BatchSection(_Closed):
-    """``fcgrasp batch`` settings (docs/batch.md); every key optional, flags override them."""
+    """``fcgrasp batch`` settings (docs/batch.md); its flags and ``run_batch``'s arguments
+    win over them."""
 
-    objects: list[Annotated[str, Strict()]] | None = Field(
-        None, description="object files: globs, files or folders"
+    objects: list[Annotated[str, Strict()]] = Field(
+        description="object files: globs, files or folders"
     )
-    out: Annotated[str, Strict()] | None = Field(None, description="output folder")
-    executor: _Name | None = Field(None, description="a registered executor (default local)")
-    workers: PositiveInt | None = Field(None, description="jobs at once")
-    timeout: Positive | None = Field(None, description="seconds per object")
-    max_file_mb: Positive | None = Field(None, description="larger files fail their row")
-    force: Annotated[bool, Strict()] | None = Field(None, description="rerun ok objects")
-    address: Annotated[str, Strict()] | None = Field(None, description="Ray cluster address")
-    options: dict[str, Any] | None = Field(None, description="the executor's options")
+    out: Annotated[str, Strict()] | None = Field(description="output folder")
+    executor: _Name = Field(description="a registered executor")
+    workers: PositiveInt | None = Field(description="jobs at once (null: the executor's own)")
+    timeout: Positive | None = Field(description="seconds per object (null: no limit)")
+    max_file_mb: Positive = Field(description="larger files fail their row")
+    force: Annotated[bool, Strict()] = Field(description="rerun ok objects")
+    address: Annotated[str, Strict()] | None = Field(description="Ray cluster address")
+    options: dict[str, Any] = Field(description="the executor's options")
 
 
 class PipelineConfig(_Closed):
@@ -213,10 +214,10 @@ class PipelineConfig(_Closed):
     closure: ClosureSection
     rank: RankSection
     log: LogSection
-    batch: BatchSection | None = None
+    batch: BatchSection
 
 
-SECTIONS = ("object", "contacts", "fans", "closure", "rank", "log")
+SECTIONS = ("object", "contacts", "fans", "closure", "rank", "log", "batch")
 
 
 @functools.lru_cache(maxsize=1)
@@ -352,6 +353,16 @@ def validate_sections(data: Mapping[str, Any], source: str) -> PipelineConfig:
                 model = typing.get_type_hints(model).get(part, None)
             known = list(getattr(model, "model_fields", {}) or PipelineConfig.model_fields)
         raise ConfigError(format_validation_error(exc, data, source=source, known=known)) from None
+
+
+def validate_batch(data: Mapping[str, Any], source: str) -> BatchSection:
+    """Check batch settings (the config's ``batch:`` with the arguments given over it)."""
+    try:
+        return BatchSection.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(
+            format_validation_error(exc, data, source=source, prefix="batch")
+        ) from None
 
 
 # ------------------------------------------------------------------ implementation options

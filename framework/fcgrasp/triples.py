@@ -3,7 +3,8 @@
 Every module that handles index triples uses these: :class:`TripleIndex` ranks triples
 densely in [0, C(n, 3)) in lexicographic order (``findfg`` deduplicates over these ranks),
 :func:`triples_in_chunks` and :func:`all_triples` generate them in the same order (the
-``bruteforce`` enumerator, the benchmarks), :func:`triple_keys` keys rows of any order for
+``bruteforce`` enumerator, the benchmarks), :func:`sample_triples` draws distinct ones
+(the benchmarks' timing samples), :func:`triple_keys` keys rows of any order for
 set operations, and :func:`unique_rows` / :func:`sorted_unique` deduplicate
 (:class:`fcgrasp.Grasps`).
 """
@@ -17,6 +18,7 @@ import numpy as np
 __all__ = [
     "TripleIndex",
     "all_triples",
+    "sample_triples",
     "sorted_unique",
     "triple_keys",
     "triples_in_chunks",
@@ -52,6 +54,25 @@ def all_triples(n: int) -> np.ndarray:
     """All C(n, 3) triples i < j < k in lexicographic order, (C(n, 3), 3) int64."""
     chunks = list(triples_in_chunks(n, chunk=1 << 62))
     return chunks[0] if chunks else np.zeros((0, 3), dtype=np.int64)
+
+
+def sample_triples(n: int, count: int, seed: int) -> np.ndarray:
+    """``count`` distinct triples i < j < k of range(n), drawn uniformly (seeded), sorted.
+
+    All C(n, 3) triples when ``count`` reaches that. Returns (count, 3) int64.
+    """
+    total = n * (n - 1) * (n - 2) // 6
+    if count >= total:
+        return all_triples(n)
+    rng = np.random.default_rng(seed)
+    found = np.zeros((0, 3), dtype=np.int64)
+    while len(found) < count:
+        t = np.sort(rng.integers(0, n, size=(2 * (count - len(found)) + 16, 3)), axis=1)
+        t = t[(t[:, 0] < t[:, 1]) & (t[:, 1] < t[:, 2])]
+        found = np.unique(np.concatenate([found, t]), axis=0)
+    # a uniform subset of the distinct ones, back in lexicographic order
+    pick = np.sort(rng.choice(len(found), size=count, replace=False))
+    return np.ascontiguousarray(found[pick])
 
 
 def triple_keys(triples: np.ndarray, n: int) -> np.ndarray:

@@ -1,30 +1,18 @@
 """``fcgrasp batch``: the pipeline over a data set of object files (docs/batch.md).
 
 Added through the ``register_commands`` hook like any plugin's command. Flags override the
-config's ``batch:`` section. Exit status: 0 when every object is ok, 1 when any failed,
-2 for a bad config or command line, 130 on Ctrl-C (the summary keeps every finished row).
+config's ``batch:`` section (its defaults: ``configs/default.yaml``), and
+:class:`fcgrasp.options.BatchSection` checks the result. Exit status: 0 when every object
+is ok, 1 when any failed, 2 for a bad config or command line, 130 on Ctrl-C (the summary
+keeps every finished row).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
 
 from fcgrasp import hookimpl
-
-
-def _positive(kind: type) -> Any:
-    def parse(text: str) -> Any:
-        try:
-            value = kind(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-        return value
-
-    return parse
 
 
 def _batch(args: argparse.Namespace) -> int:
@@ -86,13 +74,13 @@ def register_commands(cli):
         help="object files: globs (** recurses), files or folders (default: batch.objects)",
     )
     p.add_argument("--out", help="output folder: summary.parquet, summary.png, logs/")
-    p.add_argument("--executor", help="registered executor: local (default), ray, ...")
+    p.add_argument("--executor", help="registered executor: local, ray, ... (batch.executor)")
     p.add_argument(
-        "--workers", type=_positive(int), help="jobs at once (default: the usable cores)"
+        "--workers", type=int, help="jobs at once (default: batch.workers, else the usable cores)"
     )
-    p.add_argument("--timeout", type=_positive(float), help="seconds per object (default: none)")
+    p.add_argument("--timeout", type=float, help="seconds per object (default: batch.timeout)")
     p.add_argument(
-        "--max-file-mb", type=_positive(float), help="larger files fail their row (default 512)"
+        "--max-file-mb", type=float, help="larger files fail their row (default: batch.max_file_mb)"
     )
     p.add_argument("--address", help="Ray cluster address (default: $FCGRASP_RAY_ADDRESS)")
     p.add_argument("--force", action="store_true", help="run objects already ok again")

@@ -83,7 +83,7 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
             )
         if size == 0:
             raise InputError(f"{path}: the file is empty")
-        plugins = task["config"].get("plugins") or []
+        plugins = task["config"]["plugins"]
         load_plugin_modules(plugins, folder=task.get("plugin_folder"))  # as load_config does
         Path(task["log"]).unlink(missing_ok=True)  # a rerun replaces the object's log
         # messages name the object (a shape error that already starts with it stays as is)

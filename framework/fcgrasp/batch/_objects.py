@@ -109,11 +109,11 @@ def log_name(file: str) -> str:
 def object_config(
     template: Mapping[str, Any], file: str, log: str, source: str = "config"
 ) -> dict[str, Any]:
-    """The whole pipeline config of one object: the template with its object replaced,
-    named after the file and logging to ``log``; validated like any config."""
+    """The whole pipeline config of one object: the (resolved) template with its object
+    replaced, named after the file and logging to ``log``; validated like any config."""
     data = {k: copy.deepcopy(v) for k, v in template.items() if k != "batch"}
-    data["object"] = object_section(template.get("object") or {}, file, source)
-    data["name"] = f"{template.get('name', 'batch')}-{Path(file).stem}"
+    data["object"] = object_section(template["object"], file, source)
+    data["name"] = f"{template['name']}-{Path(file).stem}"
     # the worker removes an earlier log itself: log.force would also skip the memory check
-    data["log"] = {**(template.get("log") or {}), "output": log, "force": False}
+    data["log"] = {**template["log"], "output": log, "force": False}
     return resolve_config(data, source=source)

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
+
+from .._atomic import replacing
 
 __all__ = ["plot_summary"]
 
@@ -33,15 +34,9 @@ def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]
         ax.set_ylabel("objects")
     fig.suptitle(f"{len(ok)} ok objects, {failed} failed")
     out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png", dir=out.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=100)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with replacing(out) as tmp:
+            fig.savefig(tmp, dpi=100, format="png")
     finally:
         plt.close(fig)
     return out

@@ -1,7 +1,8 @@
 """``run_batch``: the pipeline over every matched object file, through an executor plugin.
 
-The settings come from the arguments, else the config's ``batch:`` section, else the
-defaults (executor ``local``, its default workers, no time limit, files up to 512 MB).
+The settings come from the arguments, else the config's ``batch:`` section (merged over
+``configs/default.yaml``'s, where the defaults live), checked by
+:class:`fcgrasp.options.BatchSection`.
 Each object runs the whole pipeline in isolation (:func:`fcgrasp.batch._job.run_object`)
 and logs to ``OUT/logs/<stem>-<hash>.mcap``; its row goes to ``OUT/summary.parquet`` as
 soon as it arrives. Objects whose row is already ok (and whose log is still there) are
@@ -19,6 +20,7 @@ from typing import Any
 from ..api import call_with_options
 from ..config import load_config, resolve_config
 from ..errors import ConfigError, FcgraspError
+from ..options import validate_batch
 from ..pipeline import check_config
 from ..plugins import load_plugin_modules, lookup
 from ..progress import progress
@@ -27,9 +29,7 @@ from ._objects import log_name, match_objects, object_config
 from ._plot import plot_summary
 from ._summary import Summary
 
-__all__ = ["run_batch", "BatchResult", "DEFAULT_MAX_FILE_MB"]
-
-DEFAULT_MAX_FILE_MB = 512.0
+__all__ = ["run_batch", "BatchResult"]
 
 
 @dataclass
@@ -65,13 +65,6 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
 
 
-def _pick(arg: Any, section: Mapping[str, Any], key: str, default: Any = None) -> Any:
-    if arg is not None:
-        return arg
-    value = section.get(key)
-    return default if value is None else value
-
-
 def run_batch(
     config: str | os.PathLike[str] | Mapping[str, Any] | None = None,
     objects: Sequence[str] | None = None,
@@ -101,32 +94,34 @@ def run_batch(
     else:
         cfg = resolve_config(dict(config), source="config")
         source = "config"
-    section = cfg.get("batch") or {}
-    patterns = list(objects) if objects else list(section.get("objects") or [])
+    given = {
+        "objects": [os.fspath(p) for p in objects] if objects else None,
+        "out": os.fspath(out) if out is not None else None,
+        "executor": executor,
+        "workers": workers,
+        "timeout": timeout,
+        "max_file_mb": max_file_mb,
+        "force": force,
+        "address": address,
+    }
+    settings = validate_batch(
+        {**cfg["batch"], **{k: v for k, v in given.items() if v is not None}}, source
+    )
+    patterns = settings.objects
     if not patterns:
         raise ConfigError(f"{source}: no objects: give --objects PATTERN or batch.objects")
-    out = _pick(out, section, "out")
+    out = settings.out
     if not out:
         raise ConfigError(f"{source}: no output folder: give --out DIR or batch.out")
-    name = _pick(executor, section, "executor", "local")
-    options = dict(section.get("options") or {})
-    address = _pick(address, section, "address")
-    if address is not None:
-        options["address"] = address
+    name = settings.executor
+    options = dict(settings.options)
+    if settings.address is not None:
+        options["address"] = settings.address
     run_executor = lookup("executors", name, "batch.executor").impl
-    limits = {
-        "timeout": _pick(timeout, section, "timeout"),
-        "max_file_mb": _pick(max_file_mb, section, "max_file_mb", DEFAULT_MAX_FILE_MB),
-    }
-    for key, value in limits.items():
-        if value is not None and not value > 0:
-            raise ConfigError(f"{source}: batch.{key}: must be > 0, got {value!r}")
-    workers = _pick(workers, section, "workers")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"{source}: batch.workers: must be >= 1, got {workers!r}")
-    force = bool(_pick(force, section, "force", False))
+    limits = {"timeout": settings.timeout, "max_file_mb": settings.max_file_mb}
+    workers, force = settings.workers, settings.force
 
-    load_plugin_modules(cfg.get("plugins") or [])  # the template may name a plugin's shape
+    load_plugin_modules(cfg["plugins"])  # the template may name a plugin's shape
     out_dir = Path(out)
     files = match_objects(patterns, "--objects" if objects else f"{source}: batch.objects")
     tasks = []

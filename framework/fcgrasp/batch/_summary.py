@@ -13,7 +13,6 @@ row finished so far.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,7 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .._atomic import replacing
 from ..errors import ConfigError
 
 __all__ = ["SCHEMA", "COLUMNS", "Summary", "read_summary"]
@@ -82,12 +82,5 @@ class Summary:
 
     def write(self) -> None:
         """Write every row to a temporary file and rename it over the summary."""
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".summary-", suffix=".tmp", dir=self.path.parent)
-        os.close(fd)
-        try:
+        with replacing(self.path) as tmp:
             pq.write_table(self.table(), tmp)
-            os.replace(tmp, self.path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise

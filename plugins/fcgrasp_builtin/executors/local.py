@@ -41,12 +41,15 @@ def _serve(conn: Connection, job: Callable[[Any], Any]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     setup = getattr(job, "setup", None)
     try:
-        if setup is not None:
-            setup()
-    except Exception as exc:
-        conn.send((_SETUP_FAILED, f"{type(exc).__name__}: {exc}"))
+        try:
+            if setup is not None:
+                setup()
+        except Exception as exc:
+            conn.send((_SETUP_FAILED, f"{type(exc).__name__}: {exc}"))
+            return
+        conn.send(_READY)
+    except OSError:  # the batch is gone (interrupted during the setup): nothing to tell
         return
-    conn.send(_READY)
     while True:
         try:
             task = conn.recv()

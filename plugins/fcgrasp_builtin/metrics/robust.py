@@ -8,11 +8,14 @@ contact regions (:mod:`fcgrasp.regions`). docs/ranking.md has both definitions.
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 from fcgrasp import ConfigError, Contacts, Fans, Grasps, InputError, hookimpl
 from fcgrasp.api import enumerate_grasps
 from fcgrasp.closure import positively_spans
 from fcgrasp.friction import critical_friction, friction_angle
+from fcgrasp.options import checked
 from fcgrasp.regions import MAX_STEPS, contact_regions
 
 from .wrench_space import TINY, contact_points
@@ -72,11 +75,12 @@ def friction_margin(fans: Fans, triples: np.ndarray, proven: bool = False) -> np
     return out
 
 
+@checked("rank.options.icr", skip=2)
 def icr(
     fans: Fans,
     triples: np.ndarray,
     max_steps: int = MAX_STEPS,
-    unit: str = "steps",
+    unit: Literal["steps", "length"] = "steps",
     grasps: Grasps | None = None,
 ) -> np.ndarray:
     """Independent contact regions: the largest r <= max_steps such that moving each finger
@@ -87,8 +91,6 @@ def icr(
     enumerates it with the default enumerator. A set that holds only the top grasps
     (``stats["unique"]`` above its size) is an error: the regions need every grasp.
     """
-    if unit not in ("steps", "length"):
-        raise ConfigError(f"rank.options.icr.unit: expected 'steps' or 'length', got {unit!r}")
     contacts = fans.contacts
     if contacts is None:
         raise InputError("icr: the fans carry no contacts (their loops and order are needed)")
