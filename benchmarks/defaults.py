@@ -26,6 +26,7 @@ FULL_TOP_NS = (200, 400, 700, 1000, 1500, 2000)
 QUICK_ALL_NS = (100, 200)
 QUICK_TOP_NS = (100, 200, 300)
 KEEP_BIG_N = 2000  # the keep: top memory run
+LATTICE_SIDE = 51  # the lattice square of the findfg targets (and of "lattice-square")
 
 # suite -> parameter (the flag's dest) -> (full run, --quick); "common": every suite's flags
 DEFAULTS: dict[str, dict[str, tuple[Any, Any]]] = {
@@ -40,7 +41,7 @@ DEFAULTS: dict[str, dict[str, tuple[Any, Any]]] = {
     "findfg": {
         "contacts": (SEED_N, SEED_N),
         "n_large": (1000, 1000),
-        "lattice_side": (51, 51),
+        "lattice_side": (LATTICE_SIDE, LATTICE_SIDE),
         "low_ns": (FULL_LOW_NS, QUICK_LOW_NS),
         "dense_ns": ((200, 400), (200, 400)),
     },

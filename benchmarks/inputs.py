@@ -26,7 +26,7 @@ from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.testing import lattice_square, star_contacts
 from fcgrasp.types import Contacts, Fans
 
-from .defaults import GALLERY
+from .defaults import GALLERY, LATTICE_SIDE
 from .harness import Settings, Timing, time_call
 
 __all__ = ["BenchInput", "GALLERY", "SHAPES", "make_input", "gallery_inputs"]
@@ -142,7 +142,7 @@ def make_input(
         fans, ft = _fans(_contacts_from_config(cfg, n), friction, cfg, settings)
         return BenchInput(f"({arg})", f"gallery/{arg}.yaml ({cfg['object']['type']})", fans, ft)
     if kind == "lattice-square":
-        side = int(arg or 51)
+        side = int(arg) if arg else LATTICE_SIDE
         pts, nrm = lattice_square(side)
         contacts = Contacts(pts, nrm, meta={"object": f"lattice square {side}"})
         fans, ft = _fans(contacts, friction, None, settings)

@@ -1,9 +1,8 @@
 """``fcgrasp bench table``: the seed's Tables 5.1-5.3 on the gallery objects, in one run.
 
 Table 5.1: ``findfg`` time and, in the same run, each tester's brute-force time as a
-percentage of it (100 % = as fast as findfg; the seed's NSC was 59 %, i.e. faster).
-Table 5.2: ``findfg`` against ``findfg-no-case-b`` (runs interleaved), ratio = without /
-with, and the
+percentage of it (100 % = as fast as findfg, below 100 % faster). Table 5.2: ``findfg``
+against ``findfg-no-case-b`` (runs interleaved), ratio = without / with, and the
 Case-(b)-exclusive grasps (set difference). Table 5.3: grasps found with repeats and
 unique, read from ``Grasps.stats``.
 """
