@@ -16,6 +16,7 @@ from fcgrasp.testing import (
     random_lattice_polygon,
     star_contacts,
 )
+from fcgrasp_builtin.findfg import enumerators as E
 from fcgrasp_builtin.samplers import uniform
 from fcgrasp_builtin.shapes.objects import ellipse
 
@@ -225,3 +226,31 @@ def test_straight_edged_polygons_with_float_coordinates(name: str, angle: float)
         assert len(got) > 0
         small = fcgrasp.enumerate_grasps(fans, "findfg", batch_points=3 * 2 * n)  # 16 batches
         assert np.array_equal(small.triples, got.triples)
+
+
+@pytest.mark.parametrize("byte_limit", [1 << 40, 0])  # a byte or a bit per triple
+def test_case_b_with_the_found_bitmap_from_the_start(monkeypatch, byte_limit) -> None:
+    """Case (b) drops candidates already marked in the found bitmap while it scans: the
+    set stays exact when the bitmap (bytes or bits) exists from the first batch on."""
+
+    class Dense(E.RankSet):
+        def __init__(self, total: int, byte_limit: int = byte_limit) -> None:
+            super().__init__(total, byte_limit)
+            self.seen = np.zeros((total + 7) // 8 if self.bits else total, np.uint8)
+            if not self.bits:
+                self.seen = self.seen.view(bool)
+
+    monkeypatch.setattr(E, "RankSet", Dense)
+    rng = np.random.default_rng(11)
+    exclusive = polygons = 0
+    while polygons < 120:
+        p, nrm = lattice_polygon_contacts(random_lattice_polygon(rng, size=8, max_vertices=6))
+        if len(p) < 3:
+            continue
+        fans = fcgrasp.build_fans(p, nrm, LATTICE_FRICTIONS[polygons % 4])
+        want = fcgrasp.enumerate_grasps(fans, "bruteforce", tester="exact")
+        got = E.findfg(fans, batch_points=4 * len(p))
+        assert np.array_equal(got.triples, want.triples)
+        exclusive += got.stats["case_b_exclusive"]
+        polygons += 1
+    assert exclusive > 0

@@ -259,71 +259,98 @@ def exact_key_order(
     return order, tie
 
 
-def tie_classes(order: np.ndarray, tie: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The points lying in a class of two or more equal keys (flat indices), class by
-    class, with their class ids (from :func:`exact_key_order`'s order and ties)."""
-    pos = np.arange(len(order))
-    cls = np.maximum.accumulate(np.where(tie, 0, pos))
-    member = tie.copy()
-    member[:-1] |= tie[1:]
-    return order[member], cls[member]
-
-
-def _tie_candidates(flat, batch, pts, cls, res, index) -> None:
+def _tie_candidates(order, tie, batch, m, res, index) -> None:
     """Case-(b) candidates of exactly equal X (or Y) keys in a batch of anchor rows.
 
-    pts, cls: the points in classes of equal keys and their class ids, class by class
-    (:func:`tie_classes`). A pair (u, v) of a class of anchor j is a dependent triple
-    {a2, u, v} (or {a1, u, v}). It is taken in the pass of the largest of the three
-    contacts only: if u, v belong to contacts k, l < j, the same dependence shows in the
-    passes of k and l (there a2 of j and v have equal keys, or one of them lies on the
+    order, tie: the rows' exact key order and its ties (:func:`exact_key_order`); a run
+    of ties is a class of equal keys. A pair (u, v) of a class of anchor j is a dependent
+    triple {a2, u, v} (or {a1, u, v}). It is taken in the pass of the largest of the
+    three contacts only: if u, v belong to contacts k, l < j, the same dependence shows in
+    the passes of k and l (there a2 of j and v have equal keys, or one of them lies on the
     anchor's plane, a two-finger candidate). So class members of contacts above j are
     dropped, and pairs from one contact k ({j, k} is the plane event of k's pass).
     The candidate {j, k, l} is kept only if it can be force closure: for each of its
     three contacts with a fan plane the other four wrenches take both sides of it (the
     exact side signs of the three passes, all done by now), and its three contacts do
     not share one pair of edge forces (contacts on one straight edge: six forces of two
-    values cannot positively span the plane).
+    values cannot positively span the plane). Candidates already found (all three
+    passes of the triple are done) are dropped on the way.
     """
-    m = flat.shape[0]
-    row = pts // m
-    kp = (pts - row * m) >> 1
-    keep = kp < batch.anchors[row]
-    pts, cls, row, kp = pts[keep], cls[keep], row[keep], kp[keep]
-    if len(pts) < 2:
-        return
-    j = batch.anchors[row]
-    starts = np.flatnonzero(np.append(True, cls[1:] != cls[:-1]))
-    ends = np.append(starts[1:], len(cls))
-    args = (starts, ends, kp, j, res.sidebits, res.cone)
-    count = _class_triples(*args, np.empty((0, 3), dtype=np.int64))
-    if count:
-        out = np.empty((count, 3), dtype=np.int64)
-        _class_triples(*args, out)
-        res.cand_ranks.append(index.rank(out[:, 0], out[:, 1], out[:, 2]))
+    seen, bits = res.found.bitmap()
+    ranks = _class_triples(
+        order,
+        tie,
+        batch.anchors,
+        m,
+        res.sidebits,
+        res.cone,
+        seen if bits else np.zeros(0, dtype=np.uint8),
+        bits,
+        index.first,
+        index.second,
+    )
+    if len(ranks):
+        res.cand_ranks.append(ranks)
 
 
 @numba.njit(cache=True)
-def _class_triples(starts, ends, kp, j, bits, cone, out):
-    """The kept candidate triples (j, k, l) of the pairs within each class (see
-    :func:`_tie_candidates`); writes them to out when it has room, returns their count."""
+def _class_triples(order, tie, anchors, m, sidebits, cone, seen, bits, first, second):
+    """The kept candidate ranks of the pairs within each class (see :func:`_tie_candidates`).
+
+    Members sharing the anchor's pair of edge forces come first in each class, so their
+    pairs among themselves (never kept) are skipped without being visited."""
+    out = np.empty(1024, np.int64)
     count = 0
-    fill = out.shape[0] > 0
-    for g in range(starts.shape[0]):
-        for s in range(starts[g], ends[g]):
-            ku, a = kp[s], j[s]
-            for t in range(s + 1, ends[g]):
-                kv = kp[t]
-                if ku == kv or (cone[ku] == cone[a] and cone[kv] == cone[a]):
+    mem = np.empty(m, np.int64)
+    total = order.shape[0]
+    p = 0
+    while p < total:
+        q = p + 1
+        while q < total and tie[q]:
+            q += 1
+        if q - p < 2:
+            p = q
+            continue
+        r = order[p] // m
+        a = anchors[r]
+        g = 0  # members below a sharing a's edge forces, then the others
+        for t in range(p, q):
+            k = (order[t] - r * m) >> 1
+            if k < a and cone[k] == cone[a]:
+                mem[g] = k
+                g += 1
+        same = g
+        for t in range(p, q):
+            k = (order[t] - r * m) >> 1
+            if k < a and cone[k] != cone[a]:
+                mem[g] = k
+                g += 1
+        for s in range(g):
+            ku = mem[s]
+            for t in range(max(s + 1, same), g):
+                kv = mem[t]
+                if ku == kv:
                     continue
-                if (bits[a, ku] | bits[a, kv]) != 3 or (bits[ku, a] | bits[ku, kv]) != 3:
+                if (sidebits[a, ku] | sidebits[a, kv]) != 3:
                     continue
-                if (bits[kv, a] | bits[kv, ku]) != 3:
+                if (sidebits[ku, a] | sidebits[ku, kv]) != 3:
                     continue
-                if fill:
-                    out[count, 0], out[count, 1], out[count, 2] = a, ku, kv
+                if (sidebits[kv, a] | sidebits[kv, ku]) != 3:
+                    continue
+                lo, mid = min(ku, kv), max(ku, kv)
+                rank = first[lo] + second[mid] + a  # a is the largest of the three
+                if bits == 1 and seen[rank] != 0:
+                    continue
+                if bits == 2 and (seen[rank >> 3] >> (rank & 7)) & 1:
+                    continue
+                if count == out.shape[0]:
+                    grown = np.empty(2 * count, np.int64)
+                    grown[:count] = out
+                    out = grown
+                out[count] = rank
                 count += 1
-    return count
+        p = q
+    return out[:count]
 
 
 def exact_anchor_pass(
@@ -394,7 +421,7 @@ def exact_anchor_pass(
     res.sidebits[batch.anchors] = above.astype(np.uint8) | (below.astype(np.uint8) << 1)
     for order, tie in ((ox, tie_x), (oy, tie_y)):
         if tie.any():
-            _tie_candidates(flat, batch, *tie_classes(order, tie), res, index)
+            _tie_candidates(order, tie, batch, m, res, index)
     zero = (sign == 0) & ~own
     if zero.any():  # v in the anchor's fan plane: dependent {a1, a2, v}
         r, c = np.nonzero(zero)
