@@ -16,6 +16,7 @@ from fcgrasp.testing import (
     random_lattice_polygon,
     star_contacts,
 )
+from fcgrasp.triples import TripleIndex
 from fcgrasp_builtin.findfg import enumerators as E
 from fcgrasp_builtin.samplers import uniform
 from fcgrasp_builtin.shapes.objects import ellipse
@@ -230,8 +231,8 @@ def test_straight_edged_polygons_with_float_coordinates(name: str, angle: float)
 
 @pytest.mark.parametrize("byte_limit", [1 << 40, 0])  # a byte or a bit per triple
 def test_case_b_with_the_found_bitmap_from_the_start(monkeypatch, byte_limit) -> None:
-    """Case (b) drops candidates already marked in the found bitmap while it scans: the
-    set stays exact when the bitmap (bytes or bits) exists from the first batch on."""
+    """findfg stays exact when the found bitmap (bytes or bits) exists from the first
+    batch on: the dominance kernel marks it and Case (b) looks candidates up in it."""
 
     class Dense(E.RankSet):
         def __init__(self, total: int, byte_limit: int = byte_limit) -> None:
@@ -254,3 +255,57 @@ def test_case_b_with_the_found_bitmap_from_the_start(monkeypatch, byte_limit) ->
         exclusive += got.stats["case_b_exclusive"]
         polygons += 1
     assert exclusive > 0
+
+
+@pytest.mark.parametrize("bits", [0, 1, 2])
+def test_case_b_class_scan_matches_its_rules(bits) -> None:
+    """The compiled scan of classes of equal keys against the rules written out plainly:
+    pairs of one class, both contacts below the anchor, not all three sharing the edge
+    forces, every contact's plane split by the other four wrenches, not found yet."""
+    rng = np.random.default_rng(bits)
+    n, rows = 30, 6
+    m = 2 * n
+    index = TripleIndex(n)
+    anchors = rng.choice(np.arange(5, n), size=rows, replace=False)
+    order = np.concatenate([r * m + rng.permutation(m) for r in range(rows)])
+    tie = rng.random(rows * m) < 0.6
+    tie[::m] = False  # a class never spans two rows
+    sidebits = rng.choice(np.array([1, 2, 3, 3, 3], dtype=np.uint8), size=(n, n))
+    cone = rng.integers(0, 4, size=n)
+    found = np.sort(rng.choice(index.total, size=index.total // 3, replace=False))
+    seen = np.zeros(index.total, np.uint8)
+    seen[found] = 1
+    if bits == 2:
+        seen = np.packbits(seen, bitorder="little")
+    got = E._class_triples(
+        order,
+        tie,
+        anchors,
+        m,
+        sidebits,
+        cone,
+        seen if bits else seen[:0],
+        bits,
+        index.first,
+        index.second,
+    )
+    want, known = [], set(found.tolist())
+    starts = np.flatnonzero(~tie)
+    for p, q in zip(starts, [*starts[1:], len(order)], strict=True):
+        r = order[p] // m
+        a = int(anchors[r])
+        ks = [int(k) for k in (order[p:q] - r * m) >> 1 if k < a]
+        for s, ku in enumerate(ks):
+            for kv in ks[s + 1 :]:
+                if ku == kv or cone[ku] == cone[kv] == cone[a]:
+                    continue
+                sb = sidebits
+                if (sb[a, ku] | sb[a, kv]) != 3 or (sb[ku, a] | sb[ku, kv]) != 3:
+                    continue
+                if (sb[kv, a] | sb[kv, ku]) != 3:
+                    continue
+                rank = int(index.rank([a], [ku], [kv])[0])
+                if bits and rank in known:
+                    continue
+                want.append(rank)
+    assert sorted(got.tolist()) == sorted(want) and len(want) > 0
