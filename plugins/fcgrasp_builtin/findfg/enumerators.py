@@ -273,8 +273,8 @@ def _tie_candidates(order, tie, batch, m, res, index) -> None:
     three contacts with a fan plane the other four wrenches take both sides of it (the
     exact side signs of the three passes, all done by now), and its three contacts do
     not share one pair of edge forces (contacts on one straight edge: six forces of two
-    values cannot positively span the plane). Candidates already found (all three
-    passes of the triple are done) are dropped on the way.
+    values cannot positively span the plane). Candidates already marked in the found
+    bitmap are dropped on the way (found candidates are dropped at the end anyway).
     """
     seen, bits = res.found.bitmap()
     ranks = _class_triples(
