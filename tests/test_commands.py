@@ -46,6 +46,16 @@ def test_bench_is_a_plugin_command(capsys):
     assert "{table,scaling,findfg,rank,keep,all}" in capsys.readouterr().out
 
 
+def test_the_hook_receives_the_public_commands_type(extra_plugin, capsys):
+    import fcgrasp
+
+    seen = []
+    extra_plugin("typed", register_commands=lambda cli: seen.append(cli))
+    assert main(["plugins"]) == 0
+    capsys.readouterr()
+    assert len(seen) == 1 and isinstance(seen[0], fcgrasp.Commands)
+
+
 def test_handler_errors_are_one_line(extra_plugin, capsys):
     def fail(args):
         raise FcgraspError("cannot do that")

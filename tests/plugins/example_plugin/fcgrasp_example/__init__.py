@@ -30,7 +30,7 @@ def echo(args) -> int:
 
 
 @fcgrasp.hookimpl
-def register_commands(cli):
+def register_commands(cli: fcgrasp.Commands) -> None:
     p = cli.add_command("example-echo", echo, help="print the words (example plugin command)")
     p.add_argument("words", nargs="*")
     p.add_argument("--exit-code", type=int, default=0)
