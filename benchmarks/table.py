@@ -1,9 +1,8 @@
 """``fcgrasp bench table``: the seed's Tables 5.1-5.3 on the gallery objects, in one run.
 
 Table 5.1: ``findfg`` time and, in the same run, each tester's brute-force time as a
-percentage of it (100 % = as fast as findfg; the seed's NSC was 59 %, i.e. faster).
-Table 5.2: ``findfg`` against ``findfg-no-case-b`` (runs interleaved), ratio = without /
-with, and the
+percentage of it (100 % = as fast as findfg, below 100 % faster). Table 5.2: ``findfg``
+against ``findfg-no-case-b`` (runs interleaved), ratio = without / with, and the
 Case-(b)-exclusive grasps (set difference). Table 5.3: grasps found with repeats and
 unique, read from ``Grasps.stats``.
 """
@@ -18,7 +17,7 @@ import numpy as np
 from fcgrasp.types import Grasps
 
 from .harness import Settings, Timing, count_missing, fmt_seconds, say
-from .inputs import GALLERY, BenchInput, gallery_inputs
+from .inputs import BenchInput, gallery_inputs
 from .measure import (
     NOT_REGISTERED,
     Brute,
@@ -53,10 +52,10 @@ def _pct(x: float) -> str:
 def run_table(
     report: Report,
     settings: Settings,
-    n: int = 200,
-    friction: str = "1120/6351",
-    objects: Sequence[str] = GALLERY,
-    testers: Sequence[str] | None = None,
+    n: int,
+    friction: str,
+    objects: Sequence[str],
+    testers: Sequence[str] | None,
 ) -> list[ObjectRun]:
     inputs, notes = gallery_inputs(tuple(objects), n, friction, settings)
     for x in notes:

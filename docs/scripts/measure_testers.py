@@ -1,5 +1,5 @@
 """Measure the baseline testers: disagreements with ``exact`` on degenerate lattice inputs,
-and cost per query at n = 200. Ad hoc until ``fcgrasp bench`` exists.
+and cost per query at n = 200 (docs/testers.md).
 
     .venv/bin/python docs/scripts/measure_testers.py lattice
     .venv/bin/python docs/scripts/measure_testers.py cost [--lp-sample 3000]
@@ -17,7 +17,7 @@ import time
 import fcgrasp
 import numpy as np
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, random_lattice_polygon
-from fcgrasp.triples import triples_in_chunks
+from fcgrasp.triples import all_triples
 from fcgrasp_builtin.baselines import _lp
 
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
@@ -65,10 +65,6 @@ def lattice_cases() -> list[tuple[str, fcgrasp.Fans]]:
     return cases
 
 
-def all_triples(n: int) -> np.ndarray:
-    return np.concatenate(list(triples_in_chunks(n)))
-
-
 def lattice() -> None:
     total = {t: [0, 0] for t in TESTERS}  # false positives, false negatives
     ntri = nfc = 0
@@ -106,7 +102,7 @@ def cost(lp_sample: int) -> None:
     rng = np.random.default_rng(0)
     sample = {"small": tri[np.sort(rng.choice(len(tri), lp_sample, replace=False))]}
     base = None
-    # liu/lp "1 LP per call": the same testers with one LP per HiGHS call (the old path).
+    # liu/lp "1 LP per call": the same testers with one LP per HiGHS call (no stacking).
     for t in ["exact"] + TESTERS + ["liu 1 LP per call", "lp 1 LP per call"]:
         name, per_call = t.split()[0], t.endswith("per call")
         batch = sample["small"] if name in SLOW or per_call else tri[::4]
