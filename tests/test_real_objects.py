@@ -3,7 +3,9 @@ near-duplicate vertices, mesh silhouettes (fcgrasp_builtin.shapes.regions and me
 
 The real meshes are two of pybullet_data's random_urdfs objects, packaged with the gallery
 (blob807.obj as shipped; blob099-top.obj keeps only the upward faces of 099.obj, an open
-mesh); licence: tests/data/LICENSE-pybullet_data.txt.
+mesh), and two pybullet_data CAD parts in tests/data (a differential's motor cover, and a
+microtaur leg whose silhouette has 29 holes), as shipped; licence:
+tests/data/LICENSE-pybullet_data.txt.
 """
 
 from __future__ import annotations
