@@ -3,10 +3,10 @@
 :func:`l1_epsilon_triples` computes, grasp by grasp, exactly the arithmetic of
 :func:`~fcgrasp_builtin.metrics.wrench_space.l1_epsilon` (the same products, sums and
 their order, no fused multiply-add, no reassociation: numba without ``fastmath``, and
-numpy's division semantics), so its
-values are bit-for-bit those of the numpy kernel; tests compare the two on real grasps.
-It reads the six wrenches of a grasp straight from the (n, 2, 3) table, so no (6, 3, C)
-column copy is built, and keeps every intermediate in registers.
+numpy's division semantics), so its values are bit-for-bit those of the numpy kernel;
+tests compare the two on real grasps. It gathers the wrenches of a block of grasps at a
+time from the (n, 2, 3) table into small columns (no (6, 3, C) copy of the whole set), so
+the loop over the block's grasps runs in SIMD lanes.
 
 Compiled code is cached next to this module (numba ``cache=True``), so only the first
 run after an install pays the compilation.
@@ -24,6 +24,11 @@ __all__ = ["kernel", "l1_epsilon_triples", "l1_epsilon_subset"]
 
 # Same order as wrench_space._TRIANGLES: a < b < c over the six slots 2 contact + edge.
 _TRIANGLES = np.array(list(combinations(range(6), 3)), dtype=np.int64)
+# The three slots outside each triangle, in increasing order (the order _triangle_value
+# visits them in).
+_OTHERS = np.array([[d for d in range(6) if d not in t] for t in _TRIANGLES], dtype=np.int64)
+# Grasps per block of the vectorised kernel: six (3, BLOCK) columns stay in the L1 cache.
+BLOCK = 128
 
 
 def kernel() -> Any:
@@ -74,15 +79,55 @@ def _triangle_value(slot, q):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")  # x / 0: inf or NaN
 def l1_epsilon_triples(w, triples, out):  # pragma: no cover - compiled
-    slot = np.empty((6, 3))
-    for g in range(triples.shape[0]):
-        _gather(w, triples, g, slot)
-        best = np.inf
+    """Blocks of :data:`BLOCK` grasps, each wrench coordinate a contiguous column of the
+    block: the inner loop over a block's grasps has no branch (selects only), so the
+    compiler turns it into SIMD lanes. Each grasp still gets exactly the operations of
+    :func:`_triangle_value`, in the same order, so the values are the same bits."""
+    count = triples.shape[0]
+    cols = np.empty((6, 3, BLOCK))
+    best = np.empty(BLOCK)
+    for start in range(0, count, BLOCK):
+        m = min(BLOCK, count - start)
+        for c in range(3):
+            for i in range(m):
+                k = triples[start + i, c]
+                for e in range(2):
+                    for j in range(3):
+                        cols[2 * c + e, j, i] = w[k, e, j]
+        best[:m] = np.inf
         for q in range(20):
-            v = _triangle_value(slot, q)
-            if v < best:  # np.fmin: a NaN candidate (collinear triangle) is skipped
-                best = v
-        out[g] = best
+            pa = cols[_TRIANGLES[q, 0]]
+            pb = cols[_TRIANGLES[q, 1]]
+            pc = cols[_TRIANGLES[q, 2]]
+            d0 = cols[_OTHERS[q, 0]]
+            d1 = cols[_OTHERS[q, 1]]
+            d2 = cols[_OTHERS[q, 2]]
+            for i in range(m):
+                u0 = pb[0, i] - pa[0, i]
+                u1 = pb[1, i] - pa[1, i]
+                u2 = pb[2, i] - pa[2, i]
+                v0 = pc[0, i] - pa[0, i]
+                v1 = pc[1, i] - pa[1, i]
+                v2 = pc[2, i] - pa[2, i]
+                n0 = u1 * v2 - u2 * v1
+                n1 = u2 * v0 - u0 * v2
+                n2 = u0 * v1 - u1 * v0
+                hi = n0 * pa[0, i] + n1 * pa[1, i] + n2 * pa[2, i]
+                lo = hi
+                h = n0 * d0[0, i] + n1 * d0[1, i] + n2 * d0[2, i]
+                hi = h if (h > hi or h != h) else hi  # np.maximum: NaN propagates
+                lo = h if (h < lo or h != h) else lo
+                h = n0 * d1[0, i] + n1 * d1[1, i] + n2 * d1[2, i]
+                hi = h if (h > hi or h != h) else hi
+                lo = h if (h < lo or h != h) else lo
+                h = n0 * d2[0, i] + n1 * d2[1, i] + n2 * d2[2, i]
+                hi = h if (h > hi or h != h) else hi
+                lo = h if (h < lo or h != h) else lo
+                lo = -lo
+                hi = lo if (lo < hi or lo != lo) else hi
+                v = hi / np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+                best[i] = v if v < best[i] else best[i]  # np.fmin: NaN candidates skipped
+        out[start : start + m] = best[:m]
     return out
 
 
