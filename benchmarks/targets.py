@@ -7,7 +7,9 @@ findfg, default object, friction "1120/6351":
   - n = 1000 in a fresh process: <= 10 s and peak resident memory <= 2 GiB;
   - Case (b) overhead over ``findfg-no-case-b`` on inputs where Case (b) has work: <= 3
     times on a lattice square with 50 contacts a side, <= 30 % on the turned rectangle and
-    L-shape (exact key ties of contacts on one edge: every pair of a class is scanned);
+    L-shape (exact key ties of contacts on one edge and, on the rectangle, its opposite
+    edge: the pairs of each class are scanned). 30 % is the seed's own Case (b) cost (its
+    Table 5.2: original / modified 1.27-1.35, 1.32 on average);
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
 findfg against ``dense-float``, runs interleaved, n = 200 and 400: at most
 1.0 times its time on straight-edged objects (turned rectangle, L, T; the rounded
