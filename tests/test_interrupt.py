@@ -31,11 +31,20 @@ def fcgrasp_stage_finished(run, stage, result, seconds):
 """
 
 
+# Runs whose interrupted stage lasts seconds on an idle machine, so that the signal sent
+# 0.3 s after the stage before it lands inside it: closure of 1,000 contacts; the rank
+# stage of 400 contacts with a slow metric.
+LONG = {
+    "fans": "contacts: {count: 1000}\n",
+    "closure": "contacts: {count: 400}\nrank: {metric: friction-margin}\n",
+}
+
+
 @pytest.mark.parametrize("after", ["fans", "closure"])  # interrupts closure, then rank
 def test_sigint_in_a_long_stage_is_one_line_and_a_complete_log(tmp_path: Path, after) -> None:
     (tmp_path / "stagewatch.py").write_text(WATCH)
     cfg = tmp_path / "long.yaml"
-    cfg.write_text("name: long\ncontacts: {count: 400}\nplugins: [stagewatch]\n")
+    cfg.write_text(f"name: long\n{LONG[after]}plugins: [stagewatch]\n")
     out = tmp_path / "long.mcap"
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     proc = subprocess.Popen(
@@ -65,3 +74,39 @@ def test_sigint_in_a_long_stage_is_one_line_and_a_complete_log(tmp_path: Path, a
     log = read_run_log(out)
     assert log.status == "failed"
     assert log.failed_stage == {"fans": "closure", "closure": "rank"}[after]
+
+
+SELF_INTERRUPT = """
+import os, signal, time
+import fcgrasp
+
+@fcgrasp.hookimpl
+def fcgrasp_run_finished(run, result):  # before the logger's (trylast) completes the log
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(0.2)  # a KeyboardInterrupt would come here if the signal were not held
+"""
+
+
+def test_sigint_while_the_finished_run_is_logged_keeps_the_log(tmp_path: Path) -> None:
+    """A Ctrl-C after the last stage waits for the log: complete, status finished, exit 130."""
+    (tmp_path / "selfint.py").write_text(SELF_INTERRUPT)
+    cfg = tmp_path / "short.yaml"
+    cfg.write_text("name: short\ncontacts: {count: 60}\nplugins: [selfint]\n")
+    out = tmp_path / "short.mcap"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    proc = subprocess.run(
+        [str(FCGRASP), "run", str(cfg), "--out", str(out), "--quiet"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=120,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    lines = [x for x in proc.stderr.splitlines() if x.strip()]
+    assert proc.returncode == 130, proc.stderr
+    assert len(lines) == 1 and lines[0].startswith("fcgrasp: interrupted at stage finish"), lines
+    assert "status finished" in lines[0]
+    assert not list(tmp_path.glob("*.part"))
+    log = read_run_log(out)
+    assert log.status == "finished"

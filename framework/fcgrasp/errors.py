@@ -57,13 +57,22 @@ def run_failed(cause: BaseException, stage: str, *args: Any) -> RunFailed:
 
 
 class RunInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a run: a KeyboardInterrupt carrying the stage and the log path."""
+    """Ctrl-C during a run: a KeyboardInterrupt carrying the stage, the log path and the
+    log's status (``failed``; ``finished`` when the Ctrl-C came while the finished run's
+    log was being completed, which is let finish first)."""
 
-    def __init__(self, stage: str, log_path: str | None = None, files: tuple[str, ...] = ()):
+    def __init__(
+        self,
+        stage: str,
+        log_path: str | None = None,
+        files: tuple[str, ...] = (),
+        status: str = "failed",
+    ):
         super().__init__(stage)
         self.stage = stage
         self.log_path = log_path
         self.files = files
+        self.status = status
 
 
 class PluginError(FcgraspError):

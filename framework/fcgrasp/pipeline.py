@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import signal
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -172,6 +173,27 @@ def sample_contacts(
     return contacts
 
 
+@contextlib.contextmanager
+def _interrupt_held() -> Iterator[list[int]]:
+    """Hold a Ctrl-C (SIGINT) until the block ends; the yielded list says whether one came.
+
+    Used around the finished run's ``fcgrasp_run_finished`` hooks: they only complete what
+    the stages already wrote (the top grasps, the log's summary), so the wait is short,
+    and an interrupt inside them would throw away a log whose run has finished. Outside
+    the main thread (where signal handlers cannot be set) nothing is held.
+    """
+    held: list[int] = []
+    try:
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: held.append(signum))
+    except ValueError:  # not the main thread of the main interpreter
+        yield held
+        return
+    try:
+        yield held
+    finally:  # None: a handler not set from Python; the default is the closest
+        signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
+
+
 def run_pipeline(
     config: Mapping[str, Any] | None = None,
     *,
@@ -271,10 +293,14 @@ def run_pipeline(
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(at[0], log_path, tuple(files)) from exc
         raise run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
-    files += call_each(run, "fcgrasp_run_finished", run=run, result=result)
+    with _interrupt_held() as interrupted:  # the finished run's log is completed first
+        files += call_each(run, "fcgrasp_run_finished", run=run, result=result)
+    log_path = run.out if run.out and str(run.out) in files else None
+    if interrupted:
+        raise RunInterrupted("finish", log_path, tuple(files), status="finished")
     return dataclasses.replace(
         result,
-        log_path=run.out if run.out and str(run.out) in files else None,
+        log_path=log_path,
         files=tuple(dict.fromkeys(files)),
         failures=tuple(run.failures),
     )
