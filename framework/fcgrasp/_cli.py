@@ -342,12 +342,12 @@ def _main(argv: Sequence[str] | None) -> int:
         return handler(args)
     except RunFailed as exc:
         if _interrupted(exc.cause):  # Ctrl-C inside a compiled kernel: numba's SystemError
-            note = _log_note(exc.log_path, exc.status, exc.stage)
+            note = _log_note(exc.log_path, "failed", exc.stage)
             print(f"fcgrasp: interrupted at stage {exc.stage} ({note})", file=sys.stderr)
             return 130
         if args.debug:
             raise
-        note = _log_note(exc.log_path, exc.status, exc.stage)
+        note = _log_note(exc.log_path, "failed", exc.stage)
         for line in exc.failures[1:] if isinstance(exc.cause, PluginError) else exc.failures:
             _error(line)  # e.g. the logger's own
         if not isinstance(exc.cause, FcgraspError | OSError):  # a bug: its traceback
