@@ -182,14 +182,20 @@ def _script(folder: Path, name: str, text: str) -> str:
     return str(p)
 
 
-def test_local_isolates_timeouts_and_crashes(dataset, tmp_path):
-    """A job over its time limit (in Python, or stuck where the signal cannot reach) and a
-    worker killed mid-job fail their own rows only; the pool replaces the workers."""
-    cfg = tmp_path / "script.yaml"
+def _script_config(folder: Path) -> Path:
+    """A config whose object is the test plugin's job script (named per object file)."""
+    cfg = folder / "script.yaml"
     cfg.write_text(
         "object: {type: test-script, file: x.job}\n"
         f"contacts: {{count: {N}}}\nplugins: [batch_plugin]\n"
     )
+    return cfg
+
+
+def test_local_isolates_timeouts_and_crashes(dataset, tmp_path):
+    """A job over its time limit (in Python, or stuck where the signal cannot reach) and a
+    worker killed mid-job fail their own rows only; the pool replaces the workers."""
+    cfg = _script_config(tmp_path)
     jobs = [
         _script(tmp_path, "slow.job", "sleep 30"),
         _script(tmp_path, "stuck.job", "stuck 30"),
@@ -364,11 +370,7 @@ def test_ray_gives_the_same_rows_as_local(dataset, local_run, ray_session, tmp_p
 
 
 def test_ray_isolates_a_crashed_worker_and_a_timeout(dataset, ray_session, tmp_path):
-    cfg = tmp_path / "script.yaml"
-    cfg.write_text(
-        "object: {type: test-script, file: x.job}\n"
-        f"contacts: {{count: {N}}}\nplugins: [batch_plugin]\n"
-    )
+    cfg = _script_config(tmp_path)
     jobs = [
         _script(tmp_path, "crash.job", "crash"),
         _script(tmp_path, "slow.job", "sleep 30"),
