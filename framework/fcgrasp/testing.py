@@ -10,8 +10,18 @@ from __future__ import annotations
 import numpy as np
 
 from .polygon import PolygonShape
+from .types import Fans
 
-__all__ = ["star_contacts", "lattice_square", "lattice_polygon_contacts", "random_lattice_polygon"]
+__all__ = [
+    "star_contacts",
+    "lattice_square",
+    "lattice_polygon_contacts",
+    "random_lattice_polygon",
+    "friction_boundary_cases",
+]
+
+# Relative friction offsets from the closure boundary used by ``friction_boundary_cases``.
+BOUNDARY_OFFSETS = (0.0, 1e-14, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-5)
 
 
 def star_contacts(n: int, a: float, k: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -92,3 +102,49 @@ def _self_intersects(v: np.ndarray) -> bool:
             if orient(a, b, c) * orient(a, b, d) <= 0 and orient(c, d, a) * orient(c, d, b) <= 0:
                 return True
     return False
+
+
+def friction_boundary_cases(
+    points: np.ndarray,
+    normals: np.ndarray,
+    triples: np.ndarray,
+    offsets: tuple[float, ...] = BOUNDARY_OFFSETS,
+    mu_max: float = 1.0,
+) -> tuple[Fans, np.ndarray, np.ndarray]:
+    """Contact triples placed at their force-closure boundary in friction, for testers.
+
+    For each triple that is force closure at ``mu_max`` and not at ``mu_max * 1e-9``, the
+    friction coefficient is bisected with the exact test down to adjacent floats lo < hi
+    (closure at hi, not at lo). Each such triple then appears twice per offset d: its three
+    contacts with friction ``hi * (1 + d)`` (closure, the origin inside by a margin of
+    order d) and with ``lo * (1 - d)`` (not closure, outside by that much). A float test
+    with a tolerance answers "not closure" at the small d unless it treats its band.
+
+    Returns (fans, triples (K, 3), offset (K,)): raw-wrench ``Fans`` of three contacts per
+    case, each case's triple (3c, 3c + 1, 3c + 2) and its d. ``exact`` gives the answers.
+    """
+    from .api import build_fans, test_grasps
+
+    pts, nrm = np.asarray(points, dtype=np.float64), np.asarray(normals, dtype=np.float64)
+    one = np.array([[0, 1, 2]])
+
+    def closure(row: np.ndarray, mu: float) -> bool:
+        return bool(test_grasps(build_fans(pts[row], nrm[row], float(mu)), one, "exact")[0])
+
+    blocks, offs = [], []
+    for row in np.asarray(triples, dtype=np.int64).reshape(-1, 3):
+        lo, hi = mu_max * 1e-9, mu_max
+        if not closure(row, hi) or closure(row, lo):
+            continue
+        while True:
+            mid = (lo + hi) / 2
+            if mid in (lo, hi):
+                break
+            lo, hi = (lo, mid) if closure(row, mid) else (mid, hi)
+        for d in offsets:
+            for mu in (hi * (1 + d), lo * (1 - d)):
+                blocks.append(build_fans(pts[row], nrm[row], float(mu)).wrenches)
+                offs.append(d)
+    w = np.concatenate(blocks) if blocks else np.zeros((0, 2, 3))
+    k = len(offs)
+    return Fans(w), np.arange(3 * k, dtype=np.int64).reshape(k, 3), np.array(offs)

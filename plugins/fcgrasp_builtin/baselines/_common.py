@@ -1,14 +1,23 @@
-"""Helpers shared by the baseline testers: gathering a batch's wrenches, chunking, scale.
+"""Helpers shared by the baseline testers: gathering a batch's wrenches, chunking, scale,
+and the settling of each float method's undecided rows.
 
-None of these decides force closure; each tester applies its own method and tolerance.
+None of these decides force closure by a float method; each tester applies its own method
+and tolerance. What they share is the rule for a float method's tolerance band: a row whose
+float margin lies within ``BAND`` of the method's threshold is not answered by the float
+method (a float tolerance answers "not closure" there, measured wrong for origins inside by
+up to 1e-9) but by the exact sign (``fcgrasp.closure.positively_spans``) of its raw
+wrenches, the way a filtered predicate settles what its filter cannot (docs/testers.md,
+"Tolerance bands").
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 from fcgrasp import Fans
+from fcgrasp.closure import positively_spans
 
 # Triples per vectorised block: bounds each tester's temporaries to a few tens of MB.
 BLOCK = 4096
@@ -20,24 +29,51 @@ def triple_wrenches(fans: Fans, triples: np.ndarray) -> np.ndarray:
     return fans.wrenches[t].reshape(-1, 6, 3)
 
 
-def blockwise(
-    fn: Callable[[np.ndarray], np.ndarray], fans: Fans, triples: np.ndarray, block: int = BLOCK
-) -> np.ndarray:
-    """Apply ``fn((k, 6, 3) wrenches) -> (k,) bool`` to the batch in blocks of ``block`` triples."""
-    t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
-    out = np.zeros(len(t), dtype=bool)
-    for s in range(0, len(t), block):
-        out[s : s + block] = fn(triple_wrenches(fans, t[s : s + block]))
+class FloatDecision(NamedTuple):
+    """A float method's answer for a batch of wrench sets, and where it cannot give one.
+
+    closure: (k,) bool, the float method's answer (margin above its tolerance).
+    unsure: (k,) bool, rows whose margin lies within the method's band of its threshold;
+        their ``closure`` is not used (``settled`` decides them exactly).
+    """
+
+    closure: np.ndarray
+    unsure: np.ndarray
+
+
+def settled(w: np.ndarray, decision: FloatDecision) -> np.ndarray:
+    """(k, 6, 3) raw wrenches and their float decision -> (k,) bool force closure.
+
+    Rows the float method is unsure of get the exact sign of their raw wrenches (never of
+    the conditioned ones, whose rounding may move the origin across the boundary).
+    """
+    out = np.array(decision.closure, dtype=bool)
+    unsure = np.asarray(decision.unsure, dtype=bool)
+    if unsure.any():
+        out[unsure] = positively_spans(w[unsure])
     return out
 
 
-def per_triple(fn: Callable[[np.ndarray], bool], fans: Fans, triples: np.ndarray) -> np.ndarray:
-    """Apply a scalar test ``fn((6, 3) wrenches) -> bool`` to each triple (LP / Qhull testers).
+def blockwise(
+    fn: Callable[[np.ndarray], FloatDecision],
+    fans: Fans,
+    triples: np.ndarray,
+    block: int = BLOCK,
+) -> np.ndarray:
+    """Apply ``fn((k, 6, 3) raw wrenches) -> FloatDecision`` to the batch in blocks of
+    ``block`` triples; each block's unsure rows are ``settled`` exactly."""
+    t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
+    out = np.zeros(len(t), dtype=bool)
+    for s in range(0, len(t), block):
+        w = triple_wrenches(fans, t[s : s + block])
+        out[s : s + block] = settled(w, fn(w))
+    return out
 
-    ``fn`` gets the ``conditioned`` wrenches (torque about the contacts' centroid, scaled).
-    """
-    w = conditioned(triple_wrenches(fans, triples))
-    return np.fromiter((fn(x) for x in w), dtype=bool, count=len(w))
+
+def in_band(margin: np.ndarray, band: float | np.ndarray) -> np.ndarray:
+    """Rows whose float margin is within ``band`` of the threshold 0 (NaN counts as in)."""
+    m = np.asarray(margin, dtype=np.float64)
+    return ~(np.abs(m) > band)
 
 
 def scale_of(w: np.ndarray) -> np.ndarray:

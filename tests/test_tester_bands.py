@@ -1,0 +1,76 @@
+"""The float testers at the force-closure boundary: inside their tolerance band they must
+still answer as ``exact`` (their band rows are settled by the exact sign).
+
+``fcgrasp.testing.friction_boundary_cases`` bisects each triple's friction coefficient with
+the exact test to adjacent floats and then moves it by relative offsets d from 0 to 1e-5 to
+either side: the origin is inside (or outside) the wrench hull by a margin of order d. Before
+the bands, every float tester answered "not closure" for d up to 1e-9 or 1e-8 on these
+(docs/testers.md, "Tolerance bands").
+"""
+
+from __future__ import annotations
+
+import fcgrasp
+import numpy as np
+import pytest
+from fcgrasp.testing import BOUNDARY_OFFSETS, friction_boundary_cases, lattice_square, star_contacts
+from fcgrasp.triples import triples_in_chunks
+from fcgrasp_builtin.baselines import _common
+
+BASELINES = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
+
+
+def _closure_triples(points: np.ndarray, normals: np.ndarray, k: int, seed: int) -> np.ndarray:
+    """k random force-closure triples of the contacts at friction 1."""
+    fans = fcgrasp.build_fans(points, normals, 1.0)
+    tri = np.concatenate(list(triples_in_chunks(len(fans))))
+    fc = tri[fcgrasp.test_grasps(fans, tri, "exact")]
+    return fc[np.random.default_rng(seed).choice(len(fc), size=k, replace=False)]
+
+
+@pytest.fixture(scope="module")
+def boundary_cases() -> tuple[fcgrasp.Fans, np.ndarray, np.ndarray, np.ndarray]:
+    """Curved (star) and straight-edged (lattice square, float friction) triples at the
+    boundary; returns fans, triples, offsets and exact's answers."""
+    parts = []
+    star = star_contacts(40, 0.3, 5, seed=3)
+    square = lattice_square(8)
+    for (p, n), k, seed in ((star, 24, 2), (square, 12, 4)):
+        parts.append(friction_boundary_cases(p, n, _closure_triples(p, n, k, seed)))
+    w = np.concatenate([f.wrenches for f, _, _ in parts])
+    offsets = np.concatenate([d for _, _, d in parts])
+    fans = fcgrasp.Fans(w)
+    tri = np.arange(len(w), dtype=np.int64).reshape(-1, 3)
+    return fans, tri, offsets, fcgrasp.test_grasps(fans, tri, "exact")
+
+
+def test_boundary_cases_sit_on_both_sides_at_every_offset(boundary_cases) -> None:
+    _, tri, offsets, ex = boundary_cases
+    assert len(tri) >= 2 * 30 * len(BOUNDARY_OFFSETS)
+    for d in BOUNDARY_OFFSETS:
+        at = offsets == d
+        assert ex[at].sum() == (~ex[at]).sum() > 0  # one closure and one not, per triple
+
+
+@pytest.mark.parametrize("tester", BASELINES)
+def test_tester_answers_as_exact_at_the_boundary(tester: str, boundary_cases) -> None:
+    fans, tri, offsets, ex = boundary_cases
+    got = fcgrasp.test_grasps(fans, tri, tester)
+    wrong = {float(d): int((got != ex)[offsets == d].sum()) for d in BOUNDARY_OFFSETS}
+    assert not any(wrong.values()), wrong
+
+
+def test_settled_decides_unsure_rows_on_the_raw_wrenches() -> None:
+    e = np.eye(3)
+    w = np.stack([np.vstack([e, -e]), np.vstack([e, -e[:2], e[0]])])  # closure, not closure
+    wrong = _common.FloatDecision(closure=np.array([False, True]), unsure=np.array([True, True]))
+    assert _common.settled(w, wrong).tolist() == [True, False]
+    kept = _common.FloatDecision(closure=np.array([False, True]), unsure=np.array([False, False]))
+    assert _common.settled(w, kept).tolist() == [False, True]  # sure rows are the float answer
+    assert _common.in_band(np.array([0.0, 1e-7, -1e-7, 1e-5, np.nan]), 1e-6).tolist() == [
+        True,
+        True,
+        True,
+        False,
+        True,
+    ]
