@@ -74,3 +74,13 @@ def test_settled_decides_unsure_rows_on_the_raw_wrenches() -> None:
         False,
         True,
     ]
+
+
+def test_bm_settles_a_set_qhull_cannot_hull() -> None:
+    from fcgrasp_builtin.baselines import bm
+
+    flat = np.array([[[1, 0, 0], [0, 1, 0]], [[-1, -1, 0], [1, 1, 0]], [[2, -1, 0], [-1, 2, 0]]])
+    decision = bm.bm_decision(flat.reshape(1, 6, 3).astype(float))
+    assert decision.unsure.tolist() == [True]  # Qhull raised: no float answer
+    fans = fcgrasp.Fans(flat)
+    assert fcgrasp.test_grasps(fans, [[0, 1, 2]], "bm").tolist() == [False]

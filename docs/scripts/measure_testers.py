@@ -2,6 +2,7 @@
 and cost per query at n = 200 (docs/testers.md).
 
     .venv/bin/python docs/scripts/measure_testers.py lattice
+    .venv/bin/python docs/scripts/measure_testers.py band
     .venv/bin/python docs/scripts/measure_testers.py cost [--lp-sample 3000]
     .venv/bin/python docs/scripts/measure_testers.py batch
     .venv/bin/python docs/scripts/measure_testers.py paths
@@ -93,6 +94,102 @@ def lattice() -> None:
             row.append(f"{fp}/{fn}")
         print(f"| {name} | {len(fans)} | {len(tri)} | {int(ex.sum())} | " + " | ".join(row) + " |")
     print(f"| total | | {ntri} | {nfc} | " + " | ".join(f"{a}/{b}" for a, b in total.values()))
+
+
+DECISIONS = {  # each float tester's kernel: raw (K, 6, 3) wrenches -> FloatDecision
+    "nsc": "nsc.nsc_decision",
+    "bm": "bm.bm_decision",
+    "llc": "llc.llc_decision",
+    "gjk": "gjk.gjk_decision",
+    "liu": "liu.liu_decision",
+    "zw": "zw.zw_decision",
+    "lp": "lp.lp_decision",
+}
+
+
+def band_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
+    """Generic samples, the lattice inputs and the friction-boundary cases of the tests."""
+    from fcgrasp.testing import friction_boundary_cases, star_contacts
+
+    p, n = star_contacts(200, 0.3, 5, seed=3)
+    star = fcgrasp.build_fans(p, n, "1120/6351")
+    tri = all_triples(200)
+    out = [
+        (
+            "star 200, 1120/6351, 40000 sampled",
+            star,
+            tri[np.random.default_rng(0).choice(len(tri), 40_000, replace=False)],
+        )
+    ]
+    for name, fans in lattice_cases():
+        out.append((name, fans, all_triples(len(fans))))
+    parts = []
+    for (pp, nn), k, seed in (
+        (star_contacts(40, 0.3, 5, seed=3), 24, 2),
+        (lattice_square(8), 12, 4),
+    ):
+        one = fcgrasp.build_fans(pp, nn, 1.0)
+        t = all_triples(len(one))
+        fc = t[fcgrasp.test_grasps(one, t, "exact")]
+        parts.append(
+            friction_boundary_cases(
+                pp, nn, fc[np.random.default_rng(seed).choice(len(fc), k, replace=False)]
+            )
+        )
+    w = np.concatenate([f.wrenches for f, _, _ in parts])
+    out.append(
+        (
+            "friction boundary cases (tests/test_tester_bands.py)",
+            fcgrasp.Fans(w),
+            np.arange(len(w)).reshape(-1, 3),
+        )
+    )
+    return out
+
+
+def band() -> None:
+    """Per tester and input: rows settled by the exact sign (in the band), rows whose float
+    answer alone is unlike exact's, and of those any outside the band (a band too narrow)."""
+    import importlib
+
+    from fcgrasp_builtin.baselines import _common
+
+    kernels = {}
+    for t in TESTERS:
+        path = DECISIONS[t]
+        mod, fn = path.split(".")
+        kernels[t] = getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{mod}"), fn)
+    total = {t: [0, 0, 0, 0] for t in TESTERS}
+    for name, fans, tri in band_cases():
+        ex = fcgrasp.test_grasps(fans, tri, "exact")
+        row = []
+        for t in TESTERS:
+            step = SLOW_STEP if t in SLOW and len(tri) > 5000 else 1
+            sel = tri[::step]
+            try:
+                fcgrasp.test_grasps(fans, sel, t)  # the tester's domain checks
+            except fcgrasp.InputError:
+                row.append("refused")
+                continue
+            d = kernels[t](_common.triple_wrenches(fans, sel))
+            wrong = d.closure != ex[::step]
+            u, wr, out = int(d.unsure.sum()), int(wrong.sum()), int((wrong & ~d.unsure).sum())
+            for k, v in enumerate((len(sel), u, wr, out)):
+                total[t][k] += v
+            row.append(
+                f"{u} / {wr}"
+                + (f" / {out} OUTSIDE" if out else "")
+                + ("" if step == 1 else f" (1/{step})")
+            )
+        print(f"| {name} | {len(tri)} | {int(ex.sum())} | " + " | ".join(row) + " |", flush=True)
+    print("| total rows tested | | | " + " | ".join(str(v[0]) for v in total.values()) + " |")
+    print(
+        "| total | | | "
+        + " | ".join(
+            f"{v[1]} / {v[2]}" + (f" / {v[3]} OUTSIDE" if v[3] else "") for v in total.values()
+        )
+        + " |"
+    )
 
 
 def cost(lp_sample: int) -> None:
@@ -209,14 +306,17 @@ def bruteforce(tester: str) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("what", choices=["lattice", "cost", "paths", "gjkcap", "bruteforce", "batch"])
+    ap.add_argument(
+        "what", choices=["lattice", "band", "cost", "paths", "gjkcap", "bruteforce", "batch"]
+    )
     ap.add_argument("--tester", default="exact")
     ap.add_argument("--lp-sample", type=int, default=3000)
     a = ap.parse_args()
     if a.what == "bruteforce":
         bruteforce(a.tester)
     else:
-        run = {"lattice": lattice, "paths": paths, "gjkcap": gjk_cap, "batch": batch_sizes}
+        run = {"lattice": lattice, "band": band, "paths": paths, "gjkcap": gjk_cap}
+        run["batch"] = batch_sizes
         run.get(a.what, lambda: cost(a.lp_sample))()
 
 

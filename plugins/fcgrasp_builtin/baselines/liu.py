@@ -23,10 +23,15 @@ The LPs of a batch are solved ``_lp.BATCH`` at a time as one block-diagonal HiGH
 
 Tolerance (float method): z* < 1 - 1e-9; HiGHS's own feasibility tolerances apply.
 
+Band (``_common``): a set with ``|1 - z*| <= BAND``, or with no z* (numerical rank < 3, or
+no LP optimum), is not answered by the LP but settled by the exact sign: HiGHS's
+tolerances (1e-7) and the SVD rank's cannot tell a set within them of the boundary from one
+on it.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+Cost and how often the band settles a row: docs/testers.md,
 from the runs of ``docs/scripts/measure_testers.py``. Its LPs are solved stacked, many per
 linprog call (``_lp``).
 """
@@ -36,10 +41,11 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import conditioned, triple_wrenches
+from ._common import FloatDecision, blockwise, conditioned, in_band
 from ._lp import OPTIMAL, BlockLPs, solve_blocks
 
 TOL = 1e-9
+BAND = 1e-5
 
 
 def liu_exit(w: np.ndarray) -> np.ndarray:
@@ -64,11 +70,16 @@ def liu_exit(w: np.ndarray) -> np.ndarray:
     return z
 
 
+def liu_decision(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
+    z = liu_exit(conditioned(w))
+    return FloatDecision(closure=np.isfinite(z) & (z < 1 - TOL), unsure=in_band(1 - z, BAND))
+
+
 def liu(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by Liu's ray-shooting LP from the wrench centroid, in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
+    Method, reference, tolerance and band: the module docstring; cost: docs/testers.md.
     """
-    z = liu_exit(conditioned(triple_wrenches(fans, triples)))
-    return np.isfinite(z) & (z < 1 - TOL)
+    return blockwise(liu_decision, fans, triples)

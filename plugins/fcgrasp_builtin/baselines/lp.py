@@ -17,13 +17,17 @@ the w_i (infeasible, "not force closure"). Those sets (w_i - their mean of numer
 < 3 while the w_i have rank 3) are screened out before the LP, and answered "not force
 closure" as the LP would; a set HiGHS still finds infeasible is answered the same.
 
+Band (``_common``): a set with ``|t*| <= BAND``, or with no t* (numerical rank < 3, or no
+LP optimum), is not answered by the LP but settled by the exact sign: HiGHS's tolerances
+(1e-7) and the SVD rank's cannot tell a set within them of the boundary from one on it.
+
 The LPs of a batch are solved ``_lp.BATCH`` at a time as one block-diagonal HiGHS LP
 (``_lp.solve_blocks``); each triple's t* is read off its own block, the same LP as alone.
 
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
-Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
+Cost and how often the band settles a row: docs/testers.md,
 from the runs of ``docs/scripts/measure_testers.py``. Its LPs are solved stacked, many per
 linprog call (``_lp``).
 """
@@ -33,10 +37,11 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import conditioned, triple_wrenches
+from ._common import FloatDecision, blockwise, conditioned, in_band
 from ._lp import OPTIMAL, BlockLPs, solve_blocks
 
 TOL = 1e-9
+BAND = 1e-5
 
 
 def lp_margin(w: np.ndarray) -> np.ndarray:
@@ -69,11 +74,16 @@ def lp_margin(w: np.ndarray) -> np.ndarray:
     return t
 
 
+def lp_decision(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
+    t = lp_margin(conditioned(w))
+    return FloatDecision(closure=np.isfinite(t) & (t > TOL), unsure=in_band(t, BAND))
+
+
 def lp(fans: Fans, triples: np.ndarray) -> np.ndarray:
     """Force closure by the textbook positive-combination LP, in float.
 
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
-    Method, reference and tolerance: the module docstring; cost: docs/testers.md.
+    Method, reference, tolerance and band: the module docstring; cost: docs/testers.md.
     """
-    t = lp_margin(conditioned(triple_wrenches(fans, triples)))
-    return np.isfinite(t) & (t > TOL)
+    return blockwise(lp_decision, fans, triples)
