@@ -135,10 +135,12 @@ def batch_sizes() -> None:
 
 
 def paths() -> None:
-    """How gjk decides: by a GJK tetrahedron, or by the penetration-depth fallback."""
+    """How gjk decides: by a GJK tetrahedron, or by the penetration-depth fallback; and how
+    many rows the band of gjk and of zw leaves to the exact sign."""
     from fcgrasp_builtin.baselines import _common
     from fcgrasp_builtin.baselines._gjk import gjk_distance
-    from fcgrasp_builtin.baselines.gjk import TOL, WEIGHT_TOL
+    from fcgrasp_builtin.baselines.gjk import TOL, WEIGHT_TOL, gjk_spans
+    from fcgrasp_builtin.baselines.zw import zw_spans
 
     p, n = fcgrasp.testing.star_contacts(200, 0.3, 5, seed=3)
     star = fcgrasp.build_fans(p, n, "1120/6351")
@@ -147,7 +149,8 @@ def paths() -> None:
     square = fcgrasp.build_fans(*lattice_square(12), "3/4")
     for name, fans, t in (("star 200, 40000 sampled", star, tri), ("square 12, 3/4", square, None)):
         t = all_triples(len(fans)) if t is None else t
-        w = _common.conditioned(_common.triple_wrenches(fans, t))
+        raw = _common.triple_wrenches(fans, t)
+        w = _common.conditioned(raw)
         tol = TOL * _common.scale_of(w)
         r = gjk_distance(w, np.zeros((len(w), 3)), tol)
         touching = r.dist <= tol
@@ -155,7 +158,9 @@ def paths() -> None:
         print(
             f"{name}: {len(t)} triples, origin in the hull (GJK) {int(touching.sum())}, "
             f"inside a GJK tetrahedron {int(tetra.sum())}, "
-            f"penetration-depth fallback {int((touching & ~tetra).sum())}"
+            f"penetration-depth fallback {int((touching & ~tetra).sum())}; band rows to the "
+            f"exact sign: gjk {int(gjk_spans(raw).unsure.sum())}, "
+            f"zw {int(zw_spans(raw).unsure.sum())}"
         )
 
 

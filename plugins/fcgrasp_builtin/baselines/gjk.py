@@ -16,8 +16,16 @@ Decision, per set of six wrenches W (scale s = largest wrench norm):
   decides: force closure iff it exceeds 1e-10 s. With six points the facets are found
   directly among the 20 planes through three of them (all other points on one side).
 
-GJK itself decides generic inputs: the fallback ran for none of 40,000 sampled star
-triples, and for 241 of the 13,244 triples of a lattice square (``measure_testers.py paths``).
+Band: near each of these thresholds the float answer is not used. A tolerance answers
+"not closure" for an origin inside by less than it, and rounding (of the conditioning, or
+of a flat simplex's weights) can move a margin by more. So a row whose deciding margin is
+within ``BAND`` (1e-6, 10^4 above the tolerances) of its threshold is ``unsure`` and gets
+the exact sign of its raw wrenches (``_common.settled``): a GJK distance in (1e-10 s,
+1e-6 s], a GJK tetrahedron whose smallest weight is at most 1e-6, or a penetration depth
+within 1e-6 s of 0 (or no facet: a hull flat within tolerance). A row GJK puts clearly
+outside (distance above 1e-6 s) or clearly inside a tetrahedron keeps its float answer.
+
+How often each path (and the band) decides: docs/testers.md (``measure_testers.py paths``).
 
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
@@ -33,11 +41,14 @@ from itertools import combinations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import blockwise, conditioned, scale_of
+from ._common import FloatDecision, blockwise, conditioned, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
 WEIGHT_TOL = 1e-9
+# Half-width of the band around each threshold where the float answer is not used: in units
+# of s for the distance and the depth, and for the (dimensionless) tetrahedron weights.
+BAND = 1e-6
 _PLANES = np.array(list(combinations(range(6), 3)))
 
 
@@ -64,17 +75,30 @@ def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
     return np.where(facet.any(axis=1), depth, -np.inf)
 
 
-def gjk_spans(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K,) bool: the origin strictly inside conv(W), by GJK."""
+def gjk_spans(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) wrenches -> GJK's answer (the origin strictly inside conv(W)) and its band.
+
+    ``closure`` is the float method's own answer; ``unsure`` marks the rows whose deciding
+    margin (distance, smallest tetrahedron weight, or penetration depth) is within ``BAND``
+    of its threshold (the module docstring).
+    """
     w = conditioned(w)
-    tol = TOL * scale_of(w)
+    s = scale_of(w)
+    tol = TOL * s
     res = gjk_distance(w, np.zeros((len(w), 3)), tol)
     touching = res.dist <= tol
-    inside = touching & (res.size == 4) & (res.min_weight > WEIGHT_TOL)
-    unsure = touching & ~inside
-    if unsure.any():
-        inside[unsure] = penetration_depth(w[unsure], tol[unsure]) > tol[unsure]
-    return inside
+    tetra = touching & (res.size == 4)
+    inside = tetra & (res.min_weight > WEIGHT_TOL)
+    # Outside by less than the band (touching rows are decided below, by their own margin).
+    unsure = ~touching & in_band(res.dist, BAND * s)
+    unsure |= inside & in_band(res.min_weight, BAND)
+    rest = touching & ~inside
+    if rest.any():
+        depth = penetration_depth(w[rest], tol[rest])
+        inside[rest] = depth > tol[rest]
+        # A hull flat within tolerance (depth -inf) with the origin on it is undecided too.
+        unsure[rest] = in_band(depth, BAND * s[rest]) | np.isneginf(depth)
+    return FloatDecision(inside, unsure)
 
 
 def gjk(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -20,6 +20,13 @@ wrench axes (s = the set's largest wrench norm):
 Tolerance (float method): GJK distances below 1e-10 s count as touching; the grasp is
 force closure iff ``-d_Q = min_q t(q)`` exceeds 1e-9.
 
+Band: near ``d_Q = 0`` the float answer is not used. The tolerances answer "not closure"
+for an origin inside by less than them, and rounding (of the conditioning, of the rays)
+can move ``d_Q`` by more. So a row with ``|d_Q|`` at most ``BAND`` (1e-6, units of s, 10^4
+above the tolerances) is ``unsure`` and gets the exact sign of its raw wrenches
+(``_common.settled``): outside, a GJK distance at most 1e-6 s; inside, a shortest ray exit
+at most 1e-6. Every other row keeps zw's float answer.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -33,11 +40,13 @@ import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import blockwise, conditioned, scale_of
+from ._common import FloatDecision, blockwise, conditioned, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
 DEPTH_TOL = 1e-9
+# Half-width (units of s) of the band around d_Q = 0 where the float answer is not used.
+BAND = 1e-6
 _AXES = np.concatenate([np.eye(3), -np.eye(3)])  # the vertices of Q / s
 _MAX_STEPS = 40
 
@@ -87,9 +96,14 @@ def q_depth(w: np.ndarray) -> np.ndarray:
     return depth
 
 
-def zw_spans(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K,) bool: negative Q distance from the origin to conv(W)."""
-    return q_depth(w) > DEPTH_TOL
+def zw_spans(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) wrenches -> negative Q distance from the origin to conv(W), and its band.
+
+    ``closure`` is the float method's own answer (``-d_Q > DEPTH_TOL``); ``unsure`` marks the
+    rows whose ``-d_Q`` (the GJK distance, negated, outside) is within ``BAND`` of 0.
+    """
+    depth = q_depth(w)
+    return FloatDecision(depth > DEPTH_TOL, in_band(depth, BAND))
 
 
 def zw(fans: Fans, triples: np.ndarray) -> np.ndarray:
