@@ -239,6 +239,37 @@ def test_gjk_distance_equals_the_enumerated_distance() -> None:
     want = _gjk.nearest_by_enumeration(pts, query)
     assert np.abs(got.dist - want.dist).max() < 1e-9
     assert 0.1 < (want.dist < 1e-10).mean() < 0.9  # queries inside and outside
+    # The reported simplex: ``size`` point indices, and a tetrahedron holding the query.
+    from fcgrasp_builtin.baselines.gjk import tetrahedron_depth
+
+    for res in (got, want):
+        assert ((res.simplex >= 0).sum(axis=1) == res.size).all()
+        tet = (res.size == 4) & (res.min_weight > 1e-9)
+        y = np.take_along_axis(pts[tet], res.simplex[tet][..., None], axis=1) - query[tet, None]
+        assert tet.sum() > 300 and (tetrahedron_depth(y) > 0).all()
+
+
+def test_gjk_band_in_a_tetrahedron_is_a_distance_not_a_weight() -> None:
+    """Boundary triples of a star far from the frame origin (1e9): the conditioning's
+    rounding (of order eps 1e9 s) can move the origin into a flat GJK tetrahedron, where
+    its smallest barycentric weight lies above the band though its distance to a face lies
+    within it (a weight is that distance over a height). gjk's band is the distance to the
+    tetrahedron's faces, so such rows go to the exact sign."""
+    from fcgrasp.testing import friction_boundary_cases
+    from fcgrasp_builtin.baselines import _common, gjk
+
+    p, n = star_contacts(40, 0.3, 5, seed=3)
+    fans = fcgrasp.build_fans(p, n, 1.0)
+    tri = np.concatenate(list(triples_in_chunks(len(fans))))
+    fc = tri[fcgrasp.test_grasps(fans, tri, "exact")]
+    fc = fc[np.random.default_rng(2).choice(len(fc), size=24, replace=False)]
+    far, t, _ = friction_boundary_cases(p + [1e9 + 7, 1e9 / 3], n, fc)
+    ex = fcgrasp.test_grasps(far, t, "exact")
+    w = _common.triple_wrenches(far, t)
+    res = gjk.gjk_spans(w)
+    weight_only = (res.closure != ex) & ~res.unsure  # float answers wrong outside the band
+    assert not weight_only.any()
+    assert fcgrasp.test_grasps(far, t, "gjk").tolist() == ex.tolist()
 
 
 @pytest.mark.parametrize("cap", [1, 3])

@@ -35,12 +35,14 @@ _LAM_TOL = 1e-12
 
 class GJKResult(NamedTuple):
     """Per row: offset v (K, 3) from the query to the closest point, its norm (K,), and the
-    size (K,) and smallest barycentric weight (K,) of the final simplex (face of the hull)."""
+    size (K,), smallest barycentric weight (K,) and points (K, 4) of the final simplex (face
+    of the hull): indices into the row's points, the first ``size`` of them, then -1."""
 
     v: np.ndarray
     dist: np.ndarray
     size: np.ndarray
     min_weight: np.ndarray
+    simplex: np.ndarray
 
 
 def _affine_projection(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -104,10 +106,18 @@ def _nearest_of_subsets(y: np.ndarray, subsets, active: np.ndarray | None = None
     return v, weights, used
 
 
+def _used_indices(used: np.ndarray, ids: np.ndarray | None = None) -> np.ndarray:
+    """(K, m) mask of a face's points -> (K, 4) their indices (``ids`` of them if given),
+    in order, padded with -1."""
+    order = np.argsort(~used, axis=1, kind="stable")[:, :4]
+    idx = order if ids is None else np.take_along_axis(ids, order, axis=1)
+    return np.where(np.take_along_axis(used, order, axis=1), idx, -1)
+
+
 def _result(v: np.ndarray, weights: np.ndarray, used: np.ndarray) -> GJKResult:
     size = used.sum(axis=1)
     minw = np.where(used, weights, np.inf).min(axis=1)
-    return GJKResult(v, np.sqrt((v * v).sum(axis=1)), size, minw)
+    return GJKResult(v, np.sqrt((v * v).sum(axis=1)), size, minw, _used_indices(used))
 
 
 def nearest_by_enumeration(points: np.ndarray, query: np.ndarray) -> GJKResult:
@@ -141,6 +151,8 @@ def gjk_distance(points: np.ndarray, query: np.ndarray, tol: np.ndarray) -> GJKR
     v = q[:, 0].copy()
     size = np.ones(k, dtype=np.int64)
     minw = np.ones(k)
+    simplex = np.full((k, 4), -1, dtype=np.int64)
+    simplex[:, 0] = 0
     live = np.arange(k)
     for _ in range(MAX_ITER):
         if len(live) == 0:
@@ -149,6 +161,7 @@ def gjk_distance(points: np.ndarray, query: np.ndarray, tol: np.ndarray) -> GJKR
         v[live] = vv
         size[live] = used.sum(axis=1)
         minw[live] = np.where(used, wts, np.inf).min(axis=1)
+        simplex[live] = _used_indices(used, ids[live])
         d2 = (vv * vv).sum(axis=1)
         inside = d2 <= tol[live] ** 2
         j = np.argmin(np.einsum("kmd,kd->km", q[live], vv), axis=1)  # support in -v
@@ -170,7 +183,7 @@ def gjk_distance(points: np.ndarray, query: np.ndarray, tol: np.ndarray) -> GJKR
         ids[live[go]] = nid[go]
         active[live[go]] = nact[go]
         live = live[go]
-    out = GJKResult(v, np.sqrt((v * v).sum(axis=1)), size, minw)
+    out = GJKResult(v, np.sqrt((v * v).sum(axis=1)), size, minw, simplex)
     if len(live):
         fix = nearest_by_enumeration(points[live], query[live])
         for arr, new in zip(out, fix, strict=True):

@@ -17,13 +17,15 @@ Decision, per set of six wrenches W (scale s = largest wrench norm):
   directly among the 20 planes through three of them (all other points on one side).
 
 Band: near each of these thresholds the float answer is not used. A tolerance answers
-"not closure" for an origin inside by less than it, and rounding (of the conditioning, or
-of a flat simplex's weights) can move a margin by more. So a row whose deciding margin is
-within ``BAND`` (1e-6, 10^4 above the tolerances) of its threshold is ``unsure`` and gets
-the exact sign of its raw wrenches (``_common.settled``): a GJK distance in (1e-10 s,
-1e-6 s], a GJK tetrahedron whose smallest weight is at most 1e-6, or a penetration depth
-within 1e-6 s of 0 (or no facet: a hull flat within tolerance). A row GJK puts clearly
-outside (distance above 1e-6 s) or clearly inside a tetrahedron keeps its float answer.
+"not closure" for an origin inside by less than it, and rounding (mostly of the
+conditioning, for a far frame origin) can move a margin by more. So a row whose deciding
+margin is within ``BAND`` = 1e-6 s (10^4 above the tolerances) of its threshold is
+``unsure`` and gets the exact sign of its raw wrenches (``_common.settled``): a GJK
+distance in (1e-10 s, 1e-6 s]; in a GJK tetrahedron, a distance from the origin to one of
+its face planes within 1e-6 s of 0 (a margin in units of s: the barycentric weight is that
+distance over a height, small anywhere in a flat tetrahedron); a penetration depth within
+1e-6 s of 0, or no facet (a hull flat within tolerance). A row GJK puts clearly outside
+(distance above 1e-6 s) or clearly inside a tetrahedron keeps its float answer.
 
 How often each path (and the band) decides: docs/testers.md (``measure_testers.py paths``).
 
@@ -46,10 +48,28 @@ from ._gjk import gjk_distance
 
 TOL = 1e-10
 WEIGHT_TOL = 1e-9
-# Half-width of the band around each threshold where the float answer is not used: in units
-# of s for the distance and the depth, and for the (dimensionless) tetrahedron weights.
+# Half-width, in units of s, of the band around each threshold (distance, distance to the
+# faces of GJK's tetrahedron, penetration depth) where the float answer is not used.
 BAND = 1e-6
 _PLANES = np.array(list(combinations(range(6), 3)))
+_FACES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])  # face i: opposite point i
+
+
+def tetrahedron_depth(y: np.ndarray) -> np.ndarray:
+    """(K, 4, 3) tetrahedra -> (K,) signed distance from the origin to the nearest face plane.
+
+    Positive when the origin is on the inner side of every face (that of the opposite
+    point), NaN for a face of zero area. The distance, not the barycentric weight: a weight
+    is that distance over the opposite point's height, small for any point of a flat
+    tetrahedron.
+    """
+    a, b, c = (y[:, _FACES[:, k]] for k in range(3))  # (K, 4, 3)
+    nrm = np.cross(b - a, c - a)
+    nn = np.linalg.norm(nrm, axis=-1)
+    offset = (nrm * a).sum(axis=-1)  # n . a: the origin is on the side of sign(-offset)
+    opposite = (nrm * y).sum(axis=-1) - offset  # n . (y_i - a)
+    depth = -offset * np.sign(opposite) / np.where(nn > 0, nn, np.nan)
+    return depth.min(axis=1)
 
 
 def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
@@ -79,8 +99,8 @@ def gjk_spans(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> GJK's answer (the origin strictly inside conv(W)) and its band.
 
     ``closure`` is the float method's own answer; ``unsure`` marks the rows whose deciding
-    margin (distance, smallest tetrahedron weight, or penetration depth) is within ``BAND``
-    of its threshold (the module docstring).
+    margin (distance outside, distance to the faces of GJK's tetrahedron inside, or
+    penetration depth) is within ``BAND`` of its threshold (the module docstring).
     """
     w = conditioned(w)
     s = scale_of(w)
@@ -91,7 +111,9 @@ def gjk_spans(w: np.ndarray) -> FloatDecision:
     inside = tetra & (res.min_weight > WEIGHT_TOL)
     # Outside by less than the band (touching rows are decided below, by their own margin).
     unsure = ~touching & in_band(res.dist, BAND * s)
-    unsure |= inside & in_band(res.min_weight, BAND)
+    if inside.any():
+        y = np.take_along_axis(w[inside], res.simplex[inside][..., None], axis=1)
+        unsure[inside] = in_band(tetrahedron_depth(y), BAND * s[inside])
     rest = touching & ~inside
     if rest.any():
         depth = penetration_depth(w[rest], tol[rest])
