@@ -151,8 +151,7 @@ def gjk_distance(points: np.ndarray, query: np.ndarray, tol: np.ndarray) -> GJKR
     v = q[:, 0].copy()
     size = np.ones(k, dtype=np.int64)
     minw = np.ones(k)
-    simplex = np.full((k, 4), -1, dtype=np.int64)
-    simplex[:, 0] = 0
+    face = active.copy()  # each row's slots in its last closest face (ids then unchanged)
     live = np.arange(k)
     for _ in range(MAX_ITER):
         if len(live) == 0:
@@ -161,7 +160,7 @@ def gjk_distance(points: np.ndarray, query: np.ndarray, tol: np.ndarray) -> GJKR
         v[live] = vv
         size[live] = used.sum(axis=1)
         minw[live] = np.where(used, wts, np.inf).min(axis=1)
-        simplex[live] = _used_indices(used, ids[live])
+        face[live] = used
         d2 = (vv * vv).sum(axis=1)
         inside = d2 <= tol[live] ** 2
         j = np.argmin(np.einsum("kmd,kd->km", q[live], vv), axis=1)  # support in -v
@@ -183,7 +182,7 @@ def gjk_distance(points: np.ndarray, query: np.ndarray, tol: np.ndarray) -> GJKR
         ids[live[go]] = nid[go]
         active[live[go]] = nact[go]
         live = live[go]
-    out = GJKResult(v, np.sqrt((v * v).sum(axis=1)), size, minw, simplex)
+    out = GJKResult(v, np.sqrt((v * v).sum(axis=1)), size, minw, _used_indices(face, ids))
     if len(live):
         fix = nearest_by_enumeration(points[live], query[live])
         for arr, new in zip(out, fix, strict=True):
