@@ -16,8 +16,18 @@ Decision, per set of six wrenches W (scale s = largest wrench norm):
   decides: force closure iff it exceeds 1e-10 s. With six points the facets are found
   directly among the 20 planes through three of them (all other points on one side).
 
-GJK itself decides generic inputs: the fallback ran for none of 40,000 sampled star
-triples, and for 241 of the 13,244 triples of a lattice square (``measure_testers.py paths``).
+Band: near each of these thresholds the float answer is not used. A tolerance answers
+"not closure" for an origin inside by less than it, and rounding (mostly of the
+conditioning, for a far frame origin) can move a margin by more. So a row whose deciding
+margin is within ``BAND`` = 1e-6 s (10^4 above the tolerances) of its threshold is
+``unsure`` and gets the exact sign of its raw wrenches (``_common.settled``): a GJK
+distance in (1e-10 s, 1e-6 s]; in a GJK tetrahedron, a distance from the origin to one of
+its face planes within 1e-6 s of 0 (a margin in units of s: the barycentric weight is that
+distance over a height, small anywhere in a flat tetrahedron); a penetration depth within
+1e-6 s of 0, or no facet (a hull flat within tolerance). A row GJK puts clearly outside
+(distance above 1e-6 s) or clearly inside a tetrahedron keeps its float answer.
+
+How often each path (and the band) decides: docs/testers.md (``measure_testers.py paths``).
 
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
@@ -33,12 +43,33 @@ from itertools import combinations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import blockwise, conditioned, scale_of
+from ._common import FloatDecision, blockwise, conditioned, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
 WEIGHT_TOL = 1e-9
+# Half-width, in units of s, of the band around each threshold (distance, distance to the
+# faces of GJK's tetrahedron, penetration depth) where the float answer is not used.
+BAND = 1e-6
 _PLANES = np.array(list(combinations(range(6), 3)))
+_FACES = np.array([[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]])  # face i: opposite point i
+
+
+def tetrahedron_depth(y: np.ndarray) -> np.ndarray:
+    """(K, 4, 3) tetrahedra -> (K,) signed distance from the origin to the nearest face plane.
+
+    Positive when the origin is on the inner side of every face (that of the opposite
+    point), NaN for a face of zero area. The distance, not the barycentric weight: a weight
+    is that distance over the opposite point's height, small for any point of a flat
+    tetrahedron.
+    """
+    a, b, c = (y[:, _FACES[:, k]] for k in range(3))  # (K, 4, 3)
+    nrm = np.cross(b - a, c - a)
+    nn = np.linalg.norm(nrm, axis=-1)
+    offset = (nrm * a).sum(axis=-1)  # n . a: the origin is on the side of sign(-offset)
+    opposite = (nrm * y).sum(axis=-1) - offset  # n . (y_i - a)
+    depth = -offset * np.sign(opposite) / np.where(nn > 0, nn, np.nan)
+    return depth.min(axis=1)
 
 
 def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
@@ -64,17 +95,32 @@ def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
     return np.where(facet.any(axis=1), depth, -np.inf)
 
 
-def gjk_spans(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K,) bool: the origin strictly inside conv(W), by GJK."""
+def gjk_spans(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) wrenches -> GJK's answer (the origin strictly inside conv(W)) and its band.
+
+    ``closure`` is the float method's own answer; ``unsure`` marks the rows whose deciding
+    margin (distance outside, distance to the faces of GJK's tetrahedron inside, or
+    penetration depth) is within ``BAND`` of its threshold (the module docstring).
+    """
     w = conditioned(w)
-    tol = TOL * scale_of(w)
+    s = scale_of(w)
+    tol = TOL * s
     res = gjk_distance(w, np.zeros((len(w), 3)), tol)
     touching = res.dist <= tol
-    inside = touching & (res.size == 4) & (res.min_weight > WEIGHT_TOL)
-    unsure = touching & ~inside
-    if unsure.any():
-        inside[unsure] = penetration_depth(w[unsure], tol[unsure]) > tol[unsure]
-    return inside
+    tetra = touching & (res.size == 4)
+    inside = tetra & (res.min_weight > WEIGHT_TOL)
+    # Outside by less than the band (touching rows are decided below, by their own margin).
+    unsure = ~touching & in_band(res.dist, BAND * s)
+    if inside.any():
+        y = np.take_along_axis(w[inside], res.simplex[inside][..., None], axis=1)
+        unsure[inside] = in_band(tetrahedron_depth(y), BAND * s[inside])
+    rest = touching & ~inside
+    if rest.any():
+        depth = penetration_depth(w[rest], tol[rest])
+        inside[rest] = depth > tol[rest]
+        # A hull flat within tolerance (depth -inf) with the origin on it is undecided too.
+        unsure[rest] = in_band(depth, BAND * s[rest]) | np.isneginf(depth)
+    return FloatDecision(inside, unsure)
 
 
 def gjk(fans: Fans, triples: np.ndarray) -> np.ndarray:
