@@ -84,3 +84,30 @@ def test_bm_settles_a_set_qhull_cannot_hull() -> None:
     assert decision.unsure.tolist() == [True]  # Qhull raised: no float answer
     fans = fcgrasp.Fans(flat)
     assert fcgrasp.test_grasps(fans, [[0, 1, 2]], "bm").tolist() == [False]
+
+
+@pytest.mark.parametrize("shift", [1e8, 1e11])
+def test_float_testers_answer_as_exact_at_the_boundary_far_from_the_frame_origin(
+    shift: float,
+) -> None:
+    """With the contacts far from the frame origin the conditioning (torque about their
+    centroid) cancels digits; the band widens with that rounding. With a fixed band of 1e-6,
+    gjk and zw gave 37 and 40 wrong "sure" answers of 384 at a shift of 1e11."""
+    p, n = star_contacts(40, 0.3, 5, seed=3)
+    p = p + [shift, -shift / 3]
+    fans, tri, offsets = friction_boundary_cases(p, n, _closure_triples(p, n, 16, 2))
+    ex = fcgrasp.test_grasps(fans, tri, "exact")
+    assert 0 < ex.sum() < len(ex)
+    for tester in ["bm", "llc", "gjk", "liu", "zw", "lp", "nsc"]:
+        got = fcgrasp.test_grasps(fans, tri, tester)
+        wrong = {float(d): int((got != ex)[offsets == d].sum()) for d in BOUNDARY_OFFSETS}
+        assert not any(wrong.values()), (tester, wrong)
+
+
+def test_band_widens_with_the_conditioning_s_rounding() -> None:
+    p, n = star_contacts(40, 0.3, 5, seed=3)
+    tri = np.array([[0, 10, 20], [3, 17, 31]])
+    near = _common.triple_wrenches(fcgrasp.build_fans(p, n, 0.5), tri)
+    far = _common.triple_wrenches(fcgrasp.build_fans(p + [1e11, 0], n, 0.5), tri)
+    assert (_common.band_for(near, 1e-6) == 1e-6).all()
+    assert (_common.band_for(far, 1e-6) > 1e-3).all()  # about 1e3 * 4 eps * 1e11

@@ -95,6 +95,16 @@ def contact_points(w: np.ndarray) -> np.ndarray:
     return np.stack([x, y], axis=-1)
 
 
+def _centroid_shear(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 6, 3) raw wrenches -> (the centroid c (K, 2) of the triple's contact points, the
+    sheared torques ``tau - c x f`` (K, 6))."""
+    pts = contact_points(w)  # (K, 3, 2), NaN where a contact's edges are dependent
+    known = np.isfinite(pts).all(axis=-1)
+    count = np.maximum(known.sum(axis=1), 1)[:, None]
+    c = np.where(known[..., None], pts, 0.0).sum(axis=1) / count  # (K, 2); 0 if none known
+    return c, w[..., 2] - (c[:, None, 0] * w[..., 1] - c[:, None, 1] * w[..., 0])
+
+
 def conditioned(w: np.ndarray) -> np.ndarray:
     """(K, 6, 3) wrenches re-expressed as the float methods' authors set them up.
 
@@ -104,13 +114,35 @@ def conditioned(w: np.ndarray) -> np.ndarray:
     ``(f, tau) -> (f, tau - c x f)`` of determinant 1, the second a positive scaling of one
     axis: neither changes force closure, both keep a far frame origin from ruining floats.
     """
-    pts = contact_points(w)  # (K, 3, 2), NaN where a contact's edges are dependent
-    known = np.isfinite(pts).all(axis=-1)
-    count = np.maximum(known.sum(axis=1), 1)[:, None]
-    c = np.where(known[..., None], pts, 0.0).sum(axis=1) / count  # (K, 2); 0 if none known
     out = w.copy()
-    out[..., 2] -= c[:, None, 0] * w[..., 1] - c[:, None, 1] * w[..., 0]
+    out[..., 2] = _centroid_shear(w)[1]
     return torque_normalised(out)
+
+
+# Rounding of the conditioning, times this, widens a band (``band_for``): the float methods'
+# margins were measured to move by about 1x the conditioning's relative error.
+ROUNDING_HEADROOM = 1e3
+
+
+def band_for(w: np.ndarray, band: float) -> np.ndarray:
+    """(K, 6, 3) raw wrenches -> (K,) band: ``band``, or wider where the conditioning's own
+    rounding could move a margin by more.
+
+    The shear ``tau - c x f`` cancels: with the frame origin far from the contacts, |tau|
+    and |c x f| are large and their difference small, and each conditioned torque carries
+    an absolute error of a few ulps of ``|tau| + |c||f|``. Relative to the conditioned
+    set's scale that is ``delta = 4 eps max(|tau| + |c||f|) / max|tau - c x f|`` (or over
+    max |f| when no torque is left: then nothing is scaled). The band returned is
+    ``max(band, ROUNDING_HEADROOM * delta)``: for a frame origin within about 1e6 of the
+    object's size it is ``band`` itself.
+    """
+    c, tau_c = _centroid_shear(w)
+    f = np.sqrt((w[..., :2] ** 2).sum(axis=-1))  # (K, 6)
+    reach = (np.abs(w[..., 2]) + np.sqrt((c * c).sum(axis=-1))[:, None] * f).max(axis=-1)
+    left = np.abs(tau_c).max(axis=-1)
+    denom = np.where(left > 0, left, f.max(axis=-1))
+    delta = 4 * np.finfo(np.float64).eps * reach / np.where(denom > 0, denom, 1.0)
+    return np.maximum(band, ROUNDING_HEADROOM * delta)
 
 
 def torque_normalised(w: np.ndarray) -> np.ndarray:

@@ -13,6 +13,9 @@ is not answered by the hull but settled by the exact sign, and so is a set Qhull
 hull at all (flat input, or a Qhull precision error): neither is ever taken as "not closure"
 by itself.
 
+The band is widened where the conditioning's own rounding could move a margin by more
+(a frame origin far from the contacts: ``_common.band_for``).
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -26,7 +29,7 @@ import numpy as np
 from fcgrasp import Fans
 from scipy.spatial import ConvexHull, QhullError
 
-from ._common import FloatDecision, blockwise, conditioned
+from ._common import FloatDecision, band_for, blockwise, conditioned, in_band
 
 TOL = 1e-10
 BAND = 1e-6
@@ -46,7 +49,7 @@ def hull_margin(w: np.ndarray) -> float:
 def bm_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) raw wrenches -> the hull's answer, and the rows within its band."""
     margin = np.array([hull_margin(x) for x in conditioned(w)], dtype=np.float64)
-    return FloatDecision(closure=margin > TOL, unsure=~(np.abs(margin) > BAND))
+    return FloatDecision(closure=margin > TOL, unsure=in_band(margin, band_for(w, BAND)))
 
 
 def bm(fans: Fans, triples: np.ndarray) -> np.ndarray:

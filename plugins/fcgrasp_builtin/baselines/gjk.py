@@ -29,6 +29,9 @@ distance over a height, small anywhere in a flat tetrahedron); a penetration dep
 
 How often each path (and the band) decides: docs/testers.md (``measure_testers.py paths``).
 
+The band is widened where the conditioning's own rounding could move a margin by more
+(a frame origin far from the contacts: ``_common.band_for``).
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -43,7 +46,7 @@ from itertools import combinations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned, in_band, scale_of
+from ._common import FloatDecision, band_for, blockwise, conditioned, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
@@ -102,6 +105,7 @@ def gjk_spans(w: np.ndarray) -> FloatDecision:
     margin (distance outside, distance to the faces of GJK's tetrahedron inside, or
     penetration depth) is within ``BAND`` of its threshold (the module docstring).
     """
+    band = band_for(w, BAND)
     w = conditioned(w)
     s = scale_of(w)
     tol = TOL * s
@@ -110,16 +114,16 @@ def gjk_spans(w: np.ndarray) -> FloatDecision:
     tetra = touching & (res.size == 4)
     inside = tetra & (res.min_weight > WEIGHT_TOL)
     # Outside by less than the band (touching rows are decided below, by their own margin).
-    unsure = ~touching & in_band(res.dist, BAND * s)
+    unsure = ~touching & in_band(res.dist, band * s)
     if inside.any():
         y = np.take_along_axis(w[inside], res.simplex[inside][..., None], axis=1)
-        unsure[inside] = in_band(tetrahedron_depth(y), BAND * s[inside])
+        unsure[inside] = in_band(tetrahedron_depth(y), (band * s)[inside])
     rest = touching & ~inside
     if rest.any():
         depth = penetration_depth(w[rest], tol[rest])
         inside[rest] = depth > tol[rest]
         # A hull flat within tolerance (depth -inf) with the origin on it is undecided too.
-        unsure[rest] = in_band(depth, BAND * s[rest]) | np.isneginf(depth)
+        unsure[rest] = in_band(depth, (band * s)[rest]) | np.isneginf(depth)
     return FloatDecision(inside, unsure)
 
 

@@ -28,6 +28,9 @@ no LP optimum), is not answered by the LP but settled by the exact sign: HiGHS's
 tolerances (1e-7) and the SVD rank's cannot tell a set within them of the boundary from one
 on it.
 
+The band is widened where the conditioning's own rounding could move a margin by more
+(a frame origin far from the contacts: ``_common.band_for``).
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -41,7 +44,7 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned, in_band
+from ._common import FloatDecision, band_for, blockwise, conditioned, in_band
 from ._lp import OPTIMAL, BlockLPs, solve_blocks
 
 TOL = 1e-9
@@ -73,7 +76,9 @@ def liu_exit(w: np.ndarray) -> np.ndarray:
 def liu_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
     z = liu_exit(conditioned(w))
-    return FloatDecision(closure=np.isfinite(z) & (z < 1 - TOL), unsure=in_band(1 - z, BAND))
+    return FloatDecision(
+        closure=np.isfinite(z) & (z < 1 - TOL), unsure=in_band(1 - z, band_for(w, BAND))
+    )
 
 
 def liu(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -24,6 +24,9 @@ LP optimum), is not answered by the LP but settled by the exact sign: HiGHS's to
 The LPs of a batch are solved ``_lp.BATCH`` at a time as one block-diagonal HiGHS LP
 (``_lp.solve_blocks``); each triple's t* is read off its own block, the same LP as alone.
 
+The band is widened where the conditioning's own rounding could move a margin by more
+(a frame origin far from the contacts: ``_common.band_for``).
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -37,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned, in_band
+from ._common import FloatDecision, band_for, blockwise, conditioned, in_band
 from ._lp import OPTIMAL, BlockLPs, solve_blocks
 
 TOL = 1e-9
@@ -77,7 +80,7 @@ def lp_margin(w: np.ndarray) -> np.ndarray:
 def lp_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
     t = lp_margin(conditioned(w))
-    return FloatDecision(closure=np.isfinite(t) & (t > TOL), unsure=in_band(t, BAND))
+    return FloatDecision(closure=np.isfinite(t) & (t > TOL), unsure=in_band(t, band_for(w, BAND)))
 
 
 def lp(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -27,6 +27,9 @@ above the tolerances) is ``unsure`` and gets the exact sign of its raw wrenches
 (``_common.settled``): outside, a GJK distance at most 1e-6 s; inside, a shortest ray exit
 at most 1e-6. Every other row keeps zw's float answer.
 
+The band is widened where the conditioning's own rounding could move a margin by more
+(a frame origin far from the contacts: ``_common.band_for``).
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -40,7 +43,7 @@ import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import FloatDecision, blockwise, conditioned, in_band, scale_of
+from ._common import FloatDecision, band_for, blockwise, conditioned, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
@@ -103,7 +106,7 @@ def zw_spans(w: np.ndarray) -> FloatDecision:
     rows whose ``-d_Q`` (the GJK distance, negated, outside) is within ``BAND`` of 0.
     """
     depth = q_depth(w)
-    return FloatDecision(depth > DEPTH_TOL, in_band(depth, BAND))
+    return FloatDecision(depth > DEPTH_TOL, in_band(depth, band_for(w, BAND)))
 
 
 def zw(fans: Fans, triples: np.ndarray) -> np.ndarray:
