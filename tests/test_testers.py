@@ -227,6 +227,56 @@ def test_nsc_refuses_zero_force_edges_it_used_to_answer_wrongly() -> None:
         fcgrasp.test_grasps(fans, [[0, 1, 2]], "nsc")
 
 
+@pytest.mark.parametrize("tester", ["nsc", "llc"])
+def test_band_leaves_generic_rows_to_the_float_method(tester: str, generic_cases) -> None:
+    from fcgrasp_builtin.baselines import _common, llc, nsc
+
+    kernel = {"nsc": nsc.nsc_spans, "llc": llc.llc_spans}[tester]
+    unsure = total = 0
+    for fans, tri, _ in generic_cases.values():
+        for s in range(0, len(tri), 1024):
+            unsure += int(kernel(_common.triple_wrenches(fans, tri[s : s + 1024])).unsure.sum())
+        total += len(tri)
+    assert unsure < 1e-3 * total
+
+
+def test_nsc_band_flags_near_antiparallel_forces_and_resolves_exact_ones() -> None:
+    from fcgrasp.closure import positively_spans
+    from fcgrasp_builtin.baselines import _common, nsc
+
+    fans = lattice_fans()["square 8"]  # opposite sides: exactly antiparallel edge forces
+    w = _common.triple_wrenches(fans, np.concatenate(list(triples_in_chunks(len(fans)))))
+    assert not nsc.nsc_spans(w).unsure.any()  # exact zeros are told apart from near ones
+    # Turn every force by about 1e-9 rad: antiparallel pairs become near-antiparallel.
+    a = 1e-9 * np.random.default_rng(1).standard_normal(w.shape[:2])
+    turned = w.copy()
+    turned[..., 0] = np.cos(a) * w[..., 0] - np.sin(a) * w[..., 1]
+    turned[..., 1] = np.sin(a) * w[..., 0] + np.cos(a) * w[..., 1]
+    d = nsc.nsc_spans(turned)
+    assert d.unsure.any()
+    f = turned[..., :2]
+    fp, fq = f[:, nsc._PAIRS[:, 0]], f[:, nsc._PAIRS[:, 1]]
+    norms = np.linalg.norm(fp, axis=-1) * np.linalg.norm(fq, axis=-1)
+    cross = np.abs(nsc._cross2(fp, fq)) / norms
+    assert (((cross > 0) & (cross <= nsc.BAND)).any(axis=1) | ~d.unsure).all()
+    assert np.array_equal(_common.settled(turned, d), positively_spans(turned))
+
+
+def test_llc_band_flags_a_cone_edge_through_another_contact() -> None:
+    from fcgrasp.closure import positively_spans
+    from fcgrasp_builtin.baselines import _common, llc
+
+    normals = np.array([[0.0, 1.0], [-2.0, -2.0], [-2.0, 2.0]])
+    for delta, unsure in ((0.0, True), (1e-9, True), (1e-2, False)):
+        # Contact 0's cone edge (0.5, 1) passes through (1, 2): contact 1 is delta from it.
+        points = np.array([[0.0, 0.0], [1.0, 2.0 + delta], [-1.5, 1.0]])
+        fans = fcgrasp.build_fans(points, normals, 0.5)
+        w = _common.triple_wrenches(fans, np.array([[0, 1, 2]]))
+        d = llc.llc_spans(w)
+        assert d.unsure.tolist() == [unsure], delta
+        assert _common.settled(w, d).tolist() == positively_spans(w).tolist() == [True]
+
+
 def test_gjk_distance_equals_the_enumerated_distance() -> None:
     """The shared GJK (gjk, zw) gives the hull distance that enumerating every simplex of
     one to four points gives, for queries inside and outside, on random and integer sets."""

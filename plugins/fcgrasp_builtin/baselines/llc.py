@@ -27,6 +27,19 @@ Tolerance (float method): rows and rays normalised to unit length; a candidate r
 feasible when every row value is >= -1e-10, the focus is strict when every row value of
 the normalised sum exceeds 1e-10.
 
+Band (``BAND`` = 1e-6, same units): a row is unsure, and is settled by the exact sign of
+its raw wrenches (``_common.settled``), unless the float answer is certain. Closure is
+certain when some pattern's focus exceeds BAND on all its rows (a strict certificate).
+Otherwise the answer is certain when the rays are classified for sure: every ray's norm
+exceeds BAND and every row value at every ray is beyond BAND from 0, except the values
+that vanish by construction (on the ray's two defining rows, and on all four rows through
+a contact point p_i when the ray is p_i), which must be within TOL. Then the feasible rays
+are exact's, and a pattern is feasible iff each row is non-zero on some feasible ray; that
+must agree with the float answer. Nothing is certain where the rows hold the contact points
+poorly: a contact's two edge forces within BAND of parallel, or the rounding eps R of the
+points (R their largest distance from the frame origin) above BAND / 10 of their least
+separation.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -44,9 +57,12 @@ import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import blockwise, conditioned, contact_points
+from ._common import FloatDecision, blockwise, conditioned, contact_points
 
 TOL = 1e-10
+# Margins within BAND of their threshold are not decided by the float method (module doc).
+BAND = 1e-6
+_EPS = float(np.finfo(np.float64).eps)
 _ROW_PAIRS = np.array(list(combinations(range(9), 2)))
 
 
@@ -62,6 +78,33 @@ def _patterns() -> np.ndarray:
 
 
 _PATTERNS = _patterns()
+
+
+def _structural_zeros() -> np.ndarray:
+    """(36, 9) bool: the rows on which each candidate ray vanishes by construction.
+
+    A ray is the cross product of two rows, so it vanishes on both. When both are lines
+    through one contact point p_i (its two cone rows and the two orientation rows of its
+    cyclic pairs), the ray is p_i itself and vanishes on all four of them.
+    """
+    pencils = [{2 * i, 2 * i + 1, 6 + i, 6 + (i - 1) % 3} for i in range(3)]
+    out = np.zeros((len(_ROW_PAIRS), 9), dtype=bool)
+    for c, (a, b) in enumerate(_ROW_PAIRS.tolist()):
+        zero = next((pen for pen in pencils if {a, b} <= pen), {a, b})
+        out[c, list(zero)] = True
+    return out
+
+
+_STRUCTURAL = _structural_zeros()
+_NONZERO = (~_STRUCTURAL).astype(np.float64)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _norm(a: np.ndarray) -> np.ndarray:
+    return np.hypot(a[..., 0], a[..., 1])
 
 
 def base_rows(w: np.ndarray) -> np.ndarray:
@@ -82,9 +125,19 @@ def base_rows(w: np.ndarray) -> np.ndarray:
     return rows / np.where(norm > 0, norm, np.inf)
 
 
-def llc_spans(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K,) bool: some sign pattern admits a strict force-focus point."""
+def llc_spans(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) wrenches -> whether some sign pattern admits a strict force-focus point,
+    and the rows where that float answer is not sure."""
     rows = base_rows(conditioned(w))  # (K, 9, 3)
+    # The float rows hold the contact points to about eps R / sin, R their distance from
+    # the frame origin, sin that of each contact's edge forces. The answer is not sure
+    # where that error is not small against BAND times the points' least separation.
+    lft, rgt = w[:, 0::2, :2], w[:, 1::2, :2]
+    sine = np.abs(_cross(lft, rgt)) / np.maximum(_norm(lft) * _norm(rgt), 1e-300)
+    p = contact_points(w)  # (K, 3, 2)
+    sep = _norm(p - np.roll(p, 1, axis=1)).min(axis=1)
+    reach = _norm(p).max(axis=1)
+    points_sure = (sine > BAND).all(axis=1) & (_EPS * reach <= 0.1 * BAND * sep)
     ray = np.cross(rows[:, _ROW_PAIRS[:, 0]], rows[:, _ROW_PAIRS[:, 1]])  # (K, 36, 3)
     rn = np.linalg.norm(ray, axis=-1, keepdims=True)
     ray = np.where(rn > TOL, ray / np.where(rn > 0, rn, 1.0), 0.0)
@@ -96,7 +149,22 @@ def llc_spans(w: np.ndarray) -> np.ndarray:
     fn = np.linalg.norm(focus, axis=-1, keepdims=True)
     focus = focus / np.where(fn > 0, fn, 1.0)
     at = np.einsum("pr,krd,kpd->kpr", _PATTERNS, rows, focus)  # (K, 8, 9)
-    return (at > TOL).all(axis=2).any(axis=1)
+    closure = (at > TOL).all(axis=2).any(axis=1)
+    # Sure of closure: a focus strict by more than BAND on every row of its pattern.
+    sure_closure = (at > BAND).all(axis=2).any(axis=1)
+    # Sure of the ray classification: every ray of norm beyond BAND, every row value
+    # beyond BAND from 0 except the structural zeros (which must be within TOL). Then
+    # plus/minus are exact's, and a pattern is feasible iff it has a feasible ray and
+    # each row is non-zero on one of them (the sum of the rays is then strictly inside).
+    struct = np.abs(val) <= TOL
+    sure_rays = (rn[..., 0] > TOL + BAND).all(axis=1) & np.where(
+        _STRUCTURAL.T, struct, np.abs(val) > BAND
+    ).all(axis=(1, 2))
+    feasible = (plus | minus).astype(np.float64)  # (K, 8, 36)
+    strict = feasible @ _NONZERO > 0  # (K, 8, 9): row r non-zero on some feasible ray
+    exact = strict.all(axis=2).any(axis=1)
+    unsure = ~points_sure | ~((sure_closure & closure) | (sure_rays & (exact == closure)))
+    return FloatDecision(closure, unsure)
 
 
 def llc(fans: Fans, triples: np.ndarray) -> np.ndarray:

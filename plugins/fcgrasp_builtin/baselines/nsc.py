@@ -19,6 +19,18 @@ Tolerance (float method): angular gap < pi - 1e-10; a cross product counts as ze
 antiparallel, triple weight) when below 1e-10 of the product of the norms; torques must
 exceed 1e-10 times the set's largest wrench norm.
 
+Band (``BAND`` = 1e-6, same units): a row is unsure, and is settled by the exact sign of
+its raw wrenches (``_common.settled``), unless the float answer is certain. Closure is
+certain when the gap is short of pi by more than BAND and two genuine equilibria (triples
+whose relative weights are beyond BAND in one sign, or exactly 0; exactly antiparallel
+pairs) have torques below -BAND and above BAND. No closure is certain when the gap exceeds
+pi by more than BAND, or when every candidate vertex has torque beyond BAND on one side of
+0: the exactly antiparallel pairs and the triples whose weights are neither surely of mixed
+signs nor all 0. Float can tell neither the sign of a weight or cross product within BAND
+of 0 nor, when all three weights are, the triple's torque: such a cross product counts as
+0 only if it is exactly 0 (Dekker's two-product), and such a triple's torque is only
+bounded by the torques of its three wrenches.
+
 Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
 from the runs of ``docs/scripts/measure_testers.py``.
 """
@@ -26,34 +38,77 @@ from the runs of ``docs/scripts/measure_testers.py``.
 from __future__ import annotations
 
 from itertools import combinations
+from typing import NamedTuple
 
 import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import blockwise, scale_of
+from ._common import FloatDecision, blockwise, scale_of
 
 TOL = 1e-10
+# Margins within BAND of their threshold are not decided by the float method (module doc).
+BAND = 1e-6
 _TRIPLES = np.array(list(combinations(range(6), 3)))
 _PAIRS = np.array(list(combinations(range(6), 2)))
+# The pair of each triple's weight (f_b x f_c, f_c x f_a, f_a x f_b), as an index in _PAIRS.
+_TRIPLE_PAIRS = np.array(
+    [[_PAIRS.tolist().index(sorted(pq)) for pq in ((b, c), (a, c), (a, b))] for a, b, c in _TRIPLES]
+)
 
 
 def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
+def _two_product(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """a * b as the unevaluated sum x + y of two floats, exactly (Dekker's product)."""
+    x = a * b
+    ca, cb = 134217729.0 * a, 134217729.0 * b
+    ah, bh = ca - (ca - a), cb - (cb - b)
+    al, bl = a - ah, b - bh
+    return x, ((ah * bh - x) + ah * bl + al * bh) + al * bl
+
+
+def _cross_is_zero(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(..., 2) forces -> whether a_x b_y - a_y b_x is exactly 0 (both products' exact
+    two-float forms agree; products that underflow are never taken as exact zeros)."""
+    x1, y1 = _two_product(a[..., 0], b[..., 1])
+    x2, y2 = _two_product(a[..., 1], b[..., 0])
+    tiny = (np.abs(x1) < 1e-280) & (x1 != 0)
+    return (x1 == x2) & (y1 == y2) & ~tiny
+
+
 def forces_positively_span(f: np.ndarray) -> np.ndarray:
     """(K, m, 2) forces -> (K,) bool: no angular gap of at least pi between their directions."""
+    return _max_gap(f) < np.pi - TOL
+
+
+def _max_gap(f: np.ndarray) -> np.ndarray:
+    """(K, m, 2) forces -> (K,) the largest angular gap between their directions."""
     ang = np.sort(np.arctan2(f[..., 1], f[..., 0]), axis=1)
-    gaps = np.diff(ang, axis=1, append=ang[:, :1] + 2 * np.pi)
-    return gaps.max(axis=1) < np.pi - TOL
+    return np.diff(ang, axis=1, append=ang[:, :1] + 2 * np.pi).max(axis=1)
 
 
-def torque_range(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(K, 6, 3) wrenches -> (min, max) torque over the extreme force equilibria, (K,) each.
+class _Equilibria(NamedTuple):
+    """The candidate extreme force equilibria of a batch of six wrenches.
 
-    Rows with no equilibrium get (+inf, -inf).
+    Triples (K, 20, ...): lam the weights (cross products), nb the products of norms they
+    are relative to, torque ``sum(lam tau) / sum|lam|`` (a vertex's torque, up to the sign
+    of its weights). Pairs (K, 15): cross the |cross product|, npq the product of norms,
+    opposed (dot < 0), tq the torque of their equilibrium.
     """
+
+    lam: np.ndarray
+    nb: np.ndarray
+    torque: np.ndarray
+    cross: np.ndarray
+    npq: np.ndarray
+    opposed: np.ndarray
+    tq: np.ndarray
+
+
+def _equilibria(w: np.ndarray) -> _Equilibria:
     f, tau = w[..., :2], w[..., 2]
     norm = np.hypot(f[..., 0], f[..., 1])  # (K, 6)
     # Positively dependent triples: weights (f_b x f_c, f_c x f_a, f_a x f_b) of one sign.
@@ -62,30 +117,109 @@ def torque_range(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         [_cross2(f[:, b], f[:, c]), _cross2(f[:, c], f[:, a]), _cross2(f[:, a], f[:, b])], axis=-1
     )  # (K, 20, 3)
     nb = np.stack([norm[:, b] * norm[:, c], norm[:, c] * norm[:, a], norm[:, a] * norm[:, b]], -1)
-    pos = (lam > TOL * nb).all(axis=-1)
-    neg = (lam < -TOL * nb).all(axis=-1)
     total = np.abs(lam).sum(axis=-1)
     torque = (lam * tau[:, _TRIPLES]).sum(axis=-1) / np.where(total > 0, total, 1.0)
-    torque = np.where(neg, -torque, torque)
-    ok = pos | neg
-    lo = np.where(ok, torque, np.inf).min(axis=1)
-    hi = np.where(ok, torque, -np.inf).max(axis=1)
     # Antiparallel pairs: |f_b| f_a + |f_a| f_b = 0.
     p, q = _PAIRS[:, 0], _PAIRS[:, 1]
     npq = norm[:, p] * norm[:, q]
-    anti = (np.abs(_cross2(f[:, p], f[:, q])) <= TOL * npq) & ((f[:, p] * f[:, q]).sum(axis=-1) < 0)
+    cross = np.abs(_cross2(f[:, p], f[:, q]))
+    opposed = (f[:, p] * f[:, q]).sum(axis=-1) < 0
     denom = norm[:, p] + norm[:, q]
     tq = (norm[:, q] * tau[:, p] + norm[:, p] * tau[:, q]) / np.where(denom > 0, denom, 1.0)
-    lo = np.minimum(lo, np.where(anti, tq, np.inf).min(axis=1))
-    hi = np.maximum(hi, np.where(anti, tq, -np.inf).max(axis=1))
+    return _Equilibria(lam, nb, torque, cross, npq, opposed, tq)
+
+
+def torque_range(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 6, 3) wrenches -> (min, max) torque over the extreme force equilibria, (K,) each.
+
+    Rows with no equilibrium get (+inf, -inf).
+    """
+    return _torque_range(_equilibria(w))
+
+
+def _torque_range(e: _Equilibria) -> tuple[np.ndarray, np.ndarray]:
+    pos = (e.lam > TOL * e.nb).all(axis=-1)
+    neg = (e.lam < -TOL * e.nb).all(axis=-1)
+    torque = np.where(neg, -e.torque, e.torque)
+    ok = pos | neg
+    lo = np.where(ok, torque, np.inf).min(axis=1)
+    hi = np.where(ok, torque, -np.inf).max(axis=1)
+    anti = (e.cross <= TOL * e.npq) & e.opposed
+    lo = np.minimum(lo, np.where(anti, e.tq, np.inf).min(axis=1))
+    hi = np.maximum(hi, np.where(anti, e.tq, -np.inf).max(axis=1))
     return lo, hi
 
 
-def nsc_spans(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K,) bool by the force/torque decomposition."""
-    lo, hi = torque_range(w)
-    eps = TOL * scale_of(w)
-    return forces_positively_span(w[..., :2]) & (lo < -eps) & (hi > eps)
+def nsc_spans(w: np.ndarray) -> FloatDecision:
+    """(K, 6, 3) wrenches -> the force/torque decomposition's answer and its band rows."""
+    e = _equilibria(w)
+    lo, hi = _torque_range(e)
+    scale = scale_of(w)
+    gap = _max_gap(w[..., :2])
+    closure = (gap < np.pi - TOL) & (lo < -TOL * scale) & (hi > TOL * scale)
+    sure_closure, sure_not = _sure_generic(e, gap, scale)
+    unsure = ~((sure_closure & closure) | (sure_not & ~closure))
+    redo = np.nonzero(unsure)[0]
+    if len(redo):  # weights or cross products within BAND of 0: look closer
+        sure_closure, sure_not = _sure_degenerate(w[redo], gap[redo], scale[redo])
+        c = closure[redo]
+        unsure[redo] = ~((sure_closure & c) | (sure_not & ~c))
+    return FloatDecision(closure, unsure)
+
+
+def _sure_generic(e: _Equilibria, gap: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(sure of closure, sure of no closure), (K,) each, when no weight of a triple that
+    may be an equilibrium and no cross product of an opposed pair is within BAND of 0."""
+    band = BAND * scale
+    rel = e.lam / np.where(e.nb > 0, e.nb, 1.0)
+    r0, r1, r2 = rel[..., 0], rel[..., 1], rel[..., 2]  # (faster than reducing an axis of 3)
+    mn, mx = np.minimum(np.minimum(r0, r1), r2), np.maximum(np.maximum(r0, r1), r2)
+    member = (mn > BAND) | (mx < -BAND)  # genuine equilibria, accurate torques
+    torque = np.where(mx < -BAND, -e.torque, e.torque)
+    lo = np.where(member, torque, np.inf).min(axis=1)
+    hi = np.where(member, torque, -np.inf).max(axis=1)
+    uncertain = ~member & ~((mx > BAND) & (mn < -BAND))  # (K, 20): may or may not be
+    clean = ~uncertain.any(axis=1) & ~((e.cross <= BAND * e.npq) & e.opposed).any(axis=1)
+    sure_closure = (np.pi - gap > BAND) & (lo < -band) & (hi > band)
+    sure_not = (gap - np.pi > BAND) | (clean & ((lo > band) | (hi < -band)))
+    return sure_closure, sure_not
+
+
+def _sure_degenerate(w: np.ndarray, gap: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(sure of closure, sure of no closure), (K,) each, with exact zeros and bounds for
+    the weights and cross products within BAND of 0."""
+    e = _equilibria(w)
+    f = w[..., :2]
+    zero = _cross_is_zero(f[:, _PAIRS[:, 0]], f[:, _PAIRS[:, 1]])  # (K, 15)
+    band = BAND * scale[:, None]
+    # The sure signs of the weights: beyond BAND relative, or exactly 0 (then computed 0).
+    zl = zero[:, _TRIPLE_PAIRS]  # (K, 20, 3)
+    rel = e.lam / np.where(e.nb > 0, e.nb, 1.0)
+    pos, neg = rel > BAND, rel < -BAND
+    accurate = np.abs(e.lam).sum(axis=-1) > BAND * e.nb.max(axis=-1)
+    torque = np.where(e.lam.sum(axis=-1) < 0, -e.torque, e.torque)
+    # Genuine equilibria (weights surely of one sign or 0) with accurate torques, and
+    # exactly antiparallel pairs.
+    member = (pos | zl).all(axis=-1) & pos.any(axis=-1)
+    member |= (neg | zl).all(axis=-1) & neg.any(axis=-1)
+    member &= accurate
+    anti = zero & e.opposed
+    sure_closure = (
+        (np.pi - gap > BAND)
+        & ((member & (torque < -band)).any(axis=1) | (anti & (e.tq < -band)).any(axis=1))
+        & ((member & (torque > band)).any(axis=1) | (anti & (e.tq > band)).any(axis=1))
+    )
+    # The exact vertices are among the exactly antiparallel pairs and the triples whose
+    # weights are neither surely of mixed signs nor all 0. A triple's torque is accurate
+    # when its weights are not all within BAND, else only the convex-combination bounds
+    # [min tau, max tau] of its three wrenches hold.
+    cand = ~(pos.any(axis=-1) & neg.any(axis=-1)) & ~zl.all(axis=-1)
+    tau = w[..., 2][:, _TRIPLES]
+    t_lo = np.where(accurate, torque, tau.min(axis=-1))
+    t_hi = np.where(accurate, torque, tau.max(axis=-1))
+    above = (~cand | (t_lo > band)).all(axis=1) & (~anti | (e.tq > band)).all(axis=1)
+    below = (~cand | (t_hi < -band)).all(axis=1) & (~anti | (e.tq < -band)).all(axis=1)
+    return sure_closure, (gap - np.pi > BAND) | above | below
 
 
 def nsc(fans: Fans, triples: np.ndarray) -> np.ndarray:
