@@ -35,10 +35,10 @@ exceeds BAND and every row value at every ray is beyond BAND from 0, except the 
 that vanish by construction (on the ray's two defining rows, and on all four rows through
 a contact point p_i when the ray is p_i), which must be within TOL. Then the feasible rays
 are exact's, and a pattern is feasible iff each row is non-zero on some feasible ray; that
-must agree with the float answer. Nothing is certain where the rows hold the contact points
-poorly: a contact's two edge forces within BAND of parallel, or the rounding eps R of the
-points (R their largest distance from the frame origin) above BAND / 10 of their least
-separation.
+must agree with the float answer. Both need the rows' rounding small against BAND: it is
+estimated as eps R / (sin s), R the contact points' largest distance from the frame
+origin, s their least separation, sin the least sine between a contact's edge forces, and
+divided by the least ray norm for the rays' values.
 
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
@@ -129,15 +129,14 @@ def llc_spans(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> whether some sign pattern admits a strict force-focus point,
     and the rows where that float answer is not sure."""
     rows = base_rows(conditioned(w))  # (K, 9, 3)
-    # The float rows hold the contact points to about eps R / sin, R their distance from
-    # the frame origin, sin that of each contact's edge forces. The answer is not sure
-    # where that error is not small against BAND times the points' least separation.
+    # The float rows are off the exact ones by about eps R / (sin s), R the contact points'
+    # largest distance from the frame origin, s their least separation, sin the least sine
+    # between a contact's edge forces (the points' rounding); a ray of norm rn by that / rn.
     lft, rgt = w[:, 0::2, :2], w[:, 1::2, :2]
     sine = np.abs(_cross(lft, rgt)) / np.maximum(_norm(lft) * _norm(rgt), 1e-300)
     p = contact_points(w)  # (K, 3, 2)
     sep = _norm(p - np.roll(p, 1, axis=1)).min(axis=1)
-    reach = _norm(p).max(axis=1)
-    points_sure = (sine > BAND).all(axis=1) & (_EPS * reach <= 0.1 * BAND * sep)
+    err = _EPS * (8 + _norm(p).max(axis=1) / (sine.min(axis=1) * sep))
     ray = np.cross(rows[:, _ROW_PAIRS[:, 0]], rows[:, _ROW_PAIRS[:, 1]])  # (K, 36, 3)
     rn = np.linalg.norm(ray, axis=-1, keepdims=True)
     ray = np.where(rn > TOL, ray / np.where(rn > 0, rn, 1.0), 0.0)
@@ -151,19 +150,19 @@ def llc_spans(w: np.ndarray) -> FloatDecision:
     at = np.einsum("pr,krd,kpd->kpr", _PATTERNS, rows, focus)  # (K, 8, 9)
     closure = (at > TOL).all(axis=2).any(axis=1)
     # Sure of closure: a focus strict by more than BAND on every row of its pattern.
-    sure_closure = (at > BAND).all(axis=2).any(axis=1)
+    sure_closure = (at > BAND).all(axis=2).any(axis=1) & (10 * err <= BAND)
     # Sure of the ray classification: every ray of norm beyond BAND, every row value
     # beyond BAND from 0 except the structural zeros (which must be within TOL). Then
     # plus/minus are exact's, and a pattern is feasible iff it has a feasible ray and
     # each row is non-zero on one of them (the sum of the rays is then strictly inside).
     struct = np.abs(val) <= TOL
-    sure_rays = (rn[..., 0] > TOL + BAND).all(axis=1) & np.where(
-        _STRUCTURAL.T, struct, np.abs(val) > BAND
-    ).all(axis=(1, 2))
+    rn_min = rn[..., 0].min(axis=1)
+    sure_rays = (rn_min > TOL + BAND) & (10 * err <= BAND * rn_min)
+    sure_rays &= np.where(_STRUCTURAL.T, struct, np.abs(val) > BAND).all(axis=(1, 2))
     feasible = (plus | minus).astype(np.float64)  # (K, 8, 36)
     strict = feasible @ _NONZERO > 0  # (K, 8, 9): row r non-zero on some feasible ray
     exact = strict.all(axis=2).any(axis=1)
-    unsure = ~points_sure | ~((sure_closure & closure) | (sure_rays & (exact == closure)))
+    unsure = ~((sure_closure & closure) | (sure_rays & (exact == closure)))
     return FloatDecision(closure, unsure)
 
 
