@@ -231,7 +231,7 @@ def test_nsc_refuses_zero_force_edges_it_used_to_answer_wrongly() -> None:
 def test_band_leaves_generic_rows_to_the_float_method(tester: str, generic_cases) -> None:
     from fcgrasp_builtin.baselines import _common, llc, nsc
 
-    kernel = {"nsc": nsc.nsc_spans, "llc": llc.llc_spans}[tester]
+    kernel = {"nsc": nsc.nsc_decision, "llc": llc.llc_decision}[tester]
     unsure = total = 0
     for fans, tri, _ in generic_cases.values():
         for s in range(0, len(tri), 1024):
@@ -246,13 +246,13 @@ def test_nsc_band_flags_near_antiparallel_forces_and_resolves_exact_ones() -> No
 
     fans = lattice_fans()["square 8"]  # opposite sides: exactly antiparallel edge forces
     w = _common.triple_wrenches(fans, np.concatenate(list(triples_in_chunks(len(fans)))))
-    assert not nsc.nsc_spans(w).unsure.any()  # exact zeros are told apart from near ones
+    assert not nsc.nsc_decision(w).unsure.any()  # exact zeros are told apart from near ones
     # Turn every force by about 1e-9 rad: antiparallel pairs become near-antiparallel.
     a = 1e-9 * np.random.default_rng(1).standard_normal(w.shape[:2])
     turned = w.copy()
     turned[..., 0] = np.cos(a) * w[..., 0] - np.sin(a) * w[..., 1]
     turned[..., 1] = np.sin(a) * w[..., 0] + np.cos(a) * w[..., 1]
-    d = nsc.nsc_spans(turned)
+    d = nsc.nsc_decision(turned)
     assert d.unsure.any()
     f = turned[..., :2]
     fp, fq = f[:, nsc._PAIRS[:, 0]], f[:, nsc._PAIRS[:, 1]]
@@ -272,7 +272,7 @@ def test_llc_band_flags_a_cone_edge_through_another_contact() -> None:
         points = np.array([[0.0, 0.0], [1.0, 2.0 + delta], [-1.5, 1.0]])
         fans = fcgrasp.build_fans(points, normals, 0.5)
         w = _common.triple_wrenches(fans, np.array([[0, 1, 2]]))
-        d = llc.llc_spans(w)
+        d = llc.llc_decision(w)
         assert d.unsure.tolist() == [unsure], delta
         assert _common.settled(w, d).tolist() == positively_spans(w).tolist() == [True]
 
@@ -316,7 +316,7 @@ def test_gjk_band_in_a_tetrahedron_is_a_distance_not_a_weight() -> None:
     far, t, _ = friction_boundary_cases(p + [1e9 + 7, 1e9 / 3], n, fc)
     ex = fcgrasp.test_grasps(far, t, "exact")
     w = _common.triple_wrenches(far, t)
-    res = gjk.gjk_spans(w)
+    res = gjk.gjk_decision(w)
     weight_only = (res.closure != ex) & ~res.unsure  # float answers wrong outside the band
     assert not weight_only.any()
     assert fcgrasp.test_grasps(far, t, "gjk").tolist() == ex.tolist()

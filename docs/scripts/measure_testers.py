@@ -236,8 +236,8 @@ def paths() -> None:
     many rows the band of gjk and of zw leaves to the exact sign."""
     from fcgrasp_builtin.baselines import _common
     from fcgrasp_builtin.baselines._gjk import gjk_distance
-    from fcgrasp_builtin.baselines.gjk import TOL, WEIGHT_TOL, gjk_spans
-    from fcgrasp_builtin.baselines.zw import zw_spans
+    from fcgrasp_builtin.baselines.gjk import TOL, WEIGHT_TOL, gjk_decision
+    from fcgrasp_builtin.baselines.zw import zw_decision
 
     p, n = fcgrasp.testing.star_contacts(200, 0.3, 5, seed=3)
     star = fcgrasp.build_fans(p, n, "1120/6351")
@@ -256,8 +256,8 @@ def paths() -> None:
             f"{name}: {len(t)} triples, origin in the hull (GJK) {int(touching.sum())}, "
             f"inside a GJK tetrahedron {int(tetra.sum())}, "
             f"penetration-depth fallback {int((touching & ~tetra).sum())}; band rows to the "
-            f"exact sign: gjk {int(gjk_spans(raw).unsure.sum())}, "
-            f"zw {int(zw_spans(raw).unsure.sum())}"
+            f"exact sign: gjk {int(gjk_decision(raw).unsure.sum())}, "
+            f"zw {int(zw_decision(raw).unsure.sum())}"
         )
 
 

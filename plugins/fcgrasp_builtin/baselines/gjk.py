@@ -98,7 +98,7 @@ def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
     return np.where(facet.any(axis=1), depth, -np.inf)
 
 
-def gjk_spans(w: np.ndarray) -> FloatDecision:
+def gjk_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> GJK's answer (the origin strictly inside conv(W)) and its band.
 
     ``closure`` is the float method's own answer; ``unsure`` marks the rows whose deciding
@@ -133,4 +133,4 @@ def gjk(fans: Fans, triples: np.ndarray) -> np.ndarray:
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
     Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
-    return blockwise(gjk_spans, fans, triples)
+    return blockwise(gjk_decision, fans, triples)

@@ -125,7 +125,7 @@ def base_rows(w: np.ndarray) -> np.ndarray:
     return rows / np.where(norm > 0, norm, np.inf)
 
 
-def llc_spans(w: np.ndarray) -> FloatDecision:
+def llc_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> whether some sign pattern admits a strict force-focus point,
     and the rows where that float answer is not sure."""
     rows = base_rows(conditioned(w))  # (K, 9, 3)
@@ -194,7 +194,7 @@ def llc(fans: Fans, triples: np.ndarray) -> np.ndarray:
                 f"llc: triples[{r}] = {row} has two coincident contact points, outside llc's "
                 "domain (its force-focus lines need distinct points); use 'exact'"
             )
-    return blockwise(llc_spans, fans, t, block=1024)
+    return blockwise(llc_decision, fans, t, block=1024)
 
 
 def _exact_points(w: np.ndarray) -> list[tuple[Fraction, Fraction] | None]:

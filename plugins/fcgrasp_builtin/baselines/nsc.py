@@ -28,7 +28,7 @@ pi by more than BAND, or when every candidate vertex has torque beyond BAND on o
 0: the exactly antiparallel pairs and the triples whose weights are neither surely of mixed
 signs nor all 0. Float can tell neither the sign of a weight or cross product within BAND
 of 0 nor, when all three weights are, the triple's torque: such a cross product counts as
-0 only if it is exactly 0 (Dekker's two-product), and such a triple's torque is only
+0 only if it is exactly 0 (``fcgrasp.predicates.orient2d``), and such a triple's torque is only
 bounded by the torques of its three wrenches.
 
 Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
@@ -43,6 +43,7 @@ from typing import NamedTuple
 import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
+from fcgrasp.predicates import orient2d
 
 from ._common import FloatDecision, blockwise, scale_of
 
@@ -59,24 +60,6 @@ _TRIPLE_PAIRS = np.array(
 
 def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _two_product(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """a * b as the unevaluated sum x + y of two floats, exactly (Dekker's product)."""
-    x = a * b
-    ca, cb = 134217729.0 * a, 134217729.0 * b
-    ah, bh = ca - (ca - a), cb - (cb - b)
-    al, bl = a - ah, b - bh
-    return x, ((ah * bh - x) + ah * bl + al * bh) + al * bl
-
-
-def _cross_is_zero(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(..., 2) forces -> whether a_x b_y - a_y b_x is exactly 0 (both products' exact
-    two-float forms agree; products that underflow are never taken as exact zeros)."""
-    x1, y1 = _two_product(a[..., 0], b[..., 1])
-    x2, y2 = _two_product(a[..., 1], b[..., 0])
-    tiny = (np.abs(x1) < 1e-280) & (x1 != 0)
-    return (x1 == x2) & (y1 == y2) & ~tiny
 
 
 def forces_positively_span(f: np.ndarray) -> np.ndarray:
@@ -150,7 +133,7 @@ def _torque_range(e: _Equilibria) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def nsc_spans(w: np.ndarray) -> FloatDecision:
+def nsc_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> the force/torque decomposition's answer and its band rows."""
     e = _equilibria(w)
     lo, hi = _torque_range(e)
@@ -190,7 +173,7 @@ def _sure_degenerate(w: np.ndarray, gap: np.ndarray, scale: np.ndarray) -> tuple
     the weights and cross products within BAND of 0."""
     e = _equilibria(w)
     f = w[..., :2]
-    zero = _cross_is_zero(f[:, _PAIRS[:, 0]], f[:, _PAIRS[:, 1]])  # (K, 15)
+    zero = orient2d(f[:, _PAIRS[:, 0]], f[:, _PAIRS[:, 1]]) == 0  # (K, 15), exact
     band = BAND * scale[:, None]
     # The sure signs of the weights: beyond BAND relative, or exactly 0 (then computed 0).
     zl = zero[:, _TRIPLE_PAIRS]  # (K, 20, 3)
@@ -242,4 +225,4 @@ def nsc(fans: Fans, triples: np.ndarray) -> np.ndarray:
                 f"nsc: triples[{r}] = {t[r].tolist()} has a fan edge with zero force (a pure "
                 "torque), outside nsc's domain (every edge must carry a force); use 'exact'"
             )
-    return blockwise(nsc_spans, fans, t)
+    return blockwise(nsc_decision, fans, t)

@@ -99,7 +99,7 @@ def q_depth(w: np.ndarray) -> np.ndarray:
     return depth
 
 
-def zw_spans(w: np.ndarray) -> FloatDecision:
+def zw_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> negative Q distance from the origin to conv(W), and its band.
 
     ``closure`` is the float method's own answer (``-d_Q > DEPTH_TOL``); ``unsure`` marks the
@@ -115,4 +115,4 @@ def zw(fans: Fans, triples: np.ndarray) -> np.ndarray:
     fans: the contact fans; triples: (K, 3) int64 contact indices. Returns (K,) bool.
     Method, reference and tolerance: the module docstring; cost: docs/testers.md.
     """
-    return blockwise(zw_spans, fans, triples, block=2048)
+    return blockwise(zw_decision, fans, triples, block=2048)
