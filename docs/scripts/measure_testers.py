@@ -87,7 +87,11 @@ def lattice() -> None:
                 total[t][1] += fn
                 row.append(f"{fp}/{fn}" + ("" if step == 1 else f" (1/{step})"))
                 continue
-            got = fcgrasp.test_grasps(fans, tri, t)
+            try:
+                got = fcgrasp.test_grasps(fans, tri, t)
+            except fcgrasp.InputError:  # outside the tester's domain (docs/testers.md)
+                row.append("refused")
+                continue
             fp, fn = int((got & ~ex).sum()), int((~got & ex).sum())
             total[t][0] += fp
             total[t][1] += fn

@@ -1,0 +1,83 @@
+"""Time the float testers before the tolerance bands (commit 176b1c9) against the current
+ones, alternated in one process, on random triples of the cost table's input.
+
+    .venv/bin/python docs/scripts/compare_bands.py [--triples 20000] [--rounds 3]
+
+Needs the git history: the former baselines package is read with ``git show`` into a
+temporary directory and imported under another name. Prints us per query of each round
+and whether the answers are the same.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import fcgrasp
+import numpy as np
+from fcgrasp.testing import star_contacts
+from fcgrasp.triples import all_triples
+
+OLD = "176b1c9"
+MODULES = ["__init__", "_common", "_gjk", "_lp", "nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
+TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
+SLOW = {"bm": 5, "liu": 5, "lp": 5}  # fewer triples for the per-triple and LP testers
+
+
+def old_package(tmp: Path) -> str:
+    """Write OLD's baselines package under ``tmp/old_baselines``; return its name."""
+    pkg = tmp / "old_baselines"
+    pkg.mkdir()
+    for m in MODULES:
+        src = subprocess.run(
+            ["git", "show", f"{OLD}:plugins/fcgrasp_builtin/baselines/{m}.py"],
+            check=True,
+            capture_output=True,
+            text=True,
+            cwd=Path(__file__).parent,
+        ).stdout
+        (pkg / f"{m}.py").write_text("" if m == "__init__" else src)
+    sys.path.insert(0, str(tmp))
+    return "old_baselines"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--triples", type=int, default=20_000)
+    ap.add_argument("--rounds", type=int, default=3)
+    a = ap.parse_args()
+    p, n = star_contacts(200, 0.3, 5, seed=3)
+    fans = fcgrasp.build_fans(p, n, "1120/6351")
+    tri = all_triples(200)
+    tri = tri[np.sort(np.random.default_rng(0).choice(len(tri), a.triples, replace=False))]
+    with tempfile.TemporaryDirectory() as tmp:
+        old_pkg = old_package(Path(tmp))
+        for name in TESTERS:
+            old = getattr(importlib.import_module(f"{old_pkg}.{name}"), name)
+            new = getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{name}"), name)
+            t = tri[: a.triples // SLOW.get(name, 1)]
+            times: dict[str, list[float]] = {"old": [], "new": []}
+            same = True
+            for _ in range(a.rounds):
+                got = {}
+                for tag, fn in (("old", old), ("new", new)):
+                    t0 = time.perf_counter()
+                    got[tag] = fn(fans, t)
+                    times[tag].append((time.perf_counter() - t0) / len(t) * 1e6)
+                same &= bool((got["old"] == got["new"]).all())
+            fmt = " ".join
+            print(
+                f"{name}: {len(t)} triples, us per query before "
+                f"{fmt(f'{x:.1f}' for x in times['old'])}, with bands "
+                f"{fmt(f'{x:.1f}' for x in times['new'])}; same answers {same}",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
