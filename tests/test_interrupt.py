@@ -40,15 +40,21 @@ LONG = {
 }
 
 
+COMMANDS = {"script": [str(FCGRASP)], "module": [sys.executable, "-m", "fcgrasp"]}
+
+
+@pytest.mark.parametrize("command", ["script", "module"])
 @pytest.mark.parametrize("after", ["fans", "closure"])  # interrupts closure, then rank
-def test_sigint_in_a_long_stage_is_one_line_and_a_complete_log(tmp_path: Path, after) -> None:
+def test_sigint_in_a_long_stage_is_one_line_and_a_complete_log(
+    tmp_path: Path, after, command
+) -> None:
     (tmp_path / "stagewatch.py").write_text(WATCH)
     cfg = tmp_path / "long.yaml"
     cfg.write_text(f"name: long\n{LONG[after]}plugins: [stagewatch]\n")
     out = tmp_path / "long.mcap"
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     proc = subprocess.Popen(
-        [str(FCGRASP), "run", str(cfg), "--out", str(out), "--quiet"],
+        [*COMMANDS[command], "run", str(cfg), "--out", str(out), "--quiet"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -110,3 +116,42 @@ def test_sigint_while_the_finished_run_is_logged_keeps_the_log(tmp_path: Path) -
     assert not list(tmp_path.glob("*.part"))
     log = read_run_log(out)
     assert log.status == "finished"
+
+
+HANDLER = """
+import signal
+import sys
+import fcgrasp
+
+@fcgrasp.hookimpl
+def fcgrasp_run_started(run):
+    print("handler", signal.getsignal(signal.SIGINT).__qualname__, file=sys.stderr, flush=True)
+"""
+
+
+@pytest.mark.parametrize(
+    "command", [[str(FCGRASP)], [sys.executable, "-m", "fcgrasp"], [sys.executable, "-mfcgrasp"]]
+)
+def test_the_command_and_python_m_fcgrasp_handle_ctrl_c_alike(tmp_path: Path, command) -> None:
+    """``python -m fcgrasp`` is the command too: its runs get the SIGINT handler that keeps
+    a KeyboardInterrupt out of numba's machinery (fcgrasp._startup), not Python's default."""
+    (tmp_path / "handler_probe.py").write_text(HANDLER)
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text("name: tiny\ncontacts: {count: 30}\nplugins: [handler_probe]\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    proc = subprocess.run(
+        [*command, "run", str(cfg), "--out", str(tmp_path / "t.mcap"), "--quiet"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "handler _interrupt" in proc.stderr.splitlines(), proc.stderr
+
+
+def test_a_program_importing_fcgrasp_keeps_its_own_ctrl_c() -> None:
+    code = "import signal, fcgrasp; print(signal.getsignal(signal.SIGINT).__qualname__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "default_int_handler", out.stderr

@@ -9,8 +9,8 @@ would land inside numba's machinery and leave it broken (a crash, or the interru
 swallowed): while numba generates machine code or loads a kernel from its cache (the
 signal is sent again every 50 ms until that is over), and in a callback from
 compiled code into Python (the KeyboardInterrupt is raised in the kernel's caller as soon
-as the kernel has returned). Only the console script is affected: a program that imports
-fcgrasp keeps its own SIGINT handling.
+as the kernel has returned). Only the command is affected (the console script, or
+``python -m fcgrasp``): a program that imports fcgrasp keeps its own SIGINT handling.
 """
 
 from __future__ import annotations
@@ -29,12 +29,22 @@ def _quiet_exit(signum: int, frame: object) -> None:
     os._exit(130)
 
 
+def _is_the_command() -> bool:
+    """Whether this process is the ``fcgrasp`` command: the console script, or
+    ``python -m fcgrasp`` (while the package imports, ``sys.argv[0]`` is then ``-m``; the
+    interpreter's own arguments say which module runs)."""
+    argv0 = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    if argv0 in ("fcgrasp", "fcgrasp.exe"):
+        return True
+    orig = list(getattr(sys, "orig_argv", []))
+    return "-mfcgrasp" in orig or any(
+        a == "-m" and b == "fcgrasp" for a, b in zip(orig, orig[1:], strict=False)
+    )
+
+
 def quiet_interrupt_while_importing() -> None:
     """Exit quietly on SIGINT, if this process is the ``fcgrasp`` command still importing."""
-    argv0 = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
-    if argv0 in ("fcgrasp", "fcgrasp.exe") and (
-        _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler
-    ):
+    if _is_the_command() and _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler:
         _signal.signal(_signal.SIGINT, _quiet_exit)
 
 
