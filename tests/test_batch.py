@@ -330,6 +330,17 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     assert len(read_summary(summary)) == len(objs)
 
 
+def test_local_workers_ignore_sigint_from_their_start():
+    """A worker ignores SIGINT already while its job is unpickled, before the executor's
+    code runs in it: a Ctrl-C reaching a worker the pool is starting (it starts one for
+    every worker it kills on a timeout) prints no traceback of that worker."""
+    from fcgrasp_builtin.executors.local import local_executor
+    from sigint_at_birth import HandlerAtBirth
+
+    outcomes = dict(local_executor(HandlerAtBirth(), range(4), workers=2))
+    assert outcomes == {0: True, 1: True, 2: True, 3: True}
+
+
 # --- Ray: a real local instance, started once for the module -------------------------
 
 

@@ -78,10 +78,11 @@ class _Worker:
 
 def _context() -> Any:
     # forkserver: workers start from a clean server process (no threads or open files of
-    # the caller) that has the job's modules imported once
+    # the caller) that has the job's modules imported once, and ignores SIGINT before that
+    # (``_ignore_sigint``), so its workers ignore it from their start
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["fcgrasp.batch"])
+        ctx.set_forkserver_preload([f"{__package__}._ignore_sigint", "fcgrasp.batch"])
         return ctx
     return mp.get_context("spawn")
 
