@@ -75,6 +75,6 @@ def test_run_finished_failure_is_in_the_status_record(outcomes) -> None:
             for _, c, m in make_reader(f).iter_messages()
             if c.topic == "/fcgrasp/status"
         ]
-    assert status[0]["plugin_failures"] == [
-        "plugin 'boom': fcgrasp_run_finished raised RuntimeError: boom in fcgrasp_run_finished"
-    ]
+    line = "plugin 'boom': fcgrasp_run_finished raised RuntimeError: boom in fcgrasp_run_finished"
+    assert status[0]["plugin_failures"] == [line]
+    assert read_run_log(d / "run.mcap").plugin_failures == (line,)  # the reader shows it too

@@ -26,6 +26,8 @@ class RunLog:
 
     status: "finished", "failed" (with ``error`` and ``failed_stage``) or "incomplete" (no
     status record: a log whose writer stopped without finishing).
+    plugin_failures: one line per plugin hook that raised during the run and was contained
+    (a run can be ``finished`` with some: an observer that failed after the result existed).
     stages: per stage ``{"seconds", "summary", "stats"?}`` in run order.
     outline: the object's display loops logged at the object stage (may differ from
     ``contacts.outline``).
@@ -43,6 +45,7 @@ class RunLog:
     top: np.ndarray | None
     stages: Mapping[str, Mapping[str, Any]]
     messages: list[tuple[str, str]] = field(default_factory=list)
+    plugin_failures: tuple[str, ...] = ()
 
     @property
     def config(self) -> Mapping[str, Any]:
@@ -245,6 +248,7 @@ def read_run_log(path: str | Path) -> RunLog:
         status=status["status"] if status else "incomplete",
         error=(status or {}).get("error"),
         failed_stage=(status or {}).get("failed_stage"),
+        plugin_failures=tuple((status or {}).get("plugin_failures", ())),
         outline=outline,
         contacts=contacts,
         fans=fans,
