@@ -12,38 +12,20 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import fcgrasp
 import numpy as np
+from _history import package_at
 from fcgrasp.testing import star_contacts
 from fcgrasp.triples import all_triples
 
 OLD = "176b1c9"
-MODULES = ["__init__", "_common", "_gjk", "_lp", "nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
+BASELINES = "plugins/fcgrasp_builtin/baselines"
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
 SLOW = {"bm": 5, "liu": 5, "lp": 5}  # fewer triples for the per-triple and LP testers
-
-
-def old_package(tmp: Path) -> str:
-    """Write OLD's baselines package under ``tmp/old_baselines``; return its name."""
-    pkg = tmp / "old_baselines"
-    pkg.mkdir()
-    for m in MODULES:
-        src = subprocess.run(
-            ["git", "show", f"{OLD}:plugins/fcgrasp_builtin/baselines/{m}.py"],
-            check=True,
-            capture_output=True,
-            text=True,
-            cwd=Path(__file__).parent,
-        ).stdout
-        (pkg / f"{m}.py").write_text("" if m == "__init__" else src)
-    sys.path.insert(0, str(tmp))
-    return "old_baselines"
 
 
 def main() -> None:
@@ -56,7 +38,7 @@ def main() -> None:
     tri = all_triples(200)
     tri = tri[np.sort(np.random.default_rng(0).choice(len(tri), a.triples, replace=False))]
     with tempfile.TemporaryDirectory() as tmp:
-        old_pkg = old_package(Path(tmp))
+        old_pkg = package_at(OLD, BASELINES, Path(tmp), "old_baselines")
         for name in TESTERS:
             old = getattr(importlib.import_module(f"{old_pkg}.{name}"), name)
             new = getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{name}"), name)

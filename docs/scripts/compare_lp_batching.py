@@ -3,20 +3,19 @@ the current stacked ones, in one run, on 3,000 random triples of the cost table'
 
     .venv/bin/python docs/scripts/compare_lp_batching.py
 
-Needs the git history (reads the old modules with ``git show``).
+Needs the git history (reads the old package with ``git show``, ``_history``).
 """
 
 from __future__ import annotations
 
-import importlib.util
-import subprocess
-import sys
+import importlib
 import tempfile
 import time
 from pathlib import Path
 
 import fcgrasp
 import numpy as np
+from _history import package_at
 from fcgrasp.testing import star_contacts
 from fcgrasp.triples import triples_in_chunks
 
@@ -24,21 +23,10 @@ OLD = "bc91b57"
 
 
 def old_tester(name: str, tmp: Path):
-    """The tester ``name`` as committed in OLD, importing the current ``_common``."""
-    src = subprocess.run(
-        ["git", "show", f"{OLD}:plugins/fcgrasp_builtin/baselines/{name}.py"],
-        check=True,
-        capture_output=True,
-        text=True,
-        cwd=Path(__file__).parent,
-    ).stdout.replace("from ._common", "from fcgrasp_builtin.baselines._common")
-    path = tmp / f"old_{name}.py"
-    path.write_text(src)
-    spec = importlib.util.spec_from_file_location(f"old_{name}", path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return getattr(mod, name)
+    """The tester ``name`` as committed in OLD (its whole baselines package, so that it
+    imports OLD's ``_common``)."""
+    pkg = package_at(OLD, "plugins/fcgrasp_builtin/baselines", tmp, "old_baselines")
+    return getattr(importlib.import_module(f"{pkg}.{name}"), name)
 
 
 def main() -> None:
