@@ -114,8 +114,12 @@ def conditioned(w: np.ndarray) -> np.ndarray:
     ``(f, tau) -> (f, tau - c x f)`` of determinant 1, the second a positive scaling of one
     axis: neither changes force closure, both keep a far frame origin from ruining floats.
     """
+    return _with_torque(w, _centroid_shear(w)[1])
+
+
+def _with_torque(w: np.ndarray, tau: np.ndarray) -> np.ndarray:
     out = w.copy()
-    out[..., 2] = _centroid_shear(w)[1]
+    out[..., 2] = tau
     return torque_normalised(out)
 
 
@@ -136,7 +140,17 @@ def band_for(w: np.ndarray, band: float) -> np.ndarray:
     ``max(band, ROUNDING_HEADROOM * delta)``: for a frame origin within about 1e6 of the
     object's size it is ``band`` itself.
     """
+    return _band(w, *_centroid_shear(w), band)
+
+
+def conditioned_with_band(w: np.ndarray, band: float) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 6, 3) raw wrenches -> (``conditioned(w)``, ``band_for(w, band)``), the shear
+    computed once for both."""
     c, tau_c = _centroid_shear(w)
+    return _with_torque(w, tau_c), _band(w, c, tau_c, band)
+
+
+def _band(w: np.ndarray, c: np.ndarray, tau_c: np.ndarray, band: float) -> np.ndarray:
     f = np.sqrt((w[..., :2] ** 2).sum(axis=-1))  # (K, 6)
     reach = (np.abs(w[..., 2]) + np.sqrt((c * c).sum(axis=-1))[:, None] * f).max(axis=-1)
     left = np.abs(tau_c).max(axis=-1)

@@ -29,7 +29,7 @@ import numpy as np
 from fcgrasp import Fans
 from scipy.spatial import ConvexHull, QhullError
 
-from ._common import FloatDecision, band_for, blockwise, conditioned, in_band
+from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
 
 TOL = 1e-10
 BAND = 1e-6
@@ -48,8 +48,9 @@ def hull_margin(w: np.ndarray) -> float:
 
 def bm_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) raw wrenches -> the hull's answer, and the rows within its band."""
-    margin = np.array([hull_margin(x) for x in conditioned(w)], dtype=np.float64)
-    return FloatDecision(closure=margin > TOL, unsure=in_band(margin, band_for(w, BAND)))
+    wc, band = conditioned_with_band(w, BAND)
+    margin = np.array([hull_margin(x) for x in wc], dtype=np.float64)
+    return FloatDecision(closure=margin > TOL, unsure=in_band(margin, band))
 
 
 def bm(fans: Fans, triples: np.ndarray) -> np.ndarray:

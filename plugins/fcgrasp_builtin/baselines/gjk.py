@@ -46,7 +46,7 @@ from itertools import combinations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, band_for, blockwise, conditioned, in_band, scale_of
+from ._common import FloatDecision, blockwise, conditioned_with_band, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
@@ -105,8 +105,7 @@ def gjk_decision(w: np.ndarray) -> FloatDecision:
     margin (distance outside, distance to the faces of GJK's tetrahedron inside, or
     penetration depth) is within ``BAND`` of its threshold (the module docstring).
     """
-    band = band_for(w, BAND)
-    w = conditioned(w)
+    w, band = conditioned_with_band(w, BAND)
     s = scale_of(w)
     tol = TOL * s
     res = gjk_distance(w, np.zeros((len(w), 3)), tol)

@@ -44,7 +44,7 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, band_for, blockwise, conditioned, in_band
+from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
 from ._lp import OPTIMAL, BlockLPs, solve_blocks
 
 TOL = 1e-9
@@ -75,10 +75,9 @@ def liu_exit(w: np.ndarray) -> np.ndarray:
 
 def liu_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
-    z = liu_exit(conditioned(w))
-    return FloatDecision(
-        closure=np.isfinite(z) & (z < 1 - TOL), unsure=in_band(1 - z, band_for(w, BAND))
-    )
+    wc, band = conditioned_with_band(w, BAND)
+    z = liu_exit(wc)
+    return FloatDecision(closure=np.isfinite(z) & (z < 1 - TOL), unsure=in_band(1 - z, band))
 
 
 def liu(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -40,7 +40,7 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, band_for, blockwise, conditioned, in_band
+from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
 from ._lp import OPTIMAL, BlockLPs, solve_blocks
 
 TOL = 1e-9
@@ -79,8 +79,9 @@ def lp_margin(w: np.ndarray) -> np.ndarray:
 
 def lp_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
-    t = lp_margin(conditioned(w))
-    return FloatDecision(closure=np.isfinite(t) & (t > TOL), unsure=in_band(t, band_for(w, BAND)))
+    wc, band = conditioned_with_band(w, BAND)
+    t = lp_margin(wc)
+    return FloatDecision(closure=np.isfinite(t) & (t > TOL), unsure=in_band(t, band))
 
 
 def lp(fans: Fans, triples: np.ndarray) -> np.ndarray:

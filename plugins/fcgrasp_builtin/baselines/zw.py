@@ -43,7 +43,7 @@ import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import FloatDecision, band_for, blockwise, conditioned, in_band, scale_of
+from ._common import FloatDecision, blockwise, conditioned_with_band, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
@@ -82,8 +82,8 @@ def ray_exit(w: np.ndarray, q: np.ndarray, tol: np.ndarray) -> np.ndarray:
 
 
 def q_depth(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K,) ``-d_Q(0, conv W)`` in units of s; <= 0 when outside."""
-    w = conditioned(w)
+    """(K, 6, 3) ``conditioned`` wrenches -> (K,) ``-d_Q(0, conv W)`` in units of s; <= 0
+    when outside."""
     s = scale_of(w)
     tol = TOL * s
     out = gjk_distance(w, np.zeros((len(w), 3)), tol)
@@ -105,8 +105,9 @@ def zw_decision(w: np.ndarray) -> FloatDecision:
     ``closure`` is the float method's own answer (``-d_Q > DEPTH_TOL``); ``unsure`` marks the
     rows whose ``-d_Q`` (the GJK distance, negated, outside) is within ``BAND`` of 0.
     """
-    depth = q_depth(w)
-    return FloatDecision(depth > DEPTH_TOL, in_band(depth, band_for(w, BAND)))
+    wc, band = conditioned_with_band(w, BAND)
+    depth = q_depth(wc)
+    return FloatDecision(depth > DEPTH_TOL, in_band(depth, band))
 
 
 def zw(fans: Fans, triples: np.ndarray) -> np.ndarray:
