@@ -257,7 +257,7 @@ def test_nsc_band_flags_near_antiparallel_forces_and_resolves_exact_ones() -> No
     f = turned[..., :2]
     fp, fq = f[:, nsc._PAIRS[:, 0]], f[:, nsc._PAIRS[:, 1]]
     norms = np.linalg.norm(fp, axis=-1) * np.linalg.norm(fq, axis=-1)
-    cross = np.abs(nsc._cross2(fp, fq)) / norms
+    cross = np.abs(_common.cross2(fp, fq)) / norms
     assert (((cross > 0) & (cross <= nsc.BAND)).any(axis=1) | ~d.unsure).all()
     assert np.array_equal(_common.settled(turned, d), positively_spans(turned))
 

@@ -70,6 +70,12 @@ def blockwise(
     return out
 
 
+def cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The 2-D cross product ``a_x b_y - a_y b_x`` of (..., 2+) vectors, in float (an exact
+    sign is ``fcgrasp.predicates.orient2d``'s)."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
 def in_band(margin: np.ndarray, band: float | np.ndarray) -> np.ndarray:
     """Rows whose float margin is within ``band`` of the threshold 0 (NaN counts as in)."""
     m = np.asarray(margin, dtype=np.float64)
@@ -88,7 +94,7 @@ def contact_points(w: np.ndarray) -> np.ndarray:
     Solves ``tau = x f_y - y f_x`` for both edges of each contact (independent edges).
     """
     lft, rgt = w[:, 0::2], w[:, 1::2]
-    d = lft[..., 0] * rgt[..., 1] - lft[..., 1] * rgt[..., 0]
+    d = cross2(lft, rgt)
     d = np.where(d != 0, d, np.nan)
     x = (lft[..., 0] * rgt[..., 2] - rgt[..., 0] * lft[..., 2]) / d
     y = (lft[..., 1] * rgt[..., 2] - rgt[..., 1] * lft[..., 2]) / d

@@ -57,7 +57,7 @@ import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import FloatDecision, blockwise, conditioned, contact_points
+from ._common import FloatDecision, blockwise, conditioned, contact_points, cross2
 
 TOL = 1e-10
 # Margins within BAND of their threshold are not decided by the float method (module doc).
@@ -99,10 +99,6 @@ _STRUCTURAL = _structural_zeros()
 _NONZERO = (~_STRUCTURAL).astype(np.float64)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
 def _norm(a: np.ndarray) -> np.ndarray:
     return np.hypot(a[..., 0], a[..., 1])
 
@@ -133,7 +129,7 @@ def llc_decision(w: np.ndarray) -> FloatDecision:
     # largest distance from the frame origin, s their least separation, sin the least sine
     # between a contact's edge forces (the points' rounding); a ray of norm rn by that / rn.
     lft, rgt = w[:, 0::2, :2], w[:, 1::2, :2]
-    sine = np.abs(_cross(lft, rgt)) / np.maximum(_norm(lft) * _norm(rgt), 1e-300)
+    sine = np.abs(cross2(lft, rgt)) / np.maximum(_norm(lft) * _norm(rgt), 1e-300)
     p = contact_points(w)  # (K, 3, 2)
     sep = _norm(p - np.roll(p, 1, axis=1)).min(axis=1)
     err = _EPS * (8 + _norm(p).max(axis=1) / (sine.min(axis=1) * sep))

@@ -45,7 +45,7 @@ from fcgrasp import Fans
 from fcgrasp.errors import InputError
 from fcgrasp.predicates import orient2d
 
-from ._common import FloatDecision, blockwise, scale_of
+from ._common import FloatDecision, blockwise, cross2, scale_of
 
 TOL = 1e-10
 # Margins within BAND of their threshold are not decided by the float method (module doc).
@@ -56,10 +56,6 @@ _PAIRS = np.array(list(combinations(range(6), 2)))
 _TRIPLE_PAIRS = np.array(
     [[_PAIRS.tolist().index(sorted(pq)) for pq in ((b, c), (a, c), (a, b))] for a, b, c in _TRIPLES]
 )
-
-
-def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 def forces_positively_span(f: np.ndarray) -> np.ndarray:
@@ -97,7 +93,7 @@ def _equilibria(w: np.ndarray) -> _Equilibria:
     # Positively dependent triples: weights (f_b x f_c, f_c x f_a, f_a x f_b) of one sign.
     a, b, c = (_TRIPLES[:, k] for k in range(3))
     lam = np.stack(
-        [_cross2(f[:, b], f[:, c]), _cross2(f[:, c], f[:, a]), _cross2(f[:, a], f[:, b])], axis=-1
+        [cross2(f[:, b], f[:, c]), cross2(f[:, c], f[:, a]), cross2(f[:, a], f[:, b])], axis=-1
     )  # (K, 20, 3)
     nb = np.stack([norm[:, b] * norm[:, c], norm[:, c] * norm[:, a], norm[:, a] * norm[:, b]], -1)
     total = np.abs(lam).sum(axis=-1)
@@ -105,7 +101,7 @@ def _equilibria(w: np.ndarray) -> _Equilibria:
     # Antiparallel pairs: |f_b| f_a + |f_a| f_b = 0.
     p, q = _PAIRS[:, 0], _PAIRS[:, 1]
     npq = norm[:, p] * norm[:, q]
-    cross = np.abs(_cross2(f[:, p], f[:, q]))
+    cross = np.abs(cross2(f[:, p], f[:, q]))
     opposed = (f[:, p] * f[:, q]).sum(axis=-1) < 0
     denom = norm[:, p] + norm[:, q]
     tq = (norm[:, q] * tau[:, p] + norm[:, p] * tau[:, q]) / np.where(denom > 0, denom, 1.0)
@@ -144,7 +140,8 @@ def nsc_decision(w: np.ndarray) -> FloatDecision:
     unsure = ~((sure_closure & closure) | (sure_not & ~closure))
     redo = np.nonzero(unsure)[0]
     if len(redo):  # weights or cross products within BAND of 0: look closer
-        sure_closure, sure_not = _sure_degenerate(w[redo], gap[redo], scale[redo])
+        again = _Equilibria(*(x[redo] for x in e))
+        sure_closure, sure_not = _sure_degenerate(again, w[redo], gap[redo], scale[redo])
         c = closure[redo]
         unsure[redo] = ~((sure_closure & c) | (sure_not & ~c))
     return FloatDecision(closure, unsure)
@@ -168,10 +165,11 @@ def _sure_generic(e: _Equilibria, gap: np.ndarray, scale: np.ndarray) -> tuple[n
     return sure_closure, sure_not
 
 
-def _sure_degenerate(w: np.ndarray, gap: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, ...]:
+def _sure_degenerate(
+    e: _Equilibria, w: np.ndarray, gap: np.ndarray, scale: np.ndarray
+) -> tuple[np.ndarray, ...]:
     """(sure of closure, sure of no closure), (K,) each, with exact zeros and bounds for
-    the weights and cross products within BAND of 0."""
-    e = _equilibria(w)
+    the weights and cross products within BAND of 0; ``e`` holds ``w``'s equilibria."""
     f = w[..., :2]
     zero = orient2d(f[:, _PAIRS[:, 0]], f[:, _PAIRS[:, 1]]) == 0  # (K, 15), exact
     band = BAND * scale[:, None]
