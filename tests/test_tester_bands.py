@@ -13,34 +13,24 @@ from __future__ import annotations
 import fcgrasp
 import numpy as np
 import pytest
-from fcgrasp.testing import BOUNDARY_OFFSETS, friction_boundary_cases, lattice_square, star_contacts
-from fcgrasp.triples import triples_in_chunks
+from fcgrasp.testing import (
+    BOUNDARY_OFFSETS,
+    boundary_test_cases,
+    closure_triples,
+    friction_boundary_cases,
+    star_contacts,
+)
 from fcgrasp_builtin.baselines import _common
 
 BASELINES = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
 
 
-def _closure_triples(points: np.ndarray, normals: np.ndarray, k: int, seed: int) -> np.ndarray:
-    """k random force-closure triples of the contacts at friction 1."""
-    fans = fcgrasp.build_fans(points, normals, 1.0)
-    tri = np.concatenate(list(triples_in_chunks(len(fans))))
-    fc = tri[fcgrasp.test_grasps(fans, tri, "exact")]
-    return fc[np.random.default_rng(seed).choice(len(fc), size=k, replace=False)]
-
-
 @pytest.fixture(scope="module")
 def boundary_cases() -> tuple[fcgrasp.Fans, np.ndarray, np.ndarray, np.ndarray]:
     """Curved (star) and straight-edged (lattice square, float friction) triples at the
-    boundary; returns fans, triples, offsets and exact's answers."""
-    parts = []
-    star = star_contacts(40, 0.3, 5, seed=3)
-    square = lattice_square(8)
-    for (p, n), k, seed in ((star, 24, 2), (square, 12, 4)):
-        parts.append(friction_boundary_cases(p, n, _closure_triples(p, n, k, seed)))
-    w = np.concatenate([f.wrenches for f, _, _ in parts])
-    offsets = np.concatenate([d for _, _, d in parts])
-    fans = fcgrasp.Fans(w)
-    tri = np.arange(len(w), dtype=np.int64).reshape(-1, 3)
+    boundary (``fcgrasp.testing.boundary_test_cases``); fans, triples, offsets and exact's
+    answers."""
+    fans, tri, offsets = boundary_test_cases()
     return fans, tri, offsets, fcgrasp.test_grasps(fans, tri, "exact")
 
 
@@ -95,7 +85,7 @@ def test_float_testers_answer_as_exact_at_the_boundary_far_from_the_frame_origin
     gjk and zw gave 37 and 40 wrong "sure" answers of 384 at a shift of 1e11."""
     p, n = star_contacts(40, 0.3, 5, seed=3)
     p = p + [shift, -shift / 3]
-    fans, tri, offsets = friction_boundary_cases(p, n, _closure_triples(p, n, 16, 2))
+    fans, tri, offsets = friction_boundary_cases(p, n, closure_triples(p, n, 16, 2))
     ex = fcgrasp.test_grasps(fans, tri, "exact")
     assert 0 < ex.sum() < len(ex)
     for tester in ["bm", "llc", "gjk", "liu", "zw", "lp", "nsc"]:

@@ -305,14 +305,11 @@ def test_gjk_band_in_a_tetrahedron_is_a_distance_not_a_weight() -> None:
     its smallest barycentric weight lies above the band though its distance to a face lies
     within it (a weight is that distance over a height). gjk's band is the distance to the
     tetrahedron's faces, so such rows go to the exact sign."""
-    from fcgrasp.testing import friction_boundary_cases
+    from fcgrasp.testing import closure_triples, friction_boundary_cases
     from fcgrasp_builtin.baselines import _common, gjk
 
     p, n = star_contacts(40, 0.3, 5, seed=3)
-    fans = fcgrasp.build_fans(p, n, 1.0)
-    tri = np.concatenate(list(triples_in_chunks(len(fans))))
-    fc = tri[fcgrasp.test_grasps(fans, tri, "exact")]
-    fc = fc[np.random.default_rng(2).choice(len(fc), size=24, replace=False)]
+    fc = closure_triples(p, n, 24, 2)
     far, t, _ = friction_boundary_cases(p + [1e9 + 7, 1e9 / 3], n, fc)
     ex = fcgrasp.test_grasps(far, t, "exact")
     w = _common.triple_wrenches(far, t)

@@ -100,20 +100,9 @@ def lattice() -> None:
     print(f"| total | | {ntri} | {nfc} | " + " | ".join(f"{a}/{b}" for a, b in total.values()))
 
 
-DECISIONS = {  # each float tester's kernel: raw (K, 6, 3) wrenches -> FloatDecision
-    "nsc": "nsc.nsc_decision",
-    "bm": "bm.bm_decision",
-    "llc": "llc.llc_decision",
-    "gjk": "gjk.gjk_decision",
-    "liu": "liu.liu_decision",
-    "zw": "zw.zw_decision",
-    "lp": "lp.lp_decision",
-}
-
-
 def band_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
     """Generic samples, the lattice inputs and the friction-boundary cases of the tests."""
-    from fcgrasp.testing import friction_boundary_cases, star_contacts
+    from fcgrasp.testing import boundary_test_cases, star_contacts
 
     p, n = star_contacts(200, 0.3, 5, seed=3)
     star = fcgrasp.build_fans(p, n, "1120/6351")
@@ -127,62 +116,46 @@ def band_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
     ]
     for name, fans in lattice_cases():
         out.append((name, fans, all_triples(len(fans))))
-    parts = []
-    for (pp, nn), k, seed in (
-        (star_contacts(40, 0.3, 5, seed=3), 24, 2),
-        (lattice_square(8), 12, 4),
-    ):
-        one = fcgrasp.build_fans(pp, nn, 1.0)
-        t = all_triples(len(one))
-        fc = t[fcgrasp.test_grasps(one, t, "exact")]
-        parts.append(
-            friction_boundary_cases(
-                pp, nn, fc[np.random.default_rng(seed).choice(len(fc), k, replace=False)]
-            )
-        )
-    w = np.concatenate([f.wrenches for f, _, _ in parts])
-    out.append(
-        (
-            "friction boundary cases (tests/test_tester_bands.py)",
-            fcgrasp.Fans(w),
-            np.arange(len(w)).reshape(-1, 3),
-        )
-    )
+    fans, tri, _ = boundary_test_cases()
+    out.append(("friction boundary cases (tests/test_tester_bands.py)", fans, tri))
     return out
 
 
 def band() -> None:
     """Per tester and input: rows settled by the exact sign (in the band), rows whose float
-    answer alone is unlike exact's, and of those any outside the band (a band too narrow)."""
+    answer alone is unlike exact's, and of those any outside the band (a band too narrow).
+    The shipped tester (band rows settled) is run too: any answer of it unlike exact's is
+    printed as WRONG."""
     import importlib
 
     from fcgrasp_builtin.baselines import _common
 
-    kernels = {}
-    for t in TESTERS:
-        path = DECISIONS[t]
-        mod, fn = path.split(".")
-        kernels[t] = getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{mod}"), fn)
+    kernels = {  # each float tester's kernel: raw (K, 6, 3) wrenches -> FloatDecision
+        t: getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{t}"), f"{t}_decision")
+        for t in TESTERS
+    }
     total = {t: [0, 0, 0, 0] for t in TESTERS}
     for name, fans, tri in band_cases():
         ex = fcgrasp.test_grasps(fans, tri, "exact")
         row = []
         for t in TESTERS:
             step = SLOW_STEP if t in SLOW and len(tri) > 5000 else 1
-            sel = tri[::step]
+            sel, want = tri[::step], ex[::step]
             try:
-                fcgrasp.test_grasps(fans, sel, t)  # the tester's domain checks
+                got = fcgrasp.test_grasps(fans, sel, t)  # also the tester's domain checks
             except fcgrasp.InputError:
                 row.append("refused")
                 continue
             d = kernels[t](_common.triple_wrenches(fans, sel))
-            wrong = d.closure != ex[::step]
+            wrong = d.closure != want
             u, wr, out = int(d.unsure.sum()), int(wrong.sum()), int((wrong & ~d.unsure).sum())
             for k, v in enumerate((len(sel), u, wr, out)):
                 total[t][k] += v
+            bad = int((got != want).sum())
             row.append(
                 f"{u} / {wr}"
                 + (f" / {out} OUTSIDE" if out else "")
+                + (f" / {bad} WRONG" if bad else "")
                 + ("" if step == 1 else f" (1/{step})")
             )
         print(f"| {name} | {len(tri)} | {int(ex.sum())} | " + " | ".join(row) + " |", flush=True)

@@ -18,6 +18,8 @@ __all__ = [
     "lattice_polygon_contacts",
     "random_lattice_polygon",
     "friction_boundary_cases",
+    "closure_triples",
+    "boundary_test_cases",
 ]
 
 # Relative friction offsets from the closure boundary used by ``friction_boundary_cases``.
@@ -148,3 +150,32 @@ def friction_boundary_cases(
     w = np.concatenate(blocks) if blocks else np.zeros((0, 2, 3))
     k = len(offs)
     return Fans(w), np.arange(3 * k, dtype=np.int64).reshape(k, 3), np.array(offs)
+
+
+def closure_triples(
+    points: np.ndarray, normals: np.ndarray, k: int, seed: int, friction: float = 1.0
+) -> np.ndarray:
+    """k distinct random force-closure triples (exact test) of the contacts at ``friction``,
+    (k, 3) int64, drawn with ``numpy.random.default_rng(seed)``."""
+    from .api import build_fans, test_grasps
+    from .triples import all_triples
+
+    fans = build_fans(points, normals, friction)
+    tri = all_triples(len(fans))
+    fc = tri[test_grasps(fans, tri, "exact")]
+    return fc[np.random.default_rng(seed).choice(len(fc), size=k, replace=False)]
+
+
+def boundary_test_cases() -> tuple[Fans, np.ndarray, np.ndarray]:
+    """The friction-boundary cases of fcgrasp's suite and of docs/testers.md: 24 closure
+    triples of ``star_contacts(40, 0.3, 5, seed=3)`` and 12 of ``lattice_square(8)``
+    through :func:`friction_boundary_cases`, in one raw-wrench ``Fans``.
+
+    Returns (fans, triples (K, 3), offset (K,)) as :func:`friction_boundary_cases` does.
+    """
+    parts = []
+    for (p, n), k, seed in ((star_contacts(40, 0.3, 5, seed=3), 24, 2), (lattice_square(8), 12, 4)):
+        parts.append(friction_boundary_cases(p, n, closure_triples(p, n, k, seed)))
+    w = np.concatenate([f.wrenches for f, _, _ in parts])
+    offsets = np.concatenate([d for _, _, d in parts])
+    return Fans(w), np.arange(len(w), dtype=np.int64).reshape(-1, 3), offsets
