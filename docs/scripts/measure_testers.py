@@ -100,6 +100,29 @@ def lattice() -> None:
     print(f"| total | | {ntri} | {nfc} | " + " | ".join(f"{a}/{b}" for a, b in total.values()))
 
 
+def real_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
+    """Real objects of the gallery: (h) a key drawn in SVG, (j) a compound mesh's section,
+    (k) an open mesh's silhouette; their n = 200 fans, 40,000 sampled triples each."""
+    import tempfile
+    from pathlib import Path
+
+    gallery = Path(__file__).resolve().parents[2] / "configs" / "gallery"
+    out = []
+    for g, what in (
+        ("h", "key.svg"),
+        ("j", "blob807.obj section"),
+        ("k", "blob099-top.obj silhouette"),
+    ):
+        with tempfile.TemporaryDirectory() as tmp:
+            run = fcgrasp.run_pipeline(
+                fcgrasp.load_config(gallery / f"{g}.yaml"), out=f"{tmp}/r.mcap"
+            )
+        tri = all_triples(len(run.fans))
+        tri = tri[np.random.default_rng(0).choice(len(tri), 40_000, replace=False)]
+        out.append((f"gallery ({g}) {what}, 200 contacts, 40000 sampled", run.fans, tri))
+    return out
+
+
 def band_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
     """Generic samples, the lattice inputs and the friction-boundary cases of the tests."""
     from fcgrasp.testing import boundary_test_cases, star_contacts
@@ -116,6 +139,7 @@ def band_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
     ]
     for name, fans in lattice_cases():
         out.append((name, fans, all_triples(len(fans))))
+    out += real_cases()
     fans, tri, _ = boundary_test_cases()
     out.append(("friction boundary cases (tests/test_tester_bands.py)", fans, tri))
     return out
