@@ -1,7 +1,8 @@
 """Time the float testers before the tolerance bands (commit 176b1c9) against the current
-ones, alternated in one process, on random triples of the cost table's input.
+ones, alternated in one process, on random triples of the cost table's input (or of a
+gallery object's run: ``--gallery h``).
 
-    .venv/bin/python docs/scripts/compare_bands.py [--triples 20000] [--rounds 3]
+    .venv/bin/python docs/scripts/compare_bands.py [--triples 20000] [--rounds 3] [--gallery h]
 
 Needs the git history: the former baselines package is read with ``git show`` into a
 temporary directory and imported under another name. Prints us per query of each round
@@ -32,10 +33,16 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--triples", type=int, default=20_000)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--gallery", help="a gallery letter (e.g. h: the key drawn in SVG) instead")
     a = ap.parse_args()
-    p, n = star_contacts(200, 0.3, 5, seed=3)
-    fans = fcgrasp.build_fans(p, n, "1120/6351")
-    tri = all_triples(200)
+    if a.gallery:
+        cfg = Path(__file__).resolve().parents[2] / "configs" / "gallery" / f"{a.gallery}.yaml"
+        with tempfile.TemporaryDirectory() as tmp:
+            fans = fcgrasp.run_pipeline(fcgrasp.load_config(cfg), out=f"{tmp}/r.mcap").fans
+    else:
+        p, n = star_contacts(200, 0.3, 5, seed=3)
+        fans = fcgrasp.build_fans(p, n, "1120/6351")
+    tri = all_triples(len(fans))
     tri = tri[np.sort(np.random.default_rng(0).choice(len(tri), a.triples, replace=False))]
     with tempfile.TemporaryDirectory() as tmp:
         old_pkg = package_at(OLD, BASELINES, Path(tmp), "old_baselines")
