@@ -13,6 +13,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -299,7 +300,7 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     objs += [_script(tmp_path, f"s{i}.job", "sleep 1") for i in range(4)]
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "fcgrasp", "batch", str(cfg), "--objects", *objs]
-    cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5"]
+    cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5", "--quiet"]
     env = {**os.environ, "PYTHONPATH": str(TESTS / "plugins")}
     proc = subprocess.Popen(
         cmd,
@@ -324,7 +325,7 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     assert 1 <= len(done) < len(objs)
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
     ok_before = sum(r["status"] == "ok" for r in done)
-    rc = subprocess.run(cmd + ["--quiet"], env=env, capture_output=True, text=True)
+    rc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     assert rc.returncode == 1, rc.stderr  # the sleep scripts time out: failed rows
     assert f"({len(objs) - ok_before} run, {ok_before} already ok)" in rc.stdout
     assert len(read_summary(summary)) == len(objs)
@@ -341,29 +342,55 @@ def test_local_workers_ignore_sigint_from_their_start():
     assert outcomes == {0: True, 1: True, 2: True, 3: True}
 
 
-# --- Ray: a real local instance, started once for the module -------------------------
+# --- Ray: a real two-node cluster on this machine, started once for the module ----------
 
 
 @pytest.fixture(scope="module")
-def ray_session():
+def ray_cluster():
+    """A head and a worker node of one CPU each (``ray.cluster_utils.Cluster``), both on
+    127.0.0.1 and without a dashboard, and this process connected to it as the driver;
+    shut down at the end of the module. ``.worker`` is the current worker node (a test that
+    removes it puts a fresh one there)."""
     ray = pytest.importorskip("ray")
+    from ray.cluster_utils import Cluster
+
     # Ray's memory monitor kills workers when the whole machine is short of memory; the
     # test machine is shared, and those kills would be the neighbours' doing, not ours
     saved = os.environ.get("RAY_memory_monitor_refresh_ms")
     os.environ["RAY_memory_monitor_refresh_ms"] = "0"
-    ray.init(
-        num_cpus=2,
-        include_dashboard=False,
-        log_to_driver=False,
-        logging_level="WARNING",
-        runtime_env={"env_vars": {"PYTHONPATH": str(TESTS / "plugins")}},
+    node = {"num_cpus": 1, "node_ip_address": "127.0.0.1"}
+    cluster = Cluster(
+        initialize_head=True,
+        head_node_args={**node, "include_dashboard": False},
+        shutdown_at_exit=False,
+        enable_token_auth=False,
     )
-    yield ray
-    ray.shutdown()
-    if saved is None:
-        os.environ.pop("RAY_memory_monitor_refresh_ms", None)
-    else:
-        os.environ["RAY_memory_monitor_refresh_ms"] = saved
+    try:
+        cluster.worker = cluster.add_node(**node)
+        cluster.node_args = node
+        cluster.wait_for_nodes()
+        ray.init(
+            address=cluster.address,
+            log_to_driver=False,
+            logging_level="WARNING",
+            runtime_env={"env_vars": {"PYTHONPATH": str(TESTS / "plugins")}},
+        )
+        yield cluster
+    finally:
+        ray.shutdown()
+        cluster.shutdown()
+        if saved is None:
+            os.environ.pop("RAY_memory_monitor_refresh_ms", None)
+        else:
+            os.environ["RAY_memory_monitor_refresh_ms"] = saved
+
+
+@pytest.fixture
+def ray_session(ray_cluster):
+    import ray
+
+    assert ray.cluster_resources().get("CPU") == 2  # both nodes are up
+    return ray
 
 
 def test_ray_gives_the_same_rows_as_local(dataset, local_run, ray_session, tmp_path):
@@ -416,3 +443,45 @@ def test_template_type_follows_the_file_where_it_must():
         "file": "/d/a.ply",
         "normal": [0, 1, 0],
     }
+
+
+def test_ray_worker_node_lost_mid_batch_then_resume_on_a_fresh_node(
+    ray_cluster, ray_session, tmp_path
+):
+    """The worker node is removed (its raylet killed) while it runs an object: that
+    object's row fails, the head node finishes the others, and the same batch run again,
+    once a fresh node has joined, runs only the lost objects: all ok, no temporary file."""
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    cfg = _script_config(tmp_path)
+    jobs = [_script(tmp_path, f"m{i}.job", f"mark {marks} 2") for i in range(4)]
+    out = tmp_path / "out"
+    worker = ray_cluster.worker
+    removed = threading.Event()
+
+    def remove_when_busy() -> None:
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 240 and not removed.is_set():
+            if any(m.name.startswith(worker.node_id) for m in marks.iterdir()):
+                ray_cluster.remove_node(worker, allow_graceful=False)
+                removed.set()
+                return
+            time.sleep(0.05)
+
+    watcher = threading.Thread(target=remove_when_busy)
+    watcher.start()
+    try:
+        res = fcgrasp.run_batch(cfg, jobs, out, executor="ray", show_progress=False)
+    finally:
+        removed.set() if not watcher.is_alive() else None
+        watcher.join()
+    assert any(m.name.startswith(worker.node_id) for m in marks.iterdir())
+    lost = [r for r in res.rows if r["status"] == "failed"]
+    assert 1 <= len(lost) < len(jobs), res.rows
+    assert all(r["error"].startswith("RuntimeError: ray task failed") for r in lost), lost
+    ray_cluster.worker = ray_cluster.add_node(**ray_cluster.node_args)
+    ray_cluster.wait_for_nodes()
+    again = fcgrasp.run_batch(cfg, jobs, out, executor="ray", show_progress=False)
+    assert again.ran == len(lost) and again.skipped == len(jobs) - len(lost)
+    assert again.failed == 0 and len(read_summary(out / "summary.parquet")) == len(jobs)
+    assert [p for p in out.rglob("*") if p.name.endswith(".part")] == []

@@ -113,6 +113,20 @@ def get_plugin_manager() -> pluggy.PluginManager:
     return _pm
 
 
+def _not_an_interrupt(exc: BaseException) -> None:
+    """Raise KeyboardInterrupt if ``exc`` came from one: a Ctrl-C while a compiled extension
+    initialises reaches Python as that module's ImportError (pybind11's "initialization
+    failed", the interrupt as its cause), which would otherwise be taken for a broken
+    plugin and the Ctrl-C lost: the command went on as if it had not been pressed."""
+    seen: set[int] = set()
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            raise KeyboardInterrupt from exc
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+
+
 def _load_entry_points(pm: pluggy.PluginManager) -> None:
     """Load the ``fcgrasp`` entry points one by one; a failing one is a problem, not fatal."""
     for dist in importlib.metadata.distributions():
@@ -125,6 +139,7 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
             try:
                 plugin = ep.load()
             except Exception as exc:
+                _not_an_interrupt(exc)
                 report_problem(
                     ep.name,
                     "load",
@@ -214,6 +229,7 @@ def load_plugin_modules(
         try:
             module = _import(name, folder)
         except Exception as exc:
+            _not_an_interrupt(exc)
             raise PluginError(
                 f"{field}: cannot import module {name!r}: {type(exc).__name__}: {exc}"
             ) from exc
@@ -292,6 +308,7 @@ def registry(kind: str) -> dict[str, Registered]:
         try:
             impl.function(register=register)
         except Exception as exc:
+            _not_an_interrupt(exc)
             report_problem(impl.plugin_name, REGISTRIES[kind], exc)
             continue
         for name, reg in mine.items():

@@ -4,15 +4,25 @@ Added through the ``register_commands`` hook like any plugin's command. Flags ov
 config's ``batch:`` section (its defaults: ``configs/default.yaml``), and
 :class:`fcgrasp.options.BatchSection` checks the result. Exit status: 0 when every object
 is ok, 1 when any failed, 2 for a bad config or command line, 130 on Ctrl-C (the summary
-keeps every finished row).
+keeps every finished row), 143 on SIGTERM (the same: a ``kill``, a job scheduler stopping it).
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from fcgrasp import hookimpl
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: the running jobs stopped, the summary complete."""
+
+
+def _terminate(signum, frame):
+    raise _Terminated
 
 
 def _batch(args: argparse.Namespace) -> int:
@@ -21,6 +31,9 @@ def _batch(args: argparse.Namespace) -> int:
 
     set_quiet(args.quiet)
     result = None
+    progress = {"every": args.progress_every, "seconds": args.progress_seconds}
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         result = run_batch(
             args.config,
@@ -32,14 +45,20 @@ def _batch(args: argparse.Namespace) -> int:
             max_file_mb=args.max_file_mb,
             force=True if args.force else None,
             address=args.address,
+            show_progress=not args.quiet,
+            progress=progress,
         )
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
         print(
-            "fcgrasp: interrupted (the summary keeps every finished object; "
+            f"fcgrasp: {what} (the summary keeps every finished object; "
             "run the same command again to go on)",
             file=sys.stderr,
         )
-        return 130
+        return 143 if isinstance(exc, _Terminated) else 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     ok, failed = result.ok, result.failed
     line = (
         f"batch: {len(result.rows)} objects: {ok} ok, {failed} failed "
@@ -48,6 +67,8 @@ def _batch(args: argparse.Namespace) -> int:
     if result.plot:
         line += f"; plot: {result.plot}"
     print(line)
+    for warning in result.warnings:
+        print(f"fcgrasp: warning: {warning}", file=sys.stderr)
     for row in result.rows:
         if row["status"] != "ok":
             err = row["error"]
@@ -84,4 +105,17 @@ def register_commands(cli):
     )
     p.add_argument("--address", help="Ray cluster address (default: $FCGRASP_RAY_ADDRESS)")
     p.add_argument("--force", action="store_true", help="run objects already ok again")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or lines")
+    p.add_argument(
+        "--progress-every",
+        type=int,
+        metavar="N",
+        help="off a terminal: a progress line every N objects (default: a tenth of them)",
+    )
+    p.add_argument(
+        "--progress-seconds",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="off a terminal: a progress line at least every S seconds (default 30)",
+    )

@@ -128,7 +128,17 @@ class RunLogWriter:
         else:
             data = message.SerializeToString()
         self._time = max(self._time + 1, time.time_ns())  # strictly increasing log times
-        self._mcap.add_message(self._channel(topic), self._time, data, self._time)
+        try:
+            self._mcap.add_message(self._channel(topic), self._time, data, self._time)
+        except OSError as exc:
+            raise self._naming_the_log(exc) from None
+
+    def _naming_the_log(self, exc: OSError) -> OSError:
+        """The OS error of a write (a full disk, a file-size limit) naming the log file: the
+        message then says which file could not be written."""
+        if exc.filename is not None or exc.errno is None:
+            return exc
+        return type(exc)(exc.errno, exc.strerror, str(self.path))
 
     # -- records
     def log_run_info(self, config: Mapping[str, Any], name: str) -> None:
@@ -268,10 +278,13 @@ class RunLogWriter:
         if failures:
             record["plugin_failures"] = list(failures)
         self._write("/fcgrasp/status", record)
-        self._mcap.finish()
-        self._file.flush()
-        os.fsync(self._file.fileno())  # before the check below: a full disk fails here
-        self._file.close()
+        try:
+            self._mcap.finish()
+            self._file.flush()
+            os.fsync(self._file.fileno())  # before the check below: a full disk fails here
+            self._file.close()
+        except OSError as exc:
+            raise self._naming_the_log(exc) from None
         if self.path.exists() and not self.force:  # appeared while the run went on
             self.abort()
             raise FcgraspError(f"{self.path}: log file appeared during the run; not overwritten")

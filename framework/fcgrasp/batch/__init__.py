@@ -12,8 +12,9 @@ from __future__ import annotations
 from ._job import run_object
 from ._objects import FILE_TYPES, match_objects, object_config
 from ._plot import plot_summary
+from ._progress import BatchProgress
 from ._runner import BatchResult, run_batch
-from ._summary import COLUMNS, SCHEMA, Summary, read_summary
+from ._summary import COLUMNS, SCHEMA, Summary, journal_path, read_summary
 
 __all__ = [
     "run_batch",
@@ -27,4 +28,6 @@ __all__ = [
     "COLUMNS",
     "SCHEMA",
     "plot_summary",
+    "BatchProgress",
+    "journal_path",
 ]

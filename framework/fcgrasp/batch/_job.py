@@ -94,6 +94,10 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
             msg = f"{type(exc).__name__}: {msg}".rstrip(": ")  # not one of our clear lines
         return failed_row(task, msg, time.perf_counter() - t0)
     seconds = time.perf_counter() - t0
+    if not result.log_path:  # the log could not be written (a full disk, a size limit)
+        # the logger's own line names the file and the OS error; later ones follow from it
+        why = result.failures[0] if result.failures else f"{task['log']}: no log written"
+        return failed_row(task, why, seconds)
     g = result.grasps
     scores = g.scores if g.scores is not None else None
     top = g.triples[np.asarray(result.top, dtype=np.int64)]

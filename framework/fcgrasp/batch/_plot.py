@@ -8,12 +8,16 @@ from pathlib import Path
 from typing import Any
 
 from .._atomic import replacing
+from ..errors import FcgraspError
 
 __all__ = ["plot_summary"]
 
 
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
-    """Histograms of K and best score over the ok rows, written (atomically) to ``path``."""
+    """Histograms of K and best score over the ok rows, written (atomically) to ``path``.
+
+    A file that cannot be written (a full disk, a file-size limit) raises FcgraspError, one
+    line naming it and the OS error; nothing is left at ``path`` or beside it."""
     import matplotlib
 
     matplotlib.use("Agg")  # files only; never a window
@@ -37,6 +41,9 @@ def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]
     try:
         with replacing(out) as tmp:
             fig.savefig(tmp, dpi=100, format="png")
+    except OSError as exc:
+        reason = f"[Errno {exc.errno}] {exc.strerror}" if exc.errno else str(exc)
+        raise FcgraspError(f"{out}: cannot write the plot: {reason}") from None
     finally:
         plt.close(fig)
     return out

@@ -12,21 +12,23 @@ skipped unless ``force``, so running the same batch again goes on where it stopp
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .._atomic import sweep_stale
 from ..api import call_with_options
 from ..config import load_config, resolve_config
 from ..errors import ConfigError, FcgraspError
 from ..options import validate_batch
 from ..pipeline import check_config
 from ..plugins import load_plugin_modules, lookup
-from ..progress import progress
 from ._job import failed_row, run_object
 from ._objects import log_name, match_objects, object_config
 from ._plot import plot_summary
+from ._progress import BatchProgress
 from ._summary import Summary
 
 __all__ = ["run_batch", "BatchResult"]
@@ -42,6 +44,11 @@ class BatchResult:
     ran: int = 0
     skipped: int = 0
     interrupted: bool = False
+    #: seconds: ``prepare`` (configs and checks before the first object), ``summary`` (the
+    #: journal and summary writes), ``plot``, ``total`` (the whole call)
+    timings: dict[str, float] = field(default_factory=dict)
+    #: what went wrong outside the objects without stopping the batch (the plot unwritten)
+    warnings: list[str] = field(default_factory=list)
 
     @property
     def ok(self) -> int:
@@ -77,6 +84,7 @@ def run_batch(
     force: bool | None = None,
     address: str | None = None,
     show_progress: bool = True,
+    progress: Mapping[str, Any] | None = None,
 ) -> BatchResult:
     """Run the pipeline of ``config`` (a YAML path or a mapping) over every object file.
 
@@ -85,7 +93,11 @@ def run_batch(
     :class:`fcgrasp.ConfigError` / :class:`fcgrasp.PluginError` before any object runs; a
     bad object only fails its row. On KeyboardInterrupt the running jobs are stopped, the
     summary holds every finished row, and the interrupt is raised again.
+
+    ``show_progress``: a bar on a terminal, else a line now and then
+    (:class:`fcgrasp.batch.BatchProgress`, whose options ``progress`` gives).
     """
+    started = time.perf_counter()
     folder = None  # where the config's plugins: modules may live
     if config is None or isinstance(config, (str, os.PathLike)):
         cfg = load_config(config)
@@ -117,33 +129,34 @@ def run_batch(
     options = dict(settings.options)
     if settings.address is not None:
         options["address"] = settings.address
+    # the config's plugins first: the template may name a plugin's shape or executor
+    load_plugin_modules(cfg["plugins"], folder=folder)
     run_executor = lookup("executors", name, "batch.executor").impl
     limits = {"timeout": settings.timeout, "max_file_mb": settings.max_file_mb}
     workers, force = settings.workers, settings.force
 
-    load_plugin_modules(cfg["plugins"])  # the template may name a plugin's shape
     out_dir = Path(out)
     files = match_objects(patterns, "--objects" if objects else f"{source}: batch.objects")
+    configs = _ObjectConfigs(cfg, source)
     tasks = []
     for f in files:
         log = str((out_dir / "logs" / log_name(f)).absolute())
-        ocfg = object_config(cfg, f, log, source)
         tasks.append(
             {
                 "object": f,
-                "config": ocfg,
+                "config": configs.config(f, log),
                 "log": log,
                 "max_file_mb": limits["max_file_mb"],
                 "plugin_folder": folder,
             }
         )
-    check_config(tasks[0]["config"])  # unknown implementation names fail before any work
-    for t in tasks[1:]:
-        if t["config"]["object"]["type"] != tasks[0]["config"]["object"]["type"]:
-            check_config(t["config"])
-            break
+    for config in configs.checked():  # unknown implementation names fail before any work
+        check_config(config)
+    prepared = time.perf_counter()
 
     out_dir.mkdir(parents=True, exist_ok=True)
+    for folder_ in (out_dir, out_dir / "logs"):
+        sweep_stale(folder_)  # what a killed batch (or a killed worker) left
     summary = Summary(out_dir / "summary.parquet")
     todo = [t for t in tasks if force or not summary.done(t["object"])]
     result = BatchResult(summary.path, None, skipped=len(tasks) - len(todo))
@@ -160,29 +173,71 @@ def run_batch(
     )
     if not todo:
         jobs.close()
-    bar = progress(len(todo), desc=f"batch ({name})", unit="obj") if show_progress else None
-    failed = 0
+    bar = BatchProgress(len(todo), name, **(progress or {})) if show_progress else None
     try:
         for task, outcome in jobs:
             row = outcome if isinstance(outcome, dict) else failed_row(task, _describe(outcome))
             summary.add(row)
             result.ran += 1
-            failed += row["status"] != "ok"
             if bar is not None:
-                bar.set_postfix(ok=result.ran - failed, failed=failed, refresh=False)
-                bar.update(1)
+                bar.update(row["status"] == "ok")
     except KeyboardInterrupt:
         result.interrupted = True
         raise
     finally:
         close = getattr(jobs, "close", None)
-        if close is not None:
-            close()  # stops the executor's running jobs
-        if bar is not None:
-            bar.close()
-        if summary.rows:
-            summary.write()  # a row recorded in memory when the interrupt came is kept too
+        try:
+            if close is not None:
+                close()  # stops the executor's running jobs
+        finally:
+            if bar is not None:
+                bar.close()
+            try:
+                summary.close()  # a row recorded when the interrupt came is kept too
+            finally:
+                for folder_ in (out_dir, out_dir / "logs"):
+                    sweep_stale(folder_)  # the temporary logs of the jobs stopped
         result.rows = [summary.rows[t["object"]] for t in tasks if t["object"] in summary.rows]
+        t0 = time.perf_counter()
         if result.rows:
-            result.plot = plot_summary(result.rows, out_dir / "summary.png")
+            try:
+                result.plot = plot_summary(result.rows, out_dir / "summary.png")
+            except FcgraspError as exc:  # the rows are safe in the summary: say it, go on
+                result.warnings.append(str(exc))
+        now = time.perf_counter()
+        result.timings = {
+            "prepare": prepared - started,
+            "summary": summary.seconds,
+            "plot": now - t0,
+            "total": now - started,
+        }
     return result
+
+
+class _ObjectConfigs:
+    """Each object's pipeline config (``object_config``), validated once per file extension:
+    the configs of two files of one extension differ only in ``object.file``, ``name`` and
+    ``log.output``, which are put into a copy of the first one's (validating 100,000 configs
+    field by field took minutes before the first object ran)."""
+
+    def __init__(self, template: Mapping[str, Any], source: str) -> None:
+        self.template, self.source = template, source
+        self.first: dict[str, dict[str, Any]] = {}  # extension -> its first config
+
+    def config(self, file: str, log: str) -> dict[str, Any]:
+        ext = Path(file).suffix.lower()
+        first = self.first.get(ext)
+        if first is None:
+            first = self.first[ext] = object_config(self.template, file, log, self.source)
+            return first
+        return {
+            **first,
+            "name": f"{self.template['name']}-{Path(file).stem}",
+            "object": {**first["object"], "file": file},
+            "log": {**first["log"], "output": log},
+        }
+
+    def checked(self) -> list[dict[str, Any]]:
+        """One config per object type met (for ``check_config``)."""
+        by_type = {c["object"]["type"]: c for c in reversed(list(self.first.values()))}
+        return list(by_type.values())

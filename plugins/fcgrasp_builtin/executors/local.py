@@ -6,7 +6,10 @@ worker: one that dies (a crash in compiled code, the kernel's out-of-memory kill
 only its own object and is replaced, and one still busy ``timeout`` seconds after its job
 was handed over is killed and replaced. A killed process is never reused, so an object
 stopped half-way cannot leave a library half-initialised for the next one. Workers ignore
-SIGINT: Ctrl-C reaches the batch, which stops them all.
+SIGINT and SIGTERM: Ctrl-C or a ``kill`` reaches the batch, which stops them all. On Linux a
+worker also dies with the pool's server process, which ends when the batch's process ends,
+however it ends (SIGKILL included): no orphan goes on writing to the output folder while
+the same batch is started again.
 """
 
 from __future__ import annotations
@@ -37,8 +40,26 @@ def usable_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _die_with_parent() -> None:
+    """Linux: SIGKILL this process when its parent (the forkserver) ends. The forkserver
+    ends as soon as the batch's process is gone, so a worker busy with an object when the
+    batch is killed does not outlive it. (A worker whose parent is already gone when this
+    runs finds the batch's end of its pipe closed and returns.)"""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # no prctl: the pipe still ends an idle worker
+        pass
+
+
 def _serve(conn: Connection, job: Callable[[Any], Any]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    _die_with_parent()
     setup = getattr(job, "setup", None)
     try:
         try:
@@ -78,13 +99,29 @@ class _Worker:
 
 def _context() -> Any:
     # forkserver: workers start from a clean server process (no threads or open files of
-    # the caller) that has the job's modules imported once, and ignores SIGINT before that
-    # (``_ignore_sigint``), so its workers ignore it from their start
+    # the caller) that has the job's modules imported once, and ignores SIGINT and SIGTERM
+    # before that (``_ignore_signals``), so its workers ignore them from their start
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload([f"{__package__}._ignore_sigint", "fcgrasp.batch"])
+        ctx.set_forkserver_preload([f"{__package__}._ignore_signals", "fcgrasp.batch"])
+        _start_server()
         return ctx
     return mp.get_context("spawn")
+
+
+def _start_server() -> None:
+    """Start the forkserver (and multiprocessing's resource tracker) with SIGINT and SIGTERM
+    blocked: each is a new interpreter, and a Ctrl-C reaching one while it still imports
+    ``site`` (before ``_ignore_signals``) killed it with a "Fatal Python error" traceback
+    under the batch's one line. They inherit the blocked signals (they ignore them anyway);
+    a signal that came meanwhile reaches this process as soon as they are started."""
+    from multiprocessing import forkserver
+
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def local_executor(
