@@ -8,8 +8,8 @@ process ends, however it ends (SIGKILL, a crash, the out-of-memory killer), so a
 temporary file is one that nobody will ever finish: :func:`sweep_stale` deletes those, and
 every process sweeps a folder once, the first time it creates a temporary file there. So
 the next run that writes to a folder removes what a killed run left in it, and never a file
-that another live process is still writing. (Without ``fcntl``, not on Linux or macOS,
-nothing is locked and nothing is swept.)
+that another live process is still writing. (Without ``fcntl``, not on Linux or macOS, or
+on a file system without ``flock``, nothing is locked and nothing is swept.)
 """
 
 from __future__ import annotations
@@ -85,7 +85,11 @@ def temp_beside(path: str | Path) -> tuple[BinaryIO, Path]:
         if fcntl is None:
             return os.fdopen(fd, "wb"), Path(tmp)
         lock = os.open(tmp, os.O_RDONLY | os.O_NOFOLLOW)
-        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        except OSError:  # a file system without locks: unlocked, and never swept there
+            os.close(lock)
+            return os.fdopen(fd, "wb"), Path(tmp)
         try:  # a sweeper may have deleted the file between its creation and the lock
             mine = os.lstat(tmp).st_ino == os.fstat(fd).st_ino
         except FileNotFoundError:
