@@ -485,3 +485,32 @@ def test_ray_worker_node_lost_mid_batch_then_resume_on_a_fresh_node(
     assert again.ran == len(lost) and again.skipped == len(jobs) - len(lost)
     assert again.failed == 0 and len(read_summary(out / "summary.parquet")) == len(jobs)
     assert [p for p in out.rglob("*") if p.name.endswith(".part")] == []
+
+
+def test_ray_batch_sigterm_is_handled_like_ctrl_c(ray_cluster, ray_session, tmp_path):
+    """``fcgrasp batch --executor ray`` on the cluster gets SIGTERM mid-batch: exit 143, one
+    line (ray.init had replaced the batch's SIGTERM handler with its own sys.exit)."""
+    shutil.copy(TESTS / "plugins" / "batch_plugin.py", tmp_path / "batch_plugin.py")
+    cfg = _script_config(tmp_path)  # its plugin module beside it, as the workers find it
+    jobs = [_script(tmp_path, f"s{i}.job", "slow 1") for i in range(6)]
+    out = tmp_path / "out"
+    cmd = [str(Path(sys.executable).with_name("fcgrasp")), "batch", str(cfg), "--objects", *jobs]
+    cmd += ["--out", str(out), "--executor", "ray", "--address", ray_cluster.address, "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 240 and proc.poll() is None:
+        try:
+            if read_summary(out / "summary.parquet"):
+                break
+        except fcgrasp.ConfigError:  # not written yet
+            pass
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err
+    assert [x for x in err.splitlines() if x.strip()] == [
+        "fcgrasp: terminated (the summary keeps every finished object; "
+        "run the same command again to go on)"
+    ]
+    assert 1 <= len(read_summary(out / "summary.parquet")) < len(jobs)

@@ -24,6 +24,8 @@ runs ``job.setup()`` before its first job.
 from __future__ import annotations
 
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
@@ -71,6 +73,9 @@ def ray_executor(
     address = address or os.environ.get(ADDRESS_ENV) or None
     started = False
     if not ray.is_initialized():
+        # ray.init replaces this process's SIGTERM handler with its own (sys.exit(15)): the
+        # batch's (``fcgrasp batch`` handles SIGTERM as Ctrl-C) is put back after it
+        sigterm = signal.getsignal(signal.SIGTERM)
         if address:
             ray.init(address=address, log_to_driver=False, logging_level="WARNING")
         else:
@@ -81,6 +86,8 @@ def ray_executor(
                 logging_level="WARNING",
             )
         started = True
+        if threading.current_thread() is threading.main_thread() and sigterm is not None:
+            signal.signal(signal.SIGTERM, sigterm)
     remote = ray.remote(num_cpus=1, max_retries=0)(_call)
     cpus = int(ray.cluster_resources().get("CPU", 1)) or 1
     slots = min(workers, cpus) if workers else cpus
