@@ -23,10 +23,11 @@ $(STAMP): pyproject.toml tests/plugins/example_plugin/pyproject.toml $(LOCK)
 run: $(STAMP)
 	$(BIN)/fcgrasp run
 
-## lint, format check and the whole test suite
+## lint, format check, the import layers and the whole test suite
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/lint-imports
 	$(BIN)/pytest
 
 ## the whole suite in a fresh venv against the newest releases (pyproject's ranges, no lock)
@@ -37,6 +38,7 @@ test-latest:
 	$(LBIN)/pip install -q $(PROJECT)
 	$(LBIN)/ruff check .
 	$(LBIN)/ruff format --check .
+	$(LBIN)/lint-imports
 	$(LBIN)/pytest
 
 ## refresh the lock: the newest releases, written to constraints.txt only if the suite passes

@@ -34,6 +34,7 @@ PLUGIN_API = {
     "fcgrasp.friction",
     "fcgrasp.hookspecs",
     "fcgrasp.options",
+    "fcgrasp.plan",
     "fcgrasp.pipeline",
     "fcgrasp.plugins",
     "fcgrasp.polygon",
@@ -46,7 +47,10 @@ PLUGIN_API = {
     "fcgrasp.types",
 }
 # the one built-in allowed an internal module: the log's writing half (docs/plugins.md)
-INTERNAL_USERS = {"plugins/fcgrasp_builtin/mcap_log.py": {"fcgrasp._runlog"}}
+INTERNAL_USERS = {
+    "plugins/fcgrasp_builtin/mcap_log.py": {"fcgrasp._runlog"},
+    "docs/scripts/measure_memory.py": {"fcgrasp._runlog"},  # the log's bytes per contact
+}
 HOST = ROOT / "framework" / "fcgrasp"
 
 
@@ -97,13 +101,13 @@ def test_the_documented_api_is_the_checked_one() -> None:
 
 def test_public_entry_points_of_private_modules() -> None:
     import fcgrasp
-    from fcgrasp._cli import Commands
     from fcgrasp._replay import replay
     from fcgrasp._runlog import RunLog, read_run_log
+    from fcgrasp.hookspecs import Commands
 
     assert fcgrasp.Commands is Commands and fcgrasp.replay is replay
     assert fcgrasp.read_run_log is read_run_log and fcgrasp.RunLog is RunLog
-    assert set(fcgrasp.__all__) <= set(dir(fcgrasp)) | {"run_batch", "replay", "Commands"}
+    assert set(fcgrasp.__all__) <= set(dir(fcgrasp)) | {"run_batch", "replay"}
     assert all(getattr(fcgrasp, name) is not None for name in fcgrasp.__all__)
     script = Path(sys.executable).with_name("fcgrasp")  # the console script of pyproject
     for cmd in ([sys.executable, "-m", "fcgrasp"], [str(script)]):

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 from . import _startup  # noqa: F401  (first: Ctrl-C while the `fcgrasp` command imports)
 from ._runlog import RunLog, read_run, read_run_log
 from ._streaming import iter_grasps, rank_top
+from ._version import __version__ as __version__
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
 from .errors import (
@@ -38,17 +39,15 @@ from .errors import (
     RunFailed,
     RunInterrupted,
 )
+from .events import Run
 from .friction import critical_friction
-from .hookspecs import hookimpl
-from .pipeline import Run, run_pipeline
+from .hookspecs import Commands, hookimpl
+from .pipeline import run_pipeline
 from .shape import Shape
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 if TYPE_CHECKING:
-    from ._cli import Commands
     from ._replay import replay
-
-__version__ = "0.1.0"
 
 __all__ = [
     "run_batch",
@@ -86,7 +85,7 @@ __all__ = [
 
 def __getattr__(name: str) -> object:
     # imported on first use: run_batch brings in pyarrow and replay rerun, which a single
-    # run never needs; Commands lives with the command line, which imports this package
+    # run never needs
     if name == "run_batch":
         from .batch import run_batch
 
@@ -95,8 +94,4 @@ def __getattr__(name: str) -> object:
         from ._replay import replay
 
         return replay
-    if name == "Commands":
-        from ._cli import Commands
-
-        return Commands
     raise AttributeError(f"module 'fcgrasp' has no attribute {name!r}")

@@ -11,7 +11,7 @@ bound of the peak: a run it refuses cannot fit.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from .errors import ConfigError
@@ -20,7 +20,7 @@ __all__ = ["BYTES_PER_CONTACT", "estimate_peak", "machine_memory", "check_memory
 
 # Bytes per contact of the contacts and fans stages at their peak, with the run log's
 # encoding of them: contacts (n, 2) points and normals, fans (n, 2, 3) wrenches, the
-# samplers' arc-length temporaries and the log's protobuf copies (`python -m fcgrasp._budget`
+# samplers' arc-length temporaries and the log's protobuf copies (docs/scripts/measure_memory.py
 # measures them with tracemalloc).
 BYTES_PER_CONTACT = 300
 
@@ -33,16 +33,17 @@ def machine_memory() -> int:
         return 0
 
 
-def estimate_peak(config: Mapping[str, Any]) -> dict[str, int]:
-    """Estimated bytes by part ("contacts and fans", and the enumerator's name)."""
-    from .pipeline import implementation  # the pipeline imports this module
-
-    n = int(config["contacts"]["count"])
+def estimate_peak(
+    count: int, enumerator: str, impl: Callable[..., Any], options: Mapping[str, Any]
+) -> dict[str, int]:
+    """Estimated bytes by part ("contacts and fans", and the enumerator's name) of a run of
+    ``count`` contacts whose closure stage is ``impl`` (registered as ``enumerator``) with
+    its checked ``options``."""
+    n = int(count)
     parts = {"contacts and fans": BYTES_PER_CONTACT * n}
-    reg, options = implementation(config, "closure")
-    model = getattr(reg.impl, "memory_estimate", None)
+    model = getattr(impl, "memory_estimate", None)
     if callable(model):
-        parts[f"enumerator {reg.name}"] = int(model(n, **options))
+        parts[f"enumerator {enumerator}"] = int(model(n, **options))
     return parts
 
 
@@ -57,48 +58,19 @@ def format_bytes(b: float) -> str:
     raise AssertionError  # pragma: no cover
 
 
-def check_memory(config: Mapping[str, Any], source: str | None = None, force: bool = False) -> int:
-    """The estimated peak in bytes; ConfigError when it exceeds the machine's memory,
-    unless ``force``."""
-    parts = estimate_peak(config)
+def check_memory(
+    count: int, parts: Mapping[str, int], source: str | None = None, force: bool = False
+) -> int:
+    """The estimated peak in bytes (the sum of :func:`estimate_peak`'s ``parts``);
+    ConfigError when it exceeds the machine's memory, unless ``force``."""
     total = sum(parts.values())
     have = machine_memory()
     if have and total > have and not force:
         where = f"{source}: " if source else ""
         detail = ", ".join(f"{k} {format_bytes(v)}" for k, v in parts.items())
         raise ConfigError(
-            f"{where}contacts.count: {config['contacts']['count']} contacts need an estimated "
+            f"{where}contacts.count: {count} contacts need an estimated "
             f"{format_bytes(total)} at peak ({detail}), more than this machine's "
             f"{format_bytes(have)} of memory: use a smaller count, or --force to run anyway"
         )
     return total
-
-
-def _measure() -> None:  # pragma: no cover - `python -m fcgrasp._budget` prints the figures
-    import tempfile
-    import tracemalloc
-
-    from ._runlog import RunLogWriter
-    from .config import default_config
-    from .pipeline import build_fans, build_shape, check_config, sample_contacts
-
-    cfg = default_config()
-    check_config(cfg)
-    for n in (250_000, 1_000_000):
-        for sampler in ("uniform", "random"):
-            cfg["contacts"].update(count=n, sampler=sampler)
-            shape = build_shape(cfg)
-            with tempfile.TemporaryDirectory() as tmp:
-                tracemalloc.start()
-                log = RunLogWriter(os.path.join(tmp, "run.mcap"))
-                contacts = sample_contacts(cfg, shape)
-                log.log_contacts(contacts)
-                log.log_fans(build_fans(cfg, contacts))
-                peak = tracemalloc.get_traced_memory()[1]
-                tracemalloc.stop()
-                log.abort()
-            print(f"{sampler:8s} n = {n:8d}: peak {peak / n:.0f} bytes per contact")
-
-
-if __name__ == "__main__":  # pragma: no cover
-    _measure()

@@ -16,13 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import __version__
-from ._budget import check_memory, format_bytes
+from ._budget import format_bytes
 from ._runlog import check_log_target, default_log_path
 from ._startup import restore_interrupt
+from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_config, run_pipeline
+from .pipeline import build_shape, check_config, memory_peak, run_pipeline
 from .plugins import (
     REGISTRIES,
     distribution_of,
@@ -64,15 +64,9 @@ class PluginCommand:
     help: str = ""
 
 
-class Commands:
-    """What the ``register_commands`` hook receives as ``cli``: one plugin's view of the CLI.
-
-    ``cli.add_command(name, handler, help="")`` adds ``fcgrasp NAME`` and returns its
-    :class:`argparse.ArgumentParser`, to which the plugin adds its own arguments (and
-    subparsers, if it has suites). ``handler(args) -> int`` runs the command on the parsed
-    :class:`argparse.Namespace` and returns the exit code; an
-    :class:`fcgrasp.FcgraspError` it raises becomes one ``fcgrasp: error:`` line, exit 2.
-    """
+class PluginCommands:
+    """One plugin's :class:`fcgrasp.Commands` (the ``cli`` its ``register_commands`` hook
+    receives): the commands it adds go to the ``fcgrasp`` parser, named after the plugin."""
 
     def __init__(
         self,
@@ -187,7 +181,7 @@ def _validate(args: argparse.Namespace) -> int:
     for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
         registry(kind)
     shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = check_memory(cfg, args.config, force=args.force)
+    peak = memory_peak(cfg, args.config, force=args.force)
     print(
         f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
@@ -275,7 +269,7 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     PLUGIN_COMMANDS.clear()
     pm = get_plugin_manager()
     for impl in pm.hook.register_commands.get_hookimpls():
-        cli = Commands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
+        cli = PluginCommands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
         try:
             impl.function(cli=cli)
         except Exception as exc:

@@ -35,7 +35,7 @@ from ._runlog import RunLog, read_run_log
 from .api import top_k
 from .errors import FcgraspError, InputError
 from .friction import critical_friction, friction_angle
-from .pipeline import STAGES
+from .plan import STAGES
 from .regions import MAX_DENSE_CONTACTS, MAX_STEPS, contact_regions, windows_of
 
 __all__ = ["replay", "ranked_rows", "blueprint", "log_to_rerun", "DEFAULT_RANKED"]

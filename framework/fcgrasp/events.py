@@ -1,5 +1,5 @@
-"""The run in progress, run events, and :func:`log`: messages from any stage to the run's
-subscribers.
+"""The run in progress: its :class:`Run` context, and :func:`log`, messages from any stage to
+the run's subscribers.
 
 :func:`fcgrasp.run_pipeline` marks its run as current while the stages execute. A stage
 implementation that has something to tell the user (an input it adjusted, a fallback it
@@ -7,28 +7,52 @@ took) calls :func:`log`; the message goes to every ``fcgrasp_log`` implementatio
 MCAP logger records it; ``fcgrasp replay`` shows it on ``/log``). Outside a run it is
 dropped.
 
-Every run event (the four run hooks and ``fcgrasp_log``) is delivered by
-:func:`call_each`: one implementation at a time, so that one that raises is recorded in
-``run.failures`` (naming its plugin) and never keeps the others, the run's logger among
-them, from hearing the event.
+This module is a contract at the bottom of the host: it knows no plugin manager. The
+pipeline gives each :class:`Run` its ``deliver`` function, which hands a message to the
+run's ``fcgrasp_log`` implementations one at a time, so that one that raises is recorded
+in ``run.failures`` (naming its plugin) and never keeps the others from hearing it.
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import Any
 
 from .errors import PluginError
 
-if TYPE_CHECKING:
-    from .pipeline import Run
-
-__all__ = ["LEVELS", "call_each", "current_run", "log", "running"]
+__all__ = ["LEVELS", "Run", "current_run", "log", "running"]
 
 LEVELS = ("info", "warning", "error")
+
+
+@dataclass
+class Run:
+    """The context of one pipeline run, passed to every run-event hook."""
+
+    config: Mapping[str, Any]
+    name: str
+    out: str | None = None
+    force: bool = False
+    state: dict[str, Any] = field(default_factory=dict)
+    #: run-event hook implementations that raised, one line each naming the plugin
+    failures: list[str] = field(default_factory=list)
+    #: ``deliver(level, message)``: hands a message to the run's ``fcgrasp_log`` hooks
+    #: (the pipeline sets it; None: messages are dropped)
+    deliver: Callable[[str, str], None] | None = field(default=None, repr=False, compare=False)
+
+    def log(self, level: str, message: str) -> None:
+        """Send a message to the run's ``fcgrasp_log`` implementations (one that raises is
+        recorded in ``failures``, the others still get it)."""
+        if level not in LEVELS:
+            raise PluginError(
+                f"fcgrasp.events.log: level {level!r} is not one of {', '.join(LEVELS)}"
+            )
+        if self.deliver is not None:
+            self.deliver(level, " ".join(message.split()))
+
 
 _current: ContextVar[Run | None] = ContextVar("fcgrasp_current_run", default=None)
 
@@ -48,46 +72,6 @@ def running(run: Run) -> Iterator[Run]:
         _current.reset(token)
 
 
-def _files(value: Any) -> list[str]:
-    if value is None:
-        return []
-    if isinstance(value, str | os.PathLike):
-        return [str(value)]
-    return [str(v) for v in value]
-
-
-def call_each(
-    run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
-) -> list[str]:
-    """Call every implementation of run-event hook ``name`` in pluggy's order, one at a time:
-    one that raises is recorded in ``run.failures`` (naming its plugin and distribution;
-    the exception in ``errors``), is not called again for this hook in this run, and the
-    others are still called. Returns the files they wrote."""
-    from .plugins import describe, distribution_of, get_plugin_manager
-
-    failed = run.state.setdefault("events.failed", set())
-    files: list[str] = []
-    for impl in reversed(getattr(get_plugin_manager().hook, name).get_hookimpls()):
-        if (name, id(impl)) in failed:
-            continue
-        try:
-            files += _files(impl.function(*[kwargs[a] for a in impl.argnames]))
-        except Exception as exc:
-            failed.add((name, id(impl)))
-            who = describe(impl.plugin_name, distribution_of(impl.plugin))
-            run.failures.append(f"{who}: {name} raised {type(exc).__name__}: {exc}")
-            if errors is not None:
-                errors.append(exc)
-    return files
-
-
-def send(run: Run, level: str, message: str) -> None:
-    """Deliver one ``fcgrasp_log`` message of ``run`` to every implementation (contained)."""
-    if level not in LEVELS:
-        raise PluginError(f"fcgrasp.events.log: level {level!r} is not one of {', '.join(LEVELS)}")
-    call_each(run, "fcgrasp_log", run=run, level=level, message=" ".join(message.split()))
-
-
 def log(level: str, message: str) -> bool:
     """Send ``message`` to the current run's ``fcgrasp_log`` hook; False if no run is going on.
 
@@ -99,5 +83,5 @@ def log(level: str, message: str) -> bool:
     run = current_run()
     if run is None:
         return False
-    send(run, level, message)
+    run.log(level, message)
     return True

@@ -21,20 +21,20 @@ a tqdm bar on stderr shown only when stderr is a terminal and not ``--quiet``.
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import pluggy
 
 if TYPE_CHECKING:
     import numpy as np
 
-    from ._cli import Commands
-    from .pipeline import Run
+    from .events import Run
     from .shape import Shape
     from .types import Contacts, Fans, Grasps, RunResult
 
-__all__ = ["Register", "hookimpl", "hookspec"]
+__all__ = ["Commands", "Register", "hookimpl", "hookspec"]
 
 hookspec = pluggy.HookspecMarker("fcgrasp")
 hookimpl = pluggy.HookimplMarker("fcgrasp")
@@ -50,6 +50,28 @@ class Register(Protocol):
     """
 
     def __call__(self, name: str, impl: Callable[..., Any], description: str = "") -> None: ...
+
+
+@runtime_checkable
+class Commands(Protocol):
+    """What the ``register_commands`` hook receives as ``cli``: one plugin's view of the CLI.
+
+    ``cli.add_command(name, handler, help="")`` adds ``fcgrasp NAME`` and returns its
+    :class:`argparse.ArgumentParser`, to which the plugin adds its own arguments (and
+    subparsers, if it has suites). ``handler(args) -> int`` runs the command on the parsed
+    :class:`argparse.Namespace` and returns the exit code; an
+    :class:`fcgrasp.FcgraspError` it raises becomes one ``fcgrasp: error:`` line, exit 2.
+    A name already taken (a built-in command or another plugin's) is a
+    :class:`fcgrasp.PluginError` naming both owners.
+    """
+
+    def add_command(
+        self,
+        name: str,
+        handler: Callable[[argparse.Namespace], int],
+        help: str = "",
+        description: str | None = None,
+    ) -> argparse.ArgumentParser: ...
 
 
 @hookspec

@@ -39,7 +39,9 @@ from pydantic import (
 )
 from pydantic.fields import FieldInfo
 
-from .errors import ConfigError
+from .errors import ConfigError, InputError
+from .plugins import registry
+from .types import Friction
 
 __all__ = [
     "Finite",
@@ -87,8 +89,6 @@ Vec3 = Annotated[tuple[Finite, Finite, Finite], _Plain]
 
 def _registered(kind: str, what: str) -> Callable[[str], str]:
     def check(name: str) -> str:
-        from .plugins import registry  # the registries need the plugin manager
-
         reg = registry(kind)
         if name not in reg:
             raise ValueError(f"unknown {what} {name!r} (available: {', '.join(sorted(reg))})")
@@ -108,9 +108,6 @@ _Count = Annotated[int, _Plain, Strict(), Field(ge=3)]
 
 
 def _friction(v: Any) -> Any:
-    from .errors import InputError
-    from .types import Friction
-
     try:
         Friction.parse(v)
     except InputError as exc:

@@ -7,10 +7,9 @@ import dataclasses
 import signal
 import time
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
 from typing import Any
 
-from ._budget import check_memory
+from ._budget import check_memory, estimate_peak
 from ._streaming import iter_grasps, rank_top
 from .api import build_fans_for, enumerate_grasps, rank_grasps, top_k
 from .config import resolve_config
@@ -22,13 +21,15 @@ from .errors import (
     RunInterrupted,
     run_failed,
 )
-from .events import call_each, running, send
+from .events import Run, running
 from .options import PipelineConfig, validate_options
+from .plan import STAGES
 from .plugins import (
     REGISTRIES,
     Registered,
     RegistrationFailed,
     bad_result,
+    call_each,
     load_plugin_modules,
     lookup,
     problems,
@@ -46,27 +47,6 @@ __all__ = [
     "sample_contacts",
     "STAGES",
 ]
-
-STAGES = ("object", "contacts", "fans", "closure", "rank")
-
-
-@dataclass
-class Run:
-    """The context of one pipeline run, passed to every run-event hook."""
-
-    config: Mapping[str, Any]
-    name: str
-    out: str | None = None
-    force: bool = False
-    state: dict[str, Any] = field(default_factory=dict)
-    #: run-event hook implementations that raised, one line each naming the plugin
-    failures: list[str] = field(default_factory=list)
-
-    def log(self, level: str, message: str) -> None:
-        """Send a message to the run's ``fcgrasp_log`` implementations (one that raises is
-        recorded in ``failures``, the others still get it)."""
-        send(self, level, message)
-
 
 # section -> (registry, the key naming the implementation, positional args the host passes)
 _IMPLS = {
@@ -150,6 +130,14 @@ def check_config(config: Mapping[str, Any], source: str | None = None) -> None:
     metrics(config, source)
 
 
+def memory_peak(config: Mapping[str, Any], source: str | None = None, force: bool = False) -> int:
+    """The run's estimated peak memory in bytes (:mod:`fcgrasp._budget`); ConfigError when
+    it exceeds the machine's memory, unless ``force``."""
+    reg, options = implementation(config, "closure", source)
+    count = config["contacts"]["count"]
+    return check_memory(count, estimate_peak(count, reg.name, reg.impl, options), source, force)
+
+
 def build_shape(config: Mapping[str, Any], source: str | None = None) -> Shape:
     """The object stage: the registered shape ``object.type`` built from its parameters."""
     reg, params = implementation(config, "object", source)
@@ -224,8 +212,11 @@ def run_pipeline(
     log = cfg["log"]
     force = force or bool(log["force"])
     if broken is None:
-        check_memory(cfg, source, force=force)
+        memory_peak(cfg, source, force=force)
     run = Run(cfg, cfg["name"], out or log["output"], force)
+    run.deliver = lambda level, message: call_each(
+        run, "fcgrasp_log", run=run, level=level, message=message
+    )
     timings: dict[str, float] = {}
     files: list[str] = []
     at = ["start"]  # the stage running now
@@ -256,7 +247,7 @@ def run_pipeline(
     try:
         hooks_ok("fcgrasp_run_started")
         for line in problems():  # so that the run's log says which plugins were broken
-            send(run, "warning", line)
+            run.log("warning", line)
         if broken is not None:
             raise broken
         shape = stage("object", lambda: build_shape(cfg, source))

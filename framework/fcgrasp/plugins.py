@@ -15,6 +15,7 @@ import difflib
 import importlib
 import importlib.metadata
 import inspect
+import os
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -25,9 +26,11 @@ import pluggy
 
 from . import hookspecs
 from .errors import PluginError
+from .events import Run
 
 __all__ = [
     "Registered",
+    "call_each",
     "distribution_of",
     "get_plugin_manager",
     "load_plugin_modules",
@@ -360,3 +363,34 @@ def reset() -> None:
     _cache.clear()
     _clashes.clear()
     _problems.clear()
+
+
+def _files(value: Any) -> list[str]:
+    if value is None:
+        return []
+    if isinstance(value, str | os.PathLike):
+        return [str(value)]
+    return [str(v) for v in value]
+
+
+def call_each(
+    run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
+) -> list[str]:
+    """Call every implementation of run-event hook ``name`` in pluggy's order, one at a time:
+    one that raises is recorded in ``run.failures`` (naming its plugin and distribution;
+    the exception in ``errors``), is not called again for this hook in this run, and the
+    others are still called. Returns the files they wrote."""
+    failed = run.state.setdefault("events.failed", set())
+    files: list[str] = []
+    for impl in reversed(getattr(get_plugin_manager().hook, name).get_hookimpls()):
+        if (name, id(impl)) in failed:
+            continue
+        try:
+            files += _files(impl.function(*[kwargs[a] for a in impl.argnames]))
+        except Exception as exc:
+            failed.add((name, id(impl)))
+            who = describe(impl.plugin_name, distribution_of(impl.plugin))
+            run.failures.append(f"{who}: {name} raised {type(exc).__name__}: {exc}")
+            if errors is not None:
+                errors.append(exc)
+    return files

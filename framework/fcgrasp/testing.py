@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .api import build_fans, test_grasps
 from .polygon import PolygonShape
+from .triples import all_triples
 from .types import Fans
 
 __all__ = [
@@ -125,8 +127,6 @@ def friction_boundary_cases(
     Returns (fans, triples (K, 3), offset (K,)): raw-wrench ``Fans`` of three contacts per
     case, each case's triple (3c, 3c + 1, 3c + 2) and its d. ``exact`` gives the answers.
     """
-    from .api import build_fans, test_grasps
-
     pts, nrm = np.asarray(points, dtype=np.float64), np.asarray(normals, dtype=np.float64)
     one = np.array([[0, 1, 2]])
 
@@ -157,9 +157,6 @@ def closure_triples(
 ) -> np.ndarray:
     """k distinct random force-closure triples (exact test) of the contacts at ``friction``,
     (k, 3) int64, drawn with ``numpy.random.default_rng(seed)``."""
-    from .api import build_fans, test_grasps
-    from .triples import all_triples
-
     fans = build_fans(points, normals, friction)
     tri = all_triples(len(fans))
     fc = tri[test_grasps(fans, tri, "exact")]

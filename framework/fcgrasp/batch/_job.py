@@ -18,6 +18,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import FcgraspError, InputError
+from ..pipeline import run_pipeline
+from ..plugins import REGISTRIES, get_plugin_manager, load_plugin_modules, registry
+from ..progress import set_quiet
 
 __all__ = ["run_object", "failed_row", "setup"]
 
@@ -48,9 +51,6 @@ def setup() -> None:
     import trimesh.path  # noqa: F401  (SVG/DXF and mesh sections)
     from tqdm import tqdm
 
-    from ..plugins import REGISTRIES, get_plugin_manager, registry
-    from ..progress import set_quiet
-
     set_quiet(True)  # the batch shows one bar over objects, not one per run
     # tqdm's default lock is a multiprocessing RLock (a named semaphore); a worker killed on
     # a timeout or Ctrl-C cannot unlink it, and the resource tracker then warns at exit
@@ -67,10 +67,6 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
     (the MCAP path), ``max_file_mb`` (None: no limit), ``plugin_folder`` (the config
     file's folder, searched first for its ``plugins:`` modules, or None).
     """
-    from ..pipeline import run_pipeline
-    from ..plugins import load_plugin_modules
-    from ..progress import set_quiet
-
     set_quiet(True)
     t0 = time.perf_counter()
     path = task["object"]

@@ -39,6 +39,7 @@ from .regions import (
     fill_geometry,
     geometry_errors,
     region_of,
+    segments_of_loops,
     size_of,
 )
 
@@ -146,8 +147,6 @@ def svg_filled_segments(data: bytes, source: str) -> list[tuple[np.ndarray, str]
     from lxml import etree
     from trimesh.path.exchange.svg_io import element_transform
 
-    from .regions import segments_of_loops
-
     try:
         tree = etree.fromstring(data, parser=etree.XMLParser(huge_tree=True))
     except etree.XMLSyntaxError as exc:
@@ -181,8 +180,6 @@ def svg_filled_segments(data: bytes, source: str) -> list[tuple[np.ndarray, str]
 def dxf_segments(data: bytes, source: str) -> np.ndarray:
     """The directed segments of every entity polyline of a DXF file (trimesh.load_path)."""
     import trimesh
-
-    from .regions import segments_of_loops
 
     try:
         path = trimesh.load_path(io.BytesIO(data), file_type="dxf")
