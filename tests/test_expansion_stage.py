@@ -12,6 +12,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from fcgrasp import predicates as P
+from fcgrasp.predicates import expansion as PE
 
 U = 2.0**-53
 
@@ -64,7 +65,7 @@ def test_stage_b_error_bound_holds() -> None:
     """Stage B's value is within its proven bound of the exact determinant."""
     tri = hard_triples(0, 600)
     for a, b, c in tri:
-        res = P._dd_det3(*a, *b, *c)
+        res = PE._dd_det3(*a, *b, *c)
         perm = float(sum(abs(Fraction(x)) for x in _perm_terms(a, b, c)))
         exact = fraction_det3(a, b, c)
         assert abs(Fraction(res) - exact) <= Fraction(61 * U * U) * Fraction(perm) + Fraction(
@@ -87,7 +88,7 @@ def test_expansion_stage_alone_matches_fractions() -> None:
     """perm = inf disables stage B: the sign then comes from the full expansion."""
     buf = np.empty(80)
     for a, b, c in hard_triples(1, 900):
-        got = P._expansion_det3_sign(*a, *b, *c, np.inf, buf)
+        got = PE._expansion_det3_sign(*a, *b, *c, np.inf, buf)
         assert got == sign(fraction_det3(a, b, c))
 
 
@@ -105,7 +106,7 @@ def test_out_of_range_components_go_to_integers() -> None:
     b = np.array([[2e-250, 1.0, 3.0], [1.0, 1e250, 1.0], [1.0, 2.0, 1e-300]])
     c = np.array([[3e-250, 1.0, 3.0], [1e250, 1e250, 2.0], [1.0, 1.0, 1.0]])
     out = np.empty(3, dtype=np.int8)
-    P._rows_sign_kernel(a, b, c, out)
+    PE._rows_sign_kernel(a, b, c, out)
     assert (out == 2).all()  # left to the integer stage
     got = P.exact_orient3d(a, b, c)
     assert got.tolist() == [sign(fraction_det3(*t)) for t in zip(a, b, c, strict=True)]

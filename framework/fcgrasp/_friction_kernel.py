@@ -6,15 +6,16 @@ made here (the exact oracle makes them). Cached next to this module (``cache=Tru
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from .jit import kernel
 
 HALF_PI = np.pi / 2
 _ROT_ANGLES = np.array([0.0, np.pi / 4, np.pi / 2, 3 * np.pi / 4])
 _PAIRS = np.array([[0, 1], [0, 2], [1, 0], [1, 2], [2, 0], [2, 1]], dtype=np.int64)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@kernel(nogil=True, error_model="numpy")
 def _det(x, y, z):  # pragma: no cover - compiled
     return (
         x[0] * (y[1] * z[2] - y[2] * z[1])
@@ -23,14 +24,14 @@ def _det(x, y, z):  # pragma: no cover - compiled
     )
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@kernel(nogil=True, error_model="numpy")
 def _clip(v):  # pragma: no cover - compiled
     if not np.isfinite(v):
         return HALF_PI
     return min(max(v, 0.0), HALF_PI)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@kernel(nogil=True, error_model="numpy")
 def candidates(points, normals, rot, out):  # pragma: no cover - compiled
     """points, normals (K, 3, 2); rot (4, 4, 4) rotation matrices; out (K, 24): sorted."""
     a = np.empty((3, 3))

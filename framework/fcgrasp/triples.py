@@ -13,8 +13,9 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import numba
 import numpy as np
+
+from .jit import kernel
 
 __all__ = [
     "TripleIndex",
@@ -170,7 +171,7 @@ class TripleIndex:
 _NO_BITMAP = np.zeros(0, dtype=np.uint8)
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def mark_rank(seen, bits, rank):
     """Mark rank in the uint8 bitmap seen: one byte per rank (bits == 1) or one bit (2)."""
     if bits == 1:
@@ -180,14 +181,14 @@ def mark_rank(seen, bits, rank):
         seen[q] = seen[q] | np.uint8(1 << (rank & 7))
 
 
-@numba.njit(cache=True)
+@kernel()
 def mark_ranks(seen: np.ndarray, bits: int, ranks: np.ndarray) -> None:
     """Mark every rank of ``ranks`` in ``seen`` (see :func:`mark_rank`)."""
     for t in range(ranks.shape[0]):
         mark_rank(seen, bits, ranks[t])
 
 
-@numba.njit(cache=True)
+@kernel()
 def _pair_ranks(pairs, n, first, second, seen, bits, out):
     """Ranks of {a, b, c}, c != a, b, of each pair: marked (bits 1, 2) or written to out."""
     count = 0
@@ -210,7 +211,7 @@ def _pair_ranks(pairs, n, first, second, seen, bits, out):
     return count
 
 
-@numba.njit(cache=True)
+@kernel()
 def _unrank_kernel(idx, n, f, g, out):
     """Write the triples of the increasing ranks idx to out (see TripleIndex.unrank)."""
     r = idx[0]

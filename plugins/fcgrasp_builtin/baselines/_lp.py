@@ -16,10 +16,12 @@ closure.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import sparse
-from scipy.optimize import linprog
+
+if TYPE_CHECKING:  # scipy is imported where an LP is solved, not when the plugin registers
+    from scipy import sparse
 
 # LPs per stacked solve: measured with docs/scripts/measure_testers.py batch (docs/testers.md).
 BATCH = 512
@@ -48,6 +50,8 @@ class BlockLPs:
 
 def _block_diag(a: np.ndarray) -> sparse.csr_matrix:
     """(B, r, v) dense blocks -> the (B r, B v) sparse block-diagonal matrix."""
+    from scipy import sparse
+
     b, r, v = a.shape
     rows = np.broadcast_to(np.arange(b * r).reshape(b, r, 1), a.shape)
     cols = np.broadcast_to((np.arange(b)[:, None] * v + np.arange(v)).reshape(b, 1, v), a.shape)
@@ -60,6 +64,8 @@ def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, np.ndarray]:
     c = lps.c[s]
     b, v = c.shape
     a_ub, a_eq = lps.a_ub[s], lps.a_eq[s]
+    from scipy.optimize import linprog
+
     res = linprog(
         c.ravel(),
         A_ub=_block_diag(a_ub) if a_ub.shape[1] else None,

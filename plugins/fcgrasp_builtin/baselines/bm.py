@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Fans
-from scipy.spatial import ConvexHull, QhullError
 
 from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
 
@@ -38,6 +37,8 @@ BAND = 1e-6
 def hull_margin(w: np.ndarray) -> float:
     """(6, 3) wrenches -> ``-max b / s`` over the Qhull facets ``n . x + b <= 0``: positive
     iff the origin is strictly inside every facet; NaN when Qhull cannot build a 3-D hull."""
+    from scipy.spatial import ConvexHull, QhullError  # when a test runs, not on registering
+
     try:
         hull = ConvexHull(w)
     except QhullError:

@@ -7,8 +7,8 @@ enclosures and exact orders, deciding every sign through ``fcgrasp.predicates``.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+from fcgrasp.jit import kernel
 from fcgrasp.triples import TripleIndex, mark_rank
 
 __all__ = [
@@ -18,7 +18,7 @@ __all__ = [
 ]
 
 
-@numba.njit(cache=True)
+@kernel()
 def _merge(key, tag, a0, a1, a2, tk, tt):
     """Merge the sorted ranges [a0, a1) and [a1, a2) of key (tag moves along), in place."""
     i, j, o = a0, a1, 0
@@ -42,7 +42,7 @@ def _merge(key, tag, a0, a1, a2, tk, tt):
         tag[a0 + t] = tt[t]
 
 
-@numba.njit(cache=True)
+@kernel()
 def _dominance_kernel(
     xorder, xtie, yorder, ytie, sign, anchors, m, first, second, seen, bits, start, limit, out
 ):

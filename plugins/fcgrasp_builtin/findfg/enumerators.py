@@ -19,10 +19,10 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
 from fcgrasp.closure import exact_force_closure
+from fcgrasp.jit import kernel
 from fcgrasp.options import PositiveInt
 from fcgrasp.predicates import (
     enclosure_keys,
@@ -291,7 +291,7 @@ def _tie_candidates(order, tie, batch, m, res, index) -> None:
         res.cand_ranks.append(ranks)
 
 
-@numba.njit(cache=True)
+@kernel()
 def _class_triples(order, tie, anchors, m, sidebits, cone, seen, bits, first, second):
     """The kept candidate ranks of the pairs within each class (see :func:`_tie_candidates`).
 

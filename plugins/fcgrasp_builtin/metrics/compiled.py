@@ -17,8 +17,8 @@ from __future__ import annotations
 from itertools import combinations
 from typing import Any
 
-import numba
 import numpy as np
+from fcgrasp.jit import kernel as jit_kernel
 
 __all__ = ["kernel", "l1_epsilon_triples", "l1_epsilon_subset"]
 
@@ -35,7 +35,7 @@ def kernel() -> Any:
     return l1_epsilon_triples
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+@jit_kernel(nogil=True, error_model="numpy", inline="always")
 def _gather(w, triples, start, m, cols):  # pragma: no cover - compiled
     """The six edge wrenches of grasps ``start .. start + m`` into the columns ``cols``
     (6, 3, BLOCK): slot 2 c + e, coordinate j, grasp i."""
@@ -47,7 +47,7 @@ def _gather(w, triples, start, m, cols):  # pragma: no cover - compiled
                     cols[2 * c + e, j, i] = w[k, e, j]
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+@jit_kernel(nogil=True, error_model="numpy", inline="always")
 def _triangle_value(cols, q, i):  # pragma: no cover - compiled
     """The candidate value of triangle ``q`` of the 20 for grasp ``i`` of the block: the
     larger of the two one-sided extents of the other three wrenches along the triangle's
@@ -77,7 +77,7 @@ def _triangle_value(cols, q, i):  # pragma: no cover - compiled
     return hi / np.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")  # x / 0: inf or NaN
+@jit_kernel(nogil=True, error_model="numpy")  # x / 0: inf or NaN
 def l1_epsilon_triples(w, triples, out):  # pragma: no cover - compiled
     """Blocks of :data:`BLOCK` grasps, each wrench coordinate a contiguous column of the
     block, the 20 triangles' values taken over the block's grasps in SIMD lanes."""
@@ -96,7 +96,7 @@ def l1_epsilon_triples(w, triples, out):  # pragma: no cover - compiled
     return out
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy")
+@jit_kernel(nogil=True, error_model="numpy")
 def l1_epsilon_subset(w, triples, qs, out, arg):  # pragma: no cover - compiled
     """min over the triangles ``qs`` (indices into the 20) only: per grasp, the same
     candidate values as :func:`l1_epsilon_triples`, so the result is >= its value (an

@@ -1,0 +1,107 @@
+"""Start-up: the commands that answer without computing import no heavy library, and the
+compiled kernels are loaded on first use (fcgrasp.jit): issue 22, docs/benchmarks.md."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("trimesh", "rerun", "ray", "matplotlib", "shapely", "numba", "scipy", "pyarrow")
+
+# Runs the command line in-process, then prints which heavy libraries it imported.
+PROBE = """
+import json, sys
+from fcgrasp._cli import main
+try:
+    code = main(sys.argv[1:])
+except SystemExit as exc:
+    code = exc.code
+heavy = {heavy!r}
+print("LOADED=" + json.dumps([h for h in heavy if h in sys.modules]), file=sys.stderr)
+sys.exit(code)
+"""
+
+
+def loaded_after(*argv: str) -> tuple[int, list[str], str]:
+    proc = subprocess.run(
+        [sys.executable, "-c", PROBE.format(heavy=HEAVY), *argv],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    line = [x for x in proc.stderr.splitlines() if x.startswith("LOADED=")]
+    assert line, proc.stderr
+    return proc.returncode, json.loads(line[-1][len("LOADED=") :]), proc.stdout
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ("--help",),
+        ("plugins",),
+        ("validate", "configs/default.yaml"),
+        ("validate", "configs/gallery/c.yaml"),
+        ("run", "--help"),
+    ],
+    ids=lambda a: " ".join(a),
+)
+def test_commands_that_compute_nothing_import_no_heavy_library(argv):
+    """(validate of a mesh or SVG object reads its file, with trimesh: that is its check.)"""
+    code, loaded, out = loaded_after(*argv)
+    assert code == 0
+    assert out  # the command did answer
+    assert loaded == []
+
+
+def test_import_fcgrasp_imports_no_heavy_library():
+    code = f"import sys, fcgrasp; print(' '.join(m for m in {HEAVY!r} if m in sys.modules))"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == []
+
+
+def test_a_bad_config_still_fails_in_one_line_without_heavy_imports(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("contacts: {count: -3}\n")
+    code, loaded, _ = loaded_after("validate", str(bad))
+    assert code == 2
+    assert loaded == []
+
+
+def test_a_run_does_import_numba_when_it_needs_a_kernel():
+    """The probe can see a heavy import (so the tests above can fail)."""
+    code = (
+        "import sys, numpy as np, fcgrasp\n"
+        "from fcgrasp.predicates import orient3d\n"
+        "assert 'numba' not in sys.modules\n"
+        "a = np.array([[1 + 2.0**-52, 1.0, 0.0]]); b = np.array([[1.0, 1 - 2.0**-53, 0.0]])\n"
+        "c = np.array([[0.0, 0.0, 1.0]])  # det = 2**-53 - 2**-105: past the float filter\n"
+        "print(int(orient3d(a, b, c)[0]), 'numba' in sys.modules)\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["1", "True"]
+
+
+def test_kernels_are_lazy_objects_until_called():
+    from fcgrasp import jit
+    from fcgrasp.predicates import expansion
+
+    k = expansion._rows_sign_kernel
+    assert isinstance(k, jit.Kernel)
+    assert k.name == "fcgrasp.predicates.expansion:_rows_sign_kernel"
+    a = np.array([[2.0**-60, 1.0, 0.0]])
+    b = np.array([[1.0, 2.0**-60, 0.0]])
+    c = np.array([[0.0, 0.0, 1.0]])
+    out = np.empty(1, dtype=np.int8)
+    k(a, b, c, out)
+    # det = 2**-120 - 1 < 0, decided by the compiled stage
+    assert out[0] == -1
+    assert k.dispatcher().py_func.__code__ is k.py_func.__code__
