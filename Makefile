@@ -19,8 +19,17 @@ $(STAMP): pyproject.toml tests/plugins/example_plugin/pyproject.toml $(LOCK)
 	$(BIN)/pip install -q -c $(LOCK) $(PROJECT)
 	touch $(STAMP)
 
+# the compiled kernels, compiled once as a visible step (`fcgrasp compile`, numba's cache)
+# again whenever a source file changes
+COMPILED := $(VENV)/.compiled
+SOURCES := $(wildcard framework/fcgrasp/*.py framework/fcgrasp/*/*.py plugins/fcgrasp_builtin/*.py plugins/fcgrasp_builtin/*/*.py)
+
+$(COMPILED): $(STAMP) $(SOURCES)
+	$(BIN)/fcgrasp compile
+	touch $(COMPILED)
+
 ## run the main job on the embedded default config
-run: $(STAMP)
+run: $(COMPILED)
 	$(BIN)/fcgrasp run
 
 ## lint, format check and the whole test suite

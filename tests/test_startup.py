@@ -4,6 +4,7 @@ compiled kernels are loaded on first use (fcgrasp.jit): issue 22, docs/benchmark
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -105,3 +106,32 @@ def test_kernels_are_lazy_objects_until_called():
     # det = 2**-120 - 1 < 0, decided by the compiled stage
     assert out[0] == -1
     assert k.dispatcher().py_func.__code__ is k.py_func.__code__
+
+
+COMPILE_ONE = """
+import sys, numpy as np
+from fcgrasp.triples import mark_ranks
+seen = np.zeros(16, dtype=np.uint8)
+mark_ranks(seen, 1, np.array([3, 5], dtype=np.int64))
+print(seen.nonzero()[0].tolist())
+"""
+
+
+def test_a_compile_prints_one_line_first_and_a_cache_hit_prints_nothing(tmp_path):
+    """A cold numba cache (its own folder): the first process compiles and says so on
+    stderr before it does; the next one loads the kernel and prints nothing."""
+    from fcgrasp.jit import NOTICE
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    first = subprocess.run(
+        [sys.executable, "-c", COMPILE_ONE], capture_output=True, text=True, env=env
+    )
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.split() == ["[3,", "5]"]
+    assert first.stderr.splitlines() == [NOTICE]  # stderr is no terminal: no count
+    again = subprocess.run(
+        [sys.executable, "-c", COMPILE_ONE], capture_output=True, text=True, env=env
+    )
+    assert again.returncode == 0, again.stderr
+    assert again.stdout == first.stdout
+    assert again.stderr == ""

@@ -7,7 +7,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-__all__ = ["progress", "set_quiet"]
+__all__ = ["progress", "set_quiet", "is_quiet"]
 
 _quiet = False
 
@@ -16,6 +16,11 @@ def set_quiet(quiet: bool) -> None:
     """Silence every progress bar (the CLI's ``--quiet``)."""
     global _quiet
     _quiet = bool(quiet)
+
+
+def is_quiet() -> bool:
+    """Whether ``--quiet`` was given (a compile then prints one line: fcgrasp.jit)."""
+    return _quiet
 
 
 def progress(total: int, desc: str, unit: str = "it") -> Any:
