@@ -12,6 +12,7 @@ Suites (each writes ``<suite>.md``, CSV tables and ``<suite>_machine.json`` to `
     fcgrasp bench rank      the ranking target: epsilon over 500,000 grasps
     fcgrasp bench keep      rank against closure; keep: all against keep: top up to n = 2000
     fcgrasp bench all       the five in turn
+    fcgrasp bench startup   start-up: import, --help, warm and cold runs, kernel load (not in all)
 
 Every method is looked up by registered name; a missing one is reported "not registered"
 and its column or target skipped, a missing gallery config falls back to the default
@@ -155,6 +156,13 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     k.add_argument("--ns-top", type=_ints, help=f"keep: top growth n ({shown('keep', 'ns_top')})")
     k.add_argument("--top", type=int, help=f"grasps kept by keep: top ({shown('keep', 'top')})")
     suites.add_parser("all", parents=[common], help="table, scaling, findfg, rank, keep in turn")
+    su = suites.add_parser(
+        "startup", parents=[common], help="start-up times in fresh processes (issue 22)"
+    )
+    su.add_argument(
+        "--cold-repeats", type=int, default=1, help="runs with a cold numba cache (1; slow)"
+    )
+    su.add_argument("--doc", type=Path, help="also write the table into this file's section")
 
 
 def _command(args: argparse.Namespace, suite: str) -> str:
@@ -178,7 +186,7 @@ def suite_args(args: argparse.Namespace, suite: str) -> argparse.Namespace:
     """``args`` with every parameter of ``suite`` that was not given taken from
     :data:`fcgrasp_bench.defaults.DEFAULTS` (full or ``--quick``)."""
     out = argparse.Namespace(**vars(args))
-    for name in (*DEFAULTS["common"], *DEFAULTS[suite]):
+    for name in (*DEFAULTS["common"], *DEFAULTS.get(suite, {})):
         if getattr(out, name, None) is None:
             setattr(out, name, default(suite, name, args.quick))
     return out
@@ -208,6 +216,10 @@ def _suite_runner(suite: str, a: argparse.Namespace) -> Callable[[Report, Settin
             a.plugins,
             a.dense_ns,
         )
+    if suite == "startup":
+        from .startup import run_startup
+
+        return lambda rep, st: run_startup(rep, st, a.cold_repeats, a.doc)
     if suite == "keep":
         from .keep import run_keep
 
@@ -238,7 +250,7 @@ def run_bench(args: argparse.Namespace, suites: Sequence[str] | None = None) -> 
             from .logrun import log_run
 
             gallery = {"table": a.objects[0] if suite == "table" else None, "scaling": "d"}
-            n = a.contacts if "contacts" in DEFAULTS[suite] else SEED_N
+            n = a.contacts if "contacts" in DEFAULTS.get(suite, {}) else SEED_N
             log = Path(args.log) if len(todo) == 1 else Path(args.log).with_suffix(f".{suite}.mcap")
             report.note(log_run(log, gallery.get(suite), n, a.friction))
         paths = report.write(Path(args.out))

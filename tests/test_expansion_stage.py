@@ -12,7 +12,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 from fcgrasp import predicates as P
-from fcgrasp.predicates import expansion as PE
+from fcgrasp.predicates import _expansion as PE
 
 U = 2.0**-53
 

@@ -33,6 +33,7 @@ PLUGIN_API = {
     "fcgrasp.events",
     "fcgrasp.friction",
     "fcgrasp.hookspecs",
+    "fcgrasp.jit",
     "fcgrasp.options",
     "fcgrasp.pipeline",
     "fcgrasp.plugins",

@@ -93,11 +93,11 @@ def test_a_run_does_import_numba_when_it_needs_a_kernel():
 
 def test_kernels_are_lazy_objects_until_called():
     from fcgrasp import jit
-    from fcgrasp.predicates import expansion
+    from fcgrasp.predicates import _expansion as expansion
 
     k = expansion._rows_sign_kernel
     assert isinstance(k, jit.Kernel)
-    assert k.name == "fcgrasp.predicates.expansion:_rows_sign_kernel"
+    assert k.name == "fcgrasp.predicates._expansion:_rows_sign_kernel"
     a = np.array([[2.0**-60, 1.0, 0.0]])
     b = np.array([[1.0, 2.0**-60, 0.0]])
     c = np.array([[0.0, 0.0, 1.0]])
@@ -135,3 +135,21 @@ def test_a_compile_prints_one_line_first_and_a_cache_hit_prints_nothing(tmp_path
     assert again.returncode == 0, again.stderr
     assert again.stdout == first.stdout
     assert again.stderr == ""
+
+
+def test_bench_startup_writes_its_table_between_markers(tmp_path):
+    from fcgrasp_bench.report import Report
+    from fcgrasp_bench.startup import write_doc_section
+
+    doc = tmp_path / "bench.md"
+    doc.write_text("# Benchmarks\n\nkept\n")
+    rep = Report("startup", "fcgrasp bench startup", {})
+    write_doc_section(doc, "| a |\n|---|\n| 1 |", rep)
+    first = doc.read_text()
+    assert first.startswith("# Benchmarks\n\nkept\n")
+    assert "## Start-up" in first and "| 1 |" in first
+    write_doc_section(doc, "| a |\n|---|\n| 2 |", rep)
+    again = doc.read_text()
+    assert "| 2 |" in again and "| 1 |" not in again
+    assert again.count("## Start-up") == 1 and again.startswith("# Benchmarks\n\nkept\n")
+    assert not list(tmp_path.glob("*.tmp"))

@@ -2,12 +2,12 @@
 
 Every closure decision in fcgrasp is the sign of a small determinant of float64 wrenches.
 Each predicate here evaluates in float64 first, with a proven forward error bound
-(:mod:`.orient`), and re-evaluates exactly only the entries whose float value is within
-that bound of zero (:mod:`.expansion`): in compiled code, a double-double evaluation with
+(:mod:`._orient`), and re-evaluates exactly only the entries whose float value is within
+that bound of zero (:mod:`._expansion`): in compiled code, a double-double evaluation with
 its own proven bound, then Shewchuk's exact floating-point expansions; entries whose
 components lie outside the expansions' range, [2**-200, 2**200], go to Python integers
 (each vector scaled by a power of two: positive scaling never changes a determinant's
-sign). FINDFG's key order is decided exactly in :mod:`.keys`.
+sign). FINDFG's key order is decided exactly in :mod:`._keys`.
 
 Algorithms (FINDFG, testers, ...) call these functions and never compare a float with
 zero, or two floats with each other, to make a decision themselves. The compiled kernels
@@ -16,9 +16,9 @@ are loaded on first use (:mod:`fcgrasp.jit`): importing this package imports no 
 
 from __future__ import annotations
 
-from .expansion import ORIENT3D_BOUND, to_exact_ints
-from .keys import enclosure_keys, quotient_interval, sort_by_exact_key
-from .orient import (
+from ._expansion import ORIENT3D_BOUND, to_exact_ints
+from ._keys import enclosure_keys, quotient_interval, sort_by_exact_key
+from ._orient import (
     exact_orient2d,
     exact_orient3d,
     orient2d,

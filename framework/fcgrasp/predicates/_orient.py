@@ -7,14 +7,14 @@ evaluated in that order in round-to-nearest float64 with unit roundoff ``u = 2**
 every term replaced by its absolute value). We use ``8u P`` plus an absolute ``2**-1000``
 for underflow. When every input of an entry is an integer and ``P < 2**52``, every
 intermediate value is an exact integer, so the float sign is exact and certain. The
-entries the bound leaves uncertain go to the exact stage (:mod:`fcgrasp.predicates.expansion`).
+entries the bound leaves uncertain go to the exact stage (:mod:`fcgrasp.predicates._expansion`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .expansion import (
+from ._expansion import (
     _ABS_TINY,
     _INT_EXACT,
     _ORIENT2D_BOUND,

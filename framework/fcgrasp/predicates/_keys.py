@@ -4,7 +4,7 @@ compiled exact sort by a projective key (docs/algorithm.md section 3).
 The float keys of FINDFG are quotients of determinants; :func:`quotient_interval` encloses
 each exactly, :func:`enclosure_keys` orders the enclosures by integers, and
 :func:`sort_by_exact_key` sorts the points whose order the enclosures leave open by the
-exact sign of a determinant (:mod:`fcgrasp.predicates.expansion`).
+exact sign of a determinant (:mod:`fcgrasp.predicates._expansion`).
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import kernel
-from .expansion import _ABS_TINY, _table_det_sign, _zero_minors
-from .orient import orient3d_indexed
+from ._expansion import _ABS_TINY, _table_det_sign, _zero_minors
+from ._orient import orient3d_indexed
 
 __all__ = ["quotient_interval", "enclosure_keys", "sort_by_exact_key"]
 

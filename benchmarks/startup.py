@@ -1,0 +1,165 @@
+"""``fcgrasp bench startup``: what a person meets before a run, and what each new process of
+a batch pays again (issue 22): whole commands timed in fresh processes, each the median
+of ``repeats`` runs, beside ``python -c "import numpy"`` measured in the same run.
+
+Rows: ``import numpy`` (the yardstick), ``import fcgrasp``, ``fcgrasp --help``, a warm
+``fcgrasp run`` (the default config, n = 200, kernels in numba's cache), the first run with
+a cold numba cache (its own empty ``NUMBA_CACHE_DIR``: the first run after an install
+without ``fcgrasp compile``), the per-process load cost of the kernels (the first
+closure in a new process less a warm one in the same process), and the per-object
+overhead of a batch worker (a pipeline run's wall time in a warm process less its
+stages' own time). ``--doc FILE`` writes the table into FILE's "Start-up" section.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from .harness import Settings, say
+from .report import Report, Table
+
+__all__ = ["run_startup", "write_doc_section"]
+
+# Prints the first and a warm closure's seconds, in a fresh process (kernels cached).
+_FIRST_CLOSURE = """
+import time, numpy as np, fcgrasp
+th = np.linspace(0, 2 * np.pi, 200, endpoint=False)
+pts = np.c_[np.cos(th), 0.6 * np.sin(th)]
+nrm = -np.c_[0.6 * np.cos(th), np.sin(th)]
+nrm /= np.linalg.norm(nrm, axis=1)[:, None]
+fans = fcgrasp.build_fans(pts, nrm, "1120/6351")
+t = [time.perf_counter()]
+for _ in range(3):
+    fcgrasp.enumerate_grasps(fans)
+    t.append(time.perf_counter())
+print(t[1] - t[0], min(t[2] - t[1], t[3] - t[2]))
+"""
+
+# Prints a pipeline run's wall time and its stages' own time, in a warm process.
+_PER_OBJECT = """
+import time, fcgrasp
+cfg = fcgrasp.load_config(None)
+fcgrasp.run_pipeline(cfg, out={out!r}, force=True)
+rows = []
+for _ in range({repeats}):
+    t0 = time.perf_counter()
+    r = fcgrasp.run_pipeline(cfg, out={out!r}, force=True)
+    rows.append((time.perf_counter() - t0, sum(r.timings.values())))
+rows.sort()
+wall, own = rows[len(rows) // 2]
+print(wall, own)
+"""
+
+
+def _wall(cmd: list[str], env: dict[str, str] | None = None) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    return time.perf_counter() - t0
+
+
+def _median_wall(cmd: list[str], repeats: int, env: dict[str, str] | None = None) -> float:
+    _wall(cmd, env)  # warm-up: the page cache, numba's cache
+    return statistics.median(_wall(cmd, env) for _ in range(repeats))
+
+
+def _fcgrasp() -> list[str]:
+    return [sys.executable, "-m", "fcgrasp"]
+
+
+def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) -> None:
+    """Measure the start-up table (module doc) into ``rep``; ``doc``: also write it there."""
+    import os
+
+    py = sys.executable
+    n = max(st.repeats, 5) if not st.quick else st.repeats
+    rows: list[tuple[str, float, str]] = []
+    say(f"startup: import numpy, {n} runs")
+    numpy_s = _median_wall([py, "-c", "import numpy"], n)
+    rows.append(('`python -c "import numpy"`', numpy_s, "the yardstick"))
+    say("startup: import fcgrasp")
+    rows.append(("`import fcgrasp`", _median_wall([py, "-c", "import fcgrasp"], n), ""))
+    say("startup: fcgrasp --help")
+    rows.append(("`fcgrasp --help`", _median_wall([*_fcgrasp(), "--help"], n), ""))
+    with tempfile.TemporaryDirectory(prefix="fcgrasp-bench-startup-") as tmp:
+        out = str(Path(tmp) / "run.mcap")
+        run = [*_fcgrasp(), "run", "--quiet", "--force", "--out", out]
+        say("startup: warm fcgrasp run")
+        rows.append(("warm `fcgrasp run` (default config, n = 200)", _median_wall(run, n), ""))
+        say(f"startup: first fcgrasp run with a cold numba cache, {cold_repeats} runs")
+        cold = []
+        for i in range(cold_repeats):
+            env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / f"numba-{i}"))
+            cold.append(_wall(run, env))
+        rows.append(
+            (
+                "first `fcgrasp run` with a cold numba cache (compiles)",
+                statistics.median(cold),
+                f"median of {cold_repeats}",
+            )
+        )
+        say("startup: first closure per process")
+        first, warm = [], []
+        for _ in range(n):
+            res = subprocess.run([py, "-c", _FIRST_CLOSURE], check=True, capture_output=True)
+            a, b = (float(x) for x in res.stdout.split())
+            first.append(a)
+            warm.append(b)
+        load = statistics.median(f - w for f, w in zip(first, warm, strict=True))
+        rows.append(
+            (
+                "kernel load in a new process (first closure less a warm one)",
+                load,
+                f"warm closure {statistics.median(warm) * 1e3:.0f} ms",
+            )
+        )
+        say("startup: per-object overhead in a warm process")
+        res = subprocess.run(
+            [py, "-c", _PER_OBJECT.format(out=out, repeats=n)], check=True, capture_output=True
+        )
+        wall, own = (float(x) for x in res.stdout.split())
+        rows.append(
+            (
+                "per-object overhead of a warm worker (run wall less its stages)",
+                wall - own,
+                f"run {wall * 1e3:.0f} ms, stages {own * 1e3:.0f} ms",
+            )
+        )
+    table = Table(
+        "startup",
+        f"Start-up (medians of {n} fresh processes unless noted)",
+        ["what", "time", "x import numpy", "note"],
+    )
+    for what, sec, note in rows:
+        table.rows.append([what, f"{sec * 1e3:.0f} ms", f"{sec / numpy_s:.1f}x", note])
+        table.records.append({"what": what, "seconds": sec, "x_numpy": sec / numpy_s})
+    rep.add(table)
+    if doc is not None:
+        write_doc_section(doc, table.markdown(), rep)
+
+
+_BEGIN = "<!-- bench startup: begin -->"
+_END = "<!-- bench startup: end -->"
+
+
+def write_doc_section(doc: Path, table_md: str, rep: Report) -> None:
+    """Replace the text between the start-up markers of ``doc`` by the table (the markers
+    are added at the end of the file the first time); written through a temp file."""
+    text = doc.read_text()
+    block = f"{_BEGIN}\n`{rep.command}`\n\n{table_md}\n{_END}"
+    if _BEGIN in text and _END in text:
+        head, rest = text.split(_BEGIN, 1)
+        text = head + block + rest.split(_END, 1)[1]
+    else:
+        text = text.rstrip("\n") + "\n\n## Start-up (`fcgrasp bench startup`)\n\n" + block + "\n"
+    tmp = doc.with_name(doc.name + ".tmp")
+    try:
+        tmp.write_text(text)
+        tmp.replace(doc)
+    finally:
+        tmp.unlink(missing_ok=True)
+    say(f"startup: wrote the table into {doc}")
