@@ -145,6 +145,33 @@ def test_summary_columns_types_and_plot(local_run):
     assert {r["log"] for r in oks} <= {str(p) for p in logs}  # one MCAP per object
 
 
+@pytest.mark.parametrize("ks", [[0, 1, 1, 2, 4, 4, 7], [3, 1_215_047, 167_802, 40_000, 9]])
+def test_summary_plot_has_integer_axes_and_labels_that_fit(ks):
+    from fcgrasp.batch._plot import integer_bins, summary_figure
+
+    rows = [{"status": "ok", "K": k, "best_score": 0.01 * i} for i, k in enumerate(ks)]
+    rows.append({"status": "failed", "K": None, "best_score": None})
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = summary_figure(rows)
+    canvas = FigureCanvasAgg(fig)  # what savefig draws with
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    ax_k, ax_s = fig.axes
+    for ax in (ax_k, ax_s):  # counts of objects: integer ticks
+        assert all(float(t).is_integer() for t in ax.get_yticks())
+    assert all(float(t).is_integer() for t in ax_k.get_xticks())
+    assert all(float(e).is_integer() or float(e + 0.5).is_integer() for e in integer_bins(ks))
+    fig_box = fig.bbox
+    for ax in (ax_k, ax_s):
+        lo, hi = sorted(ax.get_xlim())
+        ticks = [t for t in ax.xaxis.get_major_ticks() if lo <= t.get_loc() <= hi]
+        boxes = [t.label1.get_window_extent(renderer) for t in ticks if t.label1.get_text()]
+        assert all(a.x1 <= b.x0 for a, b in zip(boxes, boxes[1:], strict=False))  # no overlap
+        for box in boxes + [ax.xaxis.label.get_window_extent(renderer)]:
+            assert fig_box.x0 <= box.x0 and box.x1 <= fig_box.x1 and box.y0 >= fig_box.y0
+
+
 def test_resume_skips_ok_rows_and_force_reruns(dataset, local_run, tmp_path):
     rows1, rows, r2 = local_run["rows1"], local_run["rows"], local_run["all"]
     assert r2.skipped == 8 and r2.ran == len(rows) - 8

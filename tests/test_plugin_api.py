@@ -35,6 +35,7 @@ PLUGIN_API = {
     "fcgrasp.hookspecs",
     "fcgrasp.options",
     "fcgrasp.pipeline",
+    "fcgrasp.plot",
     "fcgrasp.plugins",
     "fcgrasp.polygon",
     "fcgrasp.predicates",

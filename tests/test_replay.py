@@ -14,6 +14,8 @@ import pytest
 from fcgrasp import rank_grasps
 from fcgrasp._cli import main
 from fcgrasp._replay import hull_triangles
+from fcgrasp._replay.object_view import LABEL_GAP, grasp_labels
+from fcgrasp._replay.wrench_view import inner_radius
 from fcgrasp.pipeline import STAGES
 from rerun.chunk import RrdReader
 
@@ -65,10 +67,9 @@ def test_replay_saves_verified_rrd_with_expected_entities(logged, tmp_path, caps
     assert len(t["/object/all/normals"]["Arrows2D:vectors"][0]) == n
     assert len(t["/object/all/cones"]["LineStrips2D:strips"][0]) == n
     assert len(t["/object/outline"]["LineStrips2D:strips"][0]) == len(result.contacts.outline)
-    assert len(t["/wrench_space/fans"]["Mesh3D:triangle_indices"][0]) == n
-    assert len(t["/wrench_space/fan_edges"]["LineStrips3D:strips"][0]) == n
-    # the rank timeline: one selected grasp per rank, best first
-    assert t["/object/grasp/triangle"]["rank"] == list(range(k))
+    assert not [e for e in t if e.startswith("/wrench_space/all")]  # fans only on request
+    # the rank timeline: one selected grasp per rank, best first, from rank 1
+    assert t["/object/grasp/triangle"]["rank"] == list(range(1, k + 1))
     assert [len(v) for v in t["/wrench_space/grasp/wrenches"]["Arrows3D:vectors"]] == [6] * k
     hulls = t["/wrench_space/grasp/hull"]
     assert len(hulls["rank"]) == k and all(len(v) == 6 for v in hulls["Mesh3D:vertex_positions"])
@@ -80,8 +81,25 @@ def test_replay_saves_verified_rrd_with_expected_entities(logged, tmp_path, caps
     assert np.array_equal(scores, np.sort(g.scores)[::-1][:k])
     (hist,) = t["/plots/score_histogram"]["BarChart:values"][0]  # a tensor
     assert sum(hist["buffer"]) == len(g)
-    bars = t["/plots/stage_timings"]["Boxes2D:labels"][0]
-    assert [b.split(":")[0] for b in bars] == list(STAGES)  # labelled by stage name
+    # one bar per stage, at its position in run order, of its time in ms
+    for x, stage in enumerate(STAGES):
+        (bar,) = t[f"/plots/stage_timings/{stage}"]["BarChart:values"][0]
+        assert bar["buffer"] == [pytest.approx(result.timings[stage] * 1e3)]
+        assert t[f"/plots/stage_timings/{stage}"]["BarChart:abscissa"][0][0]["buffer"] == [x]
+    # the wrench space: the epsilon ball's radius is the score, and it touches the hull
+    balls = t["/wrench_space/grasp/epsilon"]
+    radii = np.array([b[0][0] for b in balls["Ellipsoids3D:half_sizes"]])
+    assert balls["rank"] == list(range(1, k + 1))
+    assert np.allclose(radii, np.sort(g.scores)[::-1][:k], rtol=1e-6)
+    six = np.array(hulls["Mesh3D:vertex_positions"], dtype=np.float64)
+    faces = np.concatenate([np.array(f) for f in hulls["Mesh3D:triangle_indices"]])
+    counts = np.array([len(f) for f in hulls["Mesh3D:triangle_indices"]])
+    assert np.allclose(inner_radius(six, faces, counts), radii, rtol=1e-5)
+    edges = t["/wrench_space/grasp/hull_edges"]["LineStrips3D:strips"]
+    assert all(
+        len(e) == 3 * len(f) // 2
+        for e, f in zip(edges, hulls["Mesh3D:triangle_indices"], strict=True)
+    )
     summary = t["/summary"]["TextDocument:text"][0][0]
     assert f"K = {len(g)}" in summary
     # the selected grasp's robustness: its margin in the summary, its regions on the outline
@@ -91,19 +109,26 @@ def test_replay_saves_verified_rrd_with_expected_entities(logged, tmp_path, caps
     icr = rank_grasps(result.fans, g, "icr").scores[g.triples.tolist().index(best.tolist())]
     assert f"independent contact regions: {int(icr)} contact steps" in summary
     regions = t["/object/grasp/regions"]
-    assert regions["rank"] == list(range(k)) and len(regions["LineStrips2D:strips"][0]) == 3
+    assert regions["rank"] == list(range(1, k + 1)) and len(regions["LineStrips2D:strips"][0]) == 3
     assert [len(s) for s in regions["LineStrips2D:strips"][0]] == [2 * int(icr) + 1] * 3
     doc = (Path(__file__).parents[1] / "docs" / "replay.md").read_text()
     for entity in t:
+        if entity.startswith("/plots/stage_timings/"):
+            entity = "/plots/stage_timings/<stage>"  # one entity per stage
         if not entity.startswith("/__"):
             assert f"`{entity}`" in doc, f"{entity} is not documented in docs/replay.md"
 
 
-def test_replay_all_ranked_and_no_overwrite(small_logged, tmp_path, capsys) -> None:
+def test_replay_all_ranked_all_fans_and_no_overwrite(small_logged, tmp_path, capsys) -> None:
     log, result = small_logged
     rrd = tmp_path / "all.rrd"
-    assert main(["replay", str(log), "--save", str(rrd), "--ranked", "0"]) == 0
-    assert len(read_rrd(rrd)["/object/grasp/triangle"]["rank"]) == len(result.grasps)
+    assert main(["replay", str(log), "--save", str(rrd), "--ranked", "0", "--all-fans"]) == 0
+    verify(rrd)
+    t = read_rrd(rrd)
+    n = len(result.contacts)
+    assert len(t["/object/grasp/triangle"]["rank"]) == len(result.grasps)
+    assert len(t["/wrench_space/all/fans"]["Mesh3D:triangle_indices"][0]) == n
+    assert len(t["/wrench_space/all/fan_edges"]["LineStrips3D:strips"][0]) == n
     before = rrd.read_bytes()
     assert main(["replay", str(log), "--save", str(rrd)]) == 2
     assert "exists" in capsys.readouterr().err and rrd.read_bytes() == before
@@ -120,7 +145,7 @@ def test_replay_of_failed_run_shows_what_was_logged(tmp_path, monkeypatch) -> No
     verify(rrd)
     t = read_rrd(rrd)
     assert len(t["/object/contacts"]["Points2D:positions"][0]) == 12
-    assert "/wrench_space/fans" not in t and "/object/grasp/triangle" not in t
+    assert "/wrench_space/axes" not in t and "/object/grasp/triangle" not in t
     assert "failed at stage fans" in t["/summary"]["TextDocument:text"][0][0]
 
 
@@ -202,24 +227,13 @@ def test_replay_spawn_without_display_is_one_line(small_logged) -> None:
     assert "--save" in lines[0]
 
 
-def test_rerun_builtin_mcap_importer_shows_only_generic_channels(small_logged, tmp_path) -> None:
-    """What `rerun run.mcap` shows (docs/replay.md): the viewer's own MCAP importer, which
-    fcgrasp cannot extend, gives each channel as generic data and none of replay's views."""
-    log, _ = small_logged
-    rrd = tmp_path / "builtin.rrd"
-    done = subprocess.run(
-        [str(RERUN), "mcap", "convert", str(log), "-o", str(rrd)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr
-    t: dict[str, set[str]] = defaultdict(set)  # entity -> column names
-    for chunk in RrdReader(rrd).stream():
-        t[chunk.entity_path] |= set(chunk.to_record_batch().schema.names)
-    ours = {e for e in t if not e.startswith("/__")}
-    topics = {"outline", "contacts", "fans", "pairs", "grasps", "scores", "top", "run"}
-    assert {f"/fcgrasp/{x}" for x in topics} <= ours
-    assert all(e.startswith("/fcgrasp/") for e in ours), ours
-    assert any(c.startswith("fcgrasp.Outline") for c in t["/fcgrasp/outline"])
-    assert not any(c.startswith(("LineStrips2D", "Points2D")) for e in ours for c in t[e])
+def test_grasp_labels_never_collide() -> None:
+    pts = np.array([[0.0, 0.0], [0.01, 0.0], [1.0, 0.0]])
+    labels = grasp_labels(pts, np.array([101, 102, 150]), gap=0.05)
+    assert [text for _, text in labels] == ["101, 102", "150"]
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        p = rng.uniform(size=(3, 2))
+        placed = [q for q, _ in grasp_labels(p, np.arange(3), LABEL_GAP)]
+        gaps = [np.hypot(*(a - b)) for i, a in enumerate(placed) for b in placed[i + 1 :]]
+        assert all(d >= LABEL_GAP for d in gaps)

@@ -98,8 +98,25 @@ def test_a_format_1_log_is_refused_in_one_line(tmp_path, monkeypatch) -> None:
     msg = str(e.value)
     assert msg == (
         f"{tmp_path / 'old.mcap'}: log format version 1 is older than this fcgrasp reads "
-        "(2); run the config again with this fcgrasp"
+        "(2 to 3); run the config again with this fcgrasp"
     )
+
+
+def test_a_newer_format_is_refused_and_format_2_is_read(tmp_path, monkeypatch) -> None:
+    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 4)
+    w = RunLogWriter(tmp_path / "new.mcap")
+    w.log_run_info({}, "new")
+    w.finish()
+    monkeypatch.undo()
+    with pytest.raises(fcgrasp.InputError, match="version 4 is newer than this fcgrasp reads"):
+        read_run_log(tmp_path / "new.mcap")
+    # a log written by fcgrasp before the /foxglove/* channels (format 2), kept in tests/data
+    old = read_run(Path(__file__).parent / "data" / "runlog-format2.mcap")
+    assert old.config["name"] == "format2" and len(old.contacts) == 12
+    assert len(old.grasps) > 0 and len(old.grasps.scores) == len(old.grasps)
+    again = fcgrasp.run_pipeline(old.config)  # the same run today: the same record
+    assert same_array(again.grasps.triples, old.grasps.triples)
+    assert same_array(again.grasps.scores, old.grasps.scores)
 
 
 def test_existing_log_is_not_overwritten_without_force(tmp_path: Path) -> None:
@@ -201,6 +218,8 @@ def test_generic_mcap_reader_decodes_every_channel_from_embedded_schemas(tmp_pat
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         assert reader.get_header().profile == "fcgrasp"
         for schema, channel, message in reader.iter_messages():
+            if channel.topic.startswith("/foxglove/"):  # tests/test_foxglove_channels.py
+                continue
             assert channel.topic in runlog.TOPICS
             enc, name = runlog.TOPICS[channel.topic]
             assert channel.message_encoding == enc and schema.name == name
@@ -226,7 +245,19 @@ def raw_array_bytes(result: fcgrasp.RunResult) -> int:
 def test_default_run_file_within_twice_raw_array_size(tmp_path: Path) -> None:
     out = tmp_path / "default.mcap"
     result = fcgrasp.run_pipeline(out=str(out))
-    assert out.stat().st_size <= 2 * raw_array_bytes(result)
+    size = out.stat().st_size
+    assert size <= 2 * raw_array_bytes(result)
+    # the /foxglove/* channels (their messages and schema records, uncompressed) cost at
+    # most 10 % of the default run's log
+    foxglove = 0
+    with open(out, "rb") as f:
+        for _schema, channel, message in make_reader(f).iter_messages():
+            if channel.topic.startswith("/foxglove/"):
+                foxglove += len(message.data)
+        f.seek(0)
+        summary = make_reader(f).get_summary()
+    foxglove += sum(len(s.data) for s in summary.schemas.values() if s.name.startswith("foxglove."))
+    assert 0 < foxglove <= 0.10 * size, (foxglove, size)
 
 
 def test_cli_run_logs_by_default_and_respects_force(tmp_path, monkeypatch, capsys) -> None:
@@ -259,3 +290,7 @@ def test_log_format_doc_names_every_channel_schema_and_field() -> None:
             assert f" {name} = {number};" in doc, (message, name)
     for schema in runlog._JSON_SCHEMAS:
         assert f'"{schema}"' in doc
+    from fcgrasp._runlog.foxglove import FOXGLOVE_TOPICS
+
+    for topic, cls in FOXGLOVE_TOPICS.items():
+        assert f"| `{topic}` | `{cls.DESCRIPTOR.full_name}` |" in doc

@@ -12,6 +12,7 @@ Public API (stable)::
     same = fcgrasp.read_run("run.mcap")                  # the logged run, as a RunResult
     log = fcgrasp.read_run_log("failed.mcap")            # any log, finished or not
     fcgrasp.replay("run.mcap", save="run.rrd")           # the run in rerun (docs/replay.md)
+    fcgrasp.plot_run(result, "run.png")                  # a picture, matplotlib (or a RunLog)
     batch = fcgrasp.run_batch("cfg.yaml", ["meshes/*.stl"], "out")  # docs/batch.md
 
 Plugins import these names and the modules docs/plugins.md lists (the plugin API, checked
@@ -41,6 +42,7 @@ from .errors import (
 from .friction import critical_friction
 from .hookspecs import hookimpl
 from .pipeline import Run, run_pipeline
+from .plot import plot_run
 from .shape import Shape
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
@@ -65,6 +67,7 @@ __all__ = [
     "read_run_log",
     "RunLog",
     "replay",
+    "plot_run",
     "Commands",
     "load_config",
     "hookimpl",

@@ -23,6 +23,7 @@ from ._startup import restore_interrupt
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
 from .pipeline import build_shape, check_config, run_pipeline
+from .plot import check_plot_target, plot_run
 from .plugins import (
     REGISTRIES,
     distribution_of,
@@ -154,8 +155,12 @@ def _run(args: argparse.Namespace) -> int:
     except FcgraspError as exc:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
+    if args.plot:
+        check_plot_target(args.plot, args.force)
     result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
     print(summary(result))
+    if args.plot:
+        print(f"plot: {plot_run(result, args.plot)}")
     for line in result.failures:  # an observer failed after the result existed
         where = f"log {result.log_path}: status finished, the failure recorded"
         _error(f"{line} ({where if result.log_path else 'no log'})")
@@ -174,6 +179,7 @@ def _replay(args: argparse.Namespace) -> int:
         serve_web=args.serve_web,
         ranked=ranked,
         force=args.force,
+        all_fans=args.all_fans,
     )
     what = ", ".join(f"{k} {v}" for k, v in counts.items())
     print(f"replayed {args.log}" + (f" into {args.save}" if args.save else "") + f": {what}")
@@ -245,6 +251,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="overwrite an existing log file; run even if the memory estimate exceeds memory",
     )
     r.add_argument("--quiet", action="store_true", help="no progress display")
+    r.add_argument(
+        "--plot",
+        metavar="PICTURE",
+        help="also draw the object, contacts and top grasps to PICTURE (.png, .svg or .pdf)",
+    )
     rp = sub.add_parser("replay", help="replay a run log (MCAP) in the rerun viewer")
     rp.add_argument("log", help="run log written by `fcgrasp run` (.mcap)")
     mode = rp.add_mutually_exclusive_group(required=True)
@@ -255,6 +266,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--ranked", type=int, default=100, help="grasps on the rank timeline (0: all; default 100)"
     )
     rp.add_argument("--force", action="store_true", help="overwrite an existing --save file")
+    rp.add_argument(
+        "--all-fans",
+        action="store_true",
+        help="also draw every contact's fan in the wrench space (default: the selected grasp's)",
+    )
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
     v.add_argument(

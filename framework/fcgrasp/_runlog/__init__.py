@@ -18,6 +18,7 @@ from .schema import (
     FORMAT_VERSION,
     PB,
     PROFILE,
+    READABLE_VERSIONS,
     TOPICS,
     jsonable,
 )
@@ -29,6 +30,7 @@ __all__ = [
     "PROFILE",
     "TOPICS",
     "PB",
+    "READABLE_VERSIONS",
     "RunLog",
     "RunLogWriter",
     "check_log_target",

@@ -15,7 +15,7 @@ from mcap.reader import make_reader
 
 from ..errors import InputError
 from ..types import Contacts, Fans, Friction, Grasps, RunResult
-from .schema import FORMAT, FORMAT_VERSION, PB, PROFILE, TOPICS
+from .schema import FORMAT, PB, PROFILE, READABLE_VERSIONS, TOPICS
 
 __all__ = ["RunLog", "read_run_log", "read_run"]
 
@@ -166,11 +166,12 @@ def read_run_log(path: str | Path) -> RunLog:
             if value.get("format") != FORMAT:
                 raise InputError(f"{path}: /fcgrasp/run is not an {FORMAT!r} record")
             version = int(value.get("format_version", 0))
-            if version != FORMAT_VERSION:
-                when = "newer" if version > FORMAT_VERSION else "older"
+            if version not in READABLE_VERSIONS:
+                low, high = READABLE_VERSIONS[0], READABLE_VERSIONS[-1]
+                when = "newer" if version > high else "older"
                 raise InputError(
                     f"{path}: log format version {version} is {when} than this fcgrasp reads "
-                    f"({FORMAT_VERSION}); run the config again with this fcgrasp"
+                    f"({low} to {high}); run the config again with this fcgrasp"
                 )
             info = value
         elif topic == "/fcgrasp/outline":

@@ -20,6 +20,7 @@ from ..options import config_json_schema
 __all__ = [
     "FORMAT",
     "FORMAT_VERSION",
+    "READABLE_VERSIONS",
     "PROFILE",
     "TOPICS",
     "PB",
@@ -29,7 +30,9 @@ __all__ = [
 ]
 
 FORMAT = "fcgrasp-run"
-FORMAT_VERSION = 2  # 2: grasps logged once (no revisions), rank logs scores only
+# 2: grasps logged once (no revisions), rank logs scores only; 3: the /foxglove/* channels
+FORMAT_VERSION = 3
+READABLE_VERSIONS = (2, 3)  # the fcgrasp channels of 2 and 3 are the same
 PROFILE = "fcgrasp"  # the MCAP header profile of a run log
 
 # ---------------------------------------------------------------------------- protobuf schemas

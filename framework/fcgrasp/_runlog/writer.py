@@ -15,6 +15,7 @@ import time
 from collections.abc import Iterable, Iterator, Mapping
 from importlib import metadata
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -22,7 +23,9 @@ from mcap.writer import CompressionType, Writer
 
 from .._atomic import discard, publish, temp_beside
 from ..errors import FcgraspError
+from ..plot import picture_of, render_png
 from ..types import Contacts, Fans, Grasps
+from . import foxglove as fg
 from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
 
 __all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
@@ -82,6 +85,22 @@ def check_log_target(path: str | Path, force: bool = False, probe: bool = False)
             ) from None
 
 
+def _render_picture(writer: RunLogWriter, rows: np.ndarray) -> bytes:
+    """The PNG of ``/foxglove/picture``: :func:`fcgrasp.plot.render_png` of what was logged."""
+    g = writer._grasps
+    if g is not None and writer._scores is not None and len(writer._scores) == len(g):
+        g = g.replace(scores=writer._scores)
+    run = SimpleNamespace(
+        contacts=writer._contacts,
+        fans=writer._fans,
+        grasps=g,
+        outline=writer._outline,
+        top=rows,
+        config=writer._config,
+    )
+    return render_png(picture_of(run))
+
+
 class RunLogWriter:
     """Writes one run log. Use the ``log_*`` methods in run order, then :meth:`finish`
     (renames the temporary file onto ``path``) or :meth:`abort` (removes it)."""
@@ -105,9 +124,27 @@ class RunLogWriter:
         self._stage_index = 0
         self._last_stage: str | None = None
         self._timings: dict[str, float] = {}
+        # what the Foxglove channels draw at the end (references, not copies)
+        self._contacts: Contacts | None = None
+        self._grasps: Grasps | None = None
+        self._scores: np.ndarray | None = None
+        self._outline: list[np.ndarray] | None = None
+        self._top: np.ndarray | None = None
+        self._fans: Fans | None = None
+        self._config: Mapping[str, Any] = {}
 
     # -- low level
     def _channel(self, topic: str) -> int:
+        if topic not in self._channels and topic in fg.FOXGLOVE_TOPICS:
+            cls = fg.FOXGLOVE_TOPICS[topic]
+            name = cls.DESCRIPTOR.full_name
+            if name not in self._schemas:
+                self._schemas[name] = self._mcap.register_schema(
+                    name, "protobuf", fg.schema_data(cls)
+                )
+            self._channels[topic] = self._mcap.register_channel(
+                topic, "protobuf", self._schemas[name]
+            )
         if topic not in self._channels:
             encoding, schema = TOPICS[topic]
             if schema not in self._schemas:
@@ -123,15 +160,21 @@ class RunLogWriter:
         return self._channels[topic]
 
     def _write(self, topic: str, message: Any) -> None:
-        if TOPICS[topic][0] == "json":
+        if topic in TOPICS and TOPICS[topic][0] == "json":
             data = json.dumps(jsonable(message), separators=(",", ":")).encode()
         else:
             data = message.SerializeToString()
         self._time = max(self._time + 1, time.time_ns())  # strictly increasing log times
         self._mcap.add_message(self._channel(topic), self._time, data, self._time)
 
+    def _show(self, topic: str, build: Any, *args: Any) -> None:
+        """A Foxglove channel's message ``build(*args, ns)``, stamped with its log time."""
+        ns = max(self._time + 1, time.time_ns())
+        self._write(topic, build(*args, ns))
+
     # -- records
     def log_run_info(self, config: Mapping[str, Any], name: str) -> None:
+        self._config = {**config, "name": name}
         self._write(
             "/fcgrasp/run",
             {
@@ -146,12 +189,16 @@ class RunLogWriter:
 
     def log_message(self, level: str, message: str) -> None:
         self._write("/fcgrasp/log", {"level": str(level), "message": str(message)})
+        self._show("/foxglove/log", fg.log_record, level, message)
 
     def log_outline(self, loops: Iterable[np.ndarray] | None) -> None:
         loops = None if loops is None else list(loops)
         msg = PB["Outline"](present=loops is not None)
         msg.loops.extend(_polyline(lp) for lp in loops or ())
         self._write("/fcgrasp/outline", msg)
+        if loops:
+            self._outline = loops
+            self._show("/foxglove/scene", fg.outline_scene, loops)
 
     def log_contacts(self, c: Contacts) -> None:
         msg = PB["Contacts"](
@@ -167,6 +214,12 @@ class RunLogWriter:
             msg.order.extend(c.order.tolist())
         msg.outline.extend(_polyline(lp) for lp in c.outline or ())
         self._write("/fcgrasp/contacts", msg)
+        self._contacts = c
+        if self._outline is None and c.outline:
+            self._outline = list(c.outline)
+            self._show("/foxglove/scene", fg.outline_scene, self._outline)
+        self._show("/foxglove/contacts", fg.contacts_cloud, c)
+        self._show("/foxglove/normals", fg.normal_poses, c)
 
     def log_fans(self, f: Fans) -> None:
         fr = f.friction
@@ -182,9 +235,14 @@ class RunLogWriter:
             if fr.ratio is not None:
                 msg.friction_ratio = f"{fr.ratio.numerator}/{fr.ratio.denominator}"
         self._write("/fcgrasp/fans", msg)
+        self._fans = f
+        c = f.contacts if f.contacts is not None else self._contacts
+        if c is not None and len(c) == len(f):
+            self._show("/foxglove/scene", fg.cones_scene, c, f)
 
     def log_grasps(self, g: Grasps) -> None:
         """Triples and pairs, chunked (the closure stage's grasps, logged once)."""
+        self._grasps = g
         total = len(g)
         for s, e in _chunks(total):
             msg = PB["GraspChunk"](
@@ -206,6 +264,7 @@ class RunLogWriter:
             self._write("/fcgrasp/pairs", msg)
 
     def log_scores(self, scores: np.ndarray | None) -> None:
+        self._scores = scores
         total = 0 if scores is None else len(scores)
         for s, e in _chunks(total):
             msg = PB["ScoreChunk"](present=scores is not None, start=s, total=total)
@@ -214,7 +273,28 @@ class RunLogWriter:
             self._write("/fcgrasp/scores", msg)
 
     def log_top(self, rows: np.ndarray) -> None:
-        self._write("/fcgrasp/top", PB["Top"](rows=np.asarray(rows, dtype=np.int64).tolist()))
+        self._top = np.asarray(rows, dtype=np.int64)
+        self._write("/fcgrasp/top", PB["Top"](rows=self._top.tolist()))
+
+    def _show_result(self, line: str) -> None:
+        """The Foxglove channels that close a run: the top grasps' scene, the picture of the
+        run and the status line. A picture that cannot be rendered is said on
+        ``/foxglove/log``; it never costs the run its log."""
+        c, g = self._contacts, self._grasps
+        rows = self._top if self._top is not None else np.zeros(0, np.int64)
+        if c is not None and g is not None and len(rows) and g.n in (None, len(c)):
+            t = g.triples[rows[: fg.SCENE_GRASPS]]
+            s = None if self._scores is None else self._scores[rows[: fg.SCENE_GRASPS]]
+            self._show("/foxglove/scene", fg.grasps_scene, c, t, s)
+        if c is not None:
+            try:
+                png = _render_picture(self, rows)
+            except Exception as exc:  # display only: the exact record is complete
+                self._show("/foxglove/log", fg.log_record, "warning", f"no picture: {exc!r}")
+            else:
+                self._show("/foxglove/picture", fg.picture, png)
+        level = "info" if line.startswith("run finished") else "error"
+        self._show("/foxglove/log", fg.log_record, level, line)
 
     def log_stage(self, stage: str, result: Any, seconds: float) -> None:
         """The stage's record (time, summary, stats) and its data on the bulk channels."""
@@ -267,6 +347,8 @@ class RunLogWriter:
             record["failed_stage"] = stage
         if failures:
             record["plugin_failures"] = list(failures)
+        line = f"run {status}" + (f" at stage {stage}" if stage and status != "finished" else "")
+        self._show_result(line + (f": {record['error']}" if error is not None else ""))
         self._write("/fcgrasp/status", record)
         self._mcap.finish()
         self._file.flush()

@@ -1,4 +1,9 @@
-"""``DIR/summary.png``: the data set's distributions of K and of the best score."""
+"""``DIR/summary.png``: the data set's distributions of K and of the best score.
+
+Counts are integers, so both count axes have integer ticks, and K (an integer) is binned on
+integer edges with integer ticks; tick labels use thousands separators and at most six
+ticks per axis, so they fit under each other at any K.
+"""
 
 from __future__ import annotations
 
@@ -7,36 +12,57 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .._atomic import replacing
 
-__all__ = ["plot_summary"]
+__all__ = ["plot_summary", "summary_figure", "integer_bins"]
+
+
+def integer_bins(values: list[int], most: int = 30) -> np.ndarray:
+    """Histogram edges for integer ``values``: one bin per integer when the range is at most
+    ``most`` wide, else at most ``most`` bins whose edges are integers (half-integers for
+    one bin per integer, so each bar is centred on its value)."""
+    lo, hi = int(min(values)), int(max(values))
+    if hi - lo + 1 <= most:
+        return np.arange(lo, hi + 2) - 0.5
+    return np.unique(np.round(np.linspace(lo, hi + 1, most + 1)))
 
 
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
     """Histograms of K and best score over the ok rows, written (atomically) to ``path``."""
-    import matplotlib
+    fig = summary_figure(rows)
+    out = Path(path)
+    with replacing(out) as tmp:
+        fig.savefig(tmp, dpi=100, format="png")
+    return out
 
-    matplotlib.use("Agg")  # files only; never a window
-    import matplotlib.pyplot as plt
+
+def summary_figure(rows: Iterable[Mapping[str, Any]]) -> Any:
+    """The matplotlib Figure of :func:`plot_summary` (10 x 4 inches)."""
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
 
     rows = list(rows)
     ok = [r for r in rows if r["status"] == "ok"]
-    ks = [r["K"] for r in ok]
+    ks = [int(r["K"]) for r in ok]
     best = [r["best_score"] for r in ok if r["best_score"] is not None]
     failed = len(rows) - len(ok)
-    fig, (ax_k, ax_s) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig = Figure(figsize=(10, 4), layout="constrained")  # no pyplot: no window, no state
+    ax_k, ax_s = fig.subplots(1, 2)
+    thousands = FuncFormatter(lambda v, _: f"{v:,.0f}")
     for ax, values, label in ((ax_k, ks, "K (force-closure grasps)"), (ax_s, best, "best score")):
         if values:
-            ax.hist(values, bins=min(30, max(5, len(values) // 4)), color="tab:blue")
+            bins = integer_bins(ks) if ax is ax_k else min(30, max(5, len(values) // 4))
+            ax.hist(values, bins=bins, color="tab:blue", edgecolor="white", linewidth=0.5)
         else:
             ax.text(0.5, 0.5, "no values", ha="center", va="center", transform=ax.transAxes)
         ax.set_xlabel(label)
         ax.set_ylabel("objects")
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=6, integer=True))
+        ax.yaxis.set_major_formatter(thousands)
+    ax_k.xaxis.set_major_locator(MaxNLocator(nbins=6, integer=True))
+    ax_k.xaxis.set_major_formatter(thousands)
+    ax_s.xaxis.set_major_locator(MaxNLocator(nbins=6))
     fig.suptitle(f"{len(ok)} ok objects, {failed} failed")
-    out = Path(path)
-    try:
-        with replacing(out) as tmp:
-            fig.savefig(tmp, dpi=100, format="png")
-    finally:
-        plt.close(fig)
-    return out
+    return fig
