@@ -182,3 +182,11 @@ def test_a_failed_run_says_so_on_the_foxglove_log(tmp_path, monkeypatch) -> None
     assert last.level == Log.ERROR and last.message.startswith("run failed at stage fans: ")
     assert len(m["/foxglove/contacts"]) == 1 and len(m["/foxglove/picture"]) == 1
     assert not [e for u in m["/foxglove/scene"] for e in u.entities if e.id == "cones"]
+
+
+def test_log_picture_false_leaves_the_picture_out(tmp_path) -> None:
+    out = tmp_path / "run.mcap"
+    fcgrasp.run_pipeline({"contacts": {"count": 12}, "log": {"picture": False}}, out=str(out))
+    m = foxglove_messages(out)
+    assert set(m) == set(CLASSES) - {"/foxglove/picture"}
+    assert read_run_log(out).config["log"]["picture"] is False

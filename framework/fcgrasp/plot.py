@@ -103,6 +103,10 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
     )
 
 
+def _score(s: float) -> str:
+    return f"{s:.4f}" if 1e-3 <= abs(s) < 1e4 else f"{s:.4g}"
+
+
 def _extent(pic: Picture) -> float:
     pts = [*pic.loops, *(() if pic.points is None else (pic.points,))]
     if not pts:
@@ -121,13 +125,13 @@ def draw_run(ax: Any, pic: Picture) -> None:
             Polygon(loop, closed=True, facecolor="#f0f0f0" if k == 0 else "white", zorder=1)
         )
         closed = np.vstack([loop, loop[:1]])
-        ax.plot(closed[:, 0], closed[:, 1], color="black", lw=1.2, zorder=3)
+        ax.plot(closed[:, 0], closed[:, 1], color="black", lw=0.8, zorder=3)
     if pic.points is not None:
         ax.plot(pic.points[:, 0], pic.points[:, 1], "o", ms=2.0, color="#9a9a9a", mew=0, zorder=2)
     for r in range(len(pic.triples) - 1, -1, -1):  # rank 1 drawn last, on top
         p = pic.points[pic.triples[r]]
         closed = np.vstack([p, p[:1]])
-        score = "" if pic.scores is None else f", {pic.metric} {pic.scores[r]:.4g}"
+        score = "" if pic.scores is None else f", {pic.metric} {_score(pic.scores[r])}"
         label = f"rank {r + 1}: ({', '.join(map(str, pic.triples[r].tolist()))}){score}"
         if r == 0:
             ax.fill(closed[:, 0], closed[:, 1], color=_BEST, alpha=0.12, zorder=4)

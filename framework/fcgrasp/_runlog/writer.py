@@ -132,6 +132,7 @@ class RunLogWriter:
         self._top: np.ndarray | None = None
         self._fans: Fans | None = None
         self._config: Mapping[str, Any] = {}
+        self._picture = True
 
     # -- low level
     def _channel(self, topic: str) -> int:
@@ -175,6 +176,7 @@ class RunLogWriter:
     # -- records
     def log_run_info(self, config: Mapping[str, Any], name: str) -> None:
         self._config = {**config, "name": name}
+        self._picture = bool((config.get("log") or {}).get("picture", True))
         self._write(
             "/fcgrasp/run",
             {
@@ -286,7 +288,7 @@ class RunLogWriter:
             t = g.triples[rows[: fg.SCENE_GRASPS]]
             s = None if self._scores is None else self._scores[rows[: fg.SCENE_GRASPS]]
             self._show("/foxglove/scene", fg.grasps_scene, c, t, s)
-        if c is not None:
+        if c is not None and self._picture:
             try:
                 png = _render_picture(self, rows)
             except Exception as exc:  # display only: the exact record is complete
