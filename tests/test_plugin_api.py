@@ -37,6 +37,7 @@ PLUGIN_API = {
     "fcgrasp.options",
     "fcgrasp.plan",
     "fcgrasp.pipeline",
+    "fcgrasp.plot",
     "fcgrasp.plugins",
     "fcgrasp.polygon",
     "fcgrasp.predicates",
