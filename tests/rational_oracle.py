@@ -63,7 +63,11 @@ def _independent(cols: list[Vec]) -> bool:
 
 def positively_spans_by_lp(w: np.ndarray) -> bool:
     """Exact: the wrenches ``w`` (m, 3) span R^3 and -sum(w) is in their cone."""
-    v = [tuple(Fraction(float(x)) for x in row) for row in w]
+    return positively_spans_rational([tuple(Fraction(float(x)) for x in row) for row in w])
+
+
+def positively_spans_rational(v: list[Vec]) -> bool:
+    """:func:`positively_spans_by_lp` for vectors given as exact rationals (Fractions)."""
     if not any(_det3(a, b, c) != 0 for a, b, c in combinations(v, 3)):
         return False  # rank below 3
     target = tuple(-sum(r[i] for r in v) for i in range(3))

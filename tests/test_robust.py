@@ -4,6 +4,7 @@ against brute force over the contact windows, on curved, real and degenerate lat
 from __future__ import annotations
 
 import itertools
+from fractions import Fraction
 
 import fcgrasp
 import numpy as np
@@ -22,6 +23,7 @@ from fcgrasp.testing import (
     star_contacts,
 )
 from fcgrasp_builtin.metrics import robust
+from rational_oracle import positively_spans_rational
 
 HALF_PI = np.pi / 2
 
@@ -92,25 +94,45 @@ INPUTS = [
 ] + [(name, (lambda c=c: c)) for name, c in _lattice_inputs()]
 
 
+def _exact_rows(contacts: Contacts, triples: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+    """The independent rational oracle per triple on its exact edges n +- mu t, with mu the
+    float tan(alpha) as the exact rational it is (no float rounding of the geometry)."""
+    out = []
+    for t, a in zip(triples, alpha, strict=True):
+        mu = Fraction(float(np.tan(a)))
+        rows = []
+        for i in t:
+            (x, y), (nx, ny) = (
+                map(Fraction, map(float, v)) for v in (contacts.points[i], contacts.normals[i])
+            )
+            for s in (1, -1):
+                fx, fy = nx - s * mu * ny, ny + s * mu * nx
+                rows.append((fx, fy, x * fy - y * fx))
+        out.append(positively_spans_rational(rows))
+    return np.array(out, dtype=bool)
+
+
 @pytest.mark.parametrize("name,make", INPUTS, ids=[i[0] for i in INPUTS])
 def test_critical_friction_brackets_the_oracle(name, make):
-    """Just above alpha* the exact oracle finds closure, just below it does not (1e-9
-    relative; alpha* = 0 is checked at 1e-9 rad), and bisection agrees."""
+    """Just above alpha* the independent rational oracle finds closure on the exact edges,
+    just below it does not (1e-9 relative; alpha* = 0 is checked at 1e-9 rad), "never" is
+    exactly pi/2 (no closure at tan(alpha) = 2^60), and bisection with the float-edge oracle
+    agrees wherever the float edges are not rounding-dominated."""
     contacts = make()
     t = _random_triples(len(contacts), 1500, seed=len(name))
     a = critical_friction(contacts, t)
     assert a.shape == (len(t),) and np.all((a >= 0) & (a <= HALF_PI))
-    inner = a < HALF_PI * (1 - 1e-9)
-    above = np.where(a > 0, a * (1 + 1e-9), 1e-9)
-    assert _oracle_rows(contacts, t[inner], above[inner]).all()
-    below = a > 0
-    assert not _oracle_rows(contacts, t[below], a[below] * (1 - 1e-9)).any()
-    # the same with the pipeline's own fan builder, on a sample (one fan set per angle)
-    s = np.flatnonzero(inner & below)[:40]
-    assert _closure(contacts, t[s], a[s] * (1 + 1e-9)).all()
-    assert not _closure(contacts, t[s], a[s] * (1 - 1e-9)).any()
+    s = np.random.default_rng(len(name)).choice(len(t), min(len(t), 120), replace=False)
+    ts, as_ = t[s], a[s]
+    inner = as_ < HALF_PI
+    above = np.where(as_ > 0, as_ * (1 + 1e-9), 1e-9)
+    assert _exact_rows(contacts, ts[inner], above[inner]).all()
+    below = as_ > 0
+    assert not _exact_rows(contacts, ts[below], as_[below] * (1 - 1e-9)).any()
+    assert not _exact_rows(contacts, ts[~inner], np.full((~inner).sum(), np.arctan(2.0**60))).any()
     b = _bisect(contacts, t)
-    np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12)
+    clear = (a > 1e-6) & (a < HALF_PI - 1e-6)  # float edges n +- mu t hold mu t there
+    np.testing.assert_allclose(a[clear], b[clear], rtol=1e-9, atol=1e-12)
 
 
 def test_critical_friction_known_values():

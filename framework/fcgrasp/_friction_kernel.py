@@ -151,3 +151,44 @@ def candidates(points, normals, rot, out):  # pragma: no cover - compiled
                 j -= 1
             row[j] = v
     return out
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def filtered_signs(points, normals, mu, subsets, bound, signs, sure):  # pragma: no cover
+    """Float signs of the 20 edge determinants of each triple at its own mu, and whether
+    all are proven (|det| > bound * Perm of the edges' magnitude bounds); the filter of
+    :func:`fcgrasp._friction_exact.closure_filtered`, which states the bound's proof.
+    points, normals (K, 3, 2); mu (K,); subsets (20, 3); signs (K, 20) int8; sure (K,)."""
+    w = np.empty((6, 3))
+    m = np.empty((6, 3))
+    for g in range(points.shape[0]):
+        u = mu[g]
+        for c in range(3):
+            nx, ny = normals[g, c, 0], normals[g, c, 1]
+            x, y = points[g, c, 0], points[g, c, 1]
+            mx = abs(nx) + abs(u * ny)
+            my = abs(ny) + abs(u * nx)
+            for e in range(2):
+                s = 1.0 if e == 0 else -1.0
+                fx = nx + s * (u * -ny)
+                fy = ny + s * (u * nx)
+                r = 2 * c + e
+                w[r, 0], w[r, 1], w[r, 2] = fx, fy, x * fy - y * fx
+                m[r, 0], m[r, 1], m[r, 2] = mx, my, abs(x) * my + abs(y) * mx
+        ok = True
+        for k in range(subsets.shape[0]):
+            i, j, q = subsets[k, 0], subsets[k, 1], subsets[k, 2]
+            det = (
+                w[i, 0] * (w[j, 1] * w[q, 2] - w[j, 2] * w[q, 1])
+                + w[i, 1] * (w[j, 2] * w[q, 0] - w[j, 0] * w[q, 2])
+                + w[i, 2] * (w[j, 0] * w[q, 1] - w[j, 1] * w[q, 0])
+            )
+            perm = (
+                m[i, 0] * (m[j, 1] * m[q, 2] + m[j, 2] * m[q, 1])
+                + m[i, 1] * (m[j, 2] * m[q, 0] + m[j, 0] * m[q, 2])
+                + m[i, 2] * (m[j, 0] * m[q, 1] + m[j, 1] * m[q, 0])
+            )
+            if not (abs(det) > bound * perm and np.isfinite(perm)):
+                ok = False
+            signs[g, k] = 1 if det > 0 else (-1 if det < 0 else 0)
+        sure[g] = ok

@@ -18,7 +18,7 @@ import numpy as np
 
 from .predicates import orient3d_subsets
 
-__all__ = ["exact_force_closure", "positively_spans"]
+__all__ = ["exact_force_closure", "positively_spans", "spans_from_signs"]
 
 # Chunk of triples evaluated at once: bounds memory to a few tens of MB.
 _CHUNK = 8192
@@ -56,16 +56,24 @@ def positively_spans(w: np.ndarray) -> np.ndarray:
     """
     w = np.asarray(w, dtype=np.float64)
     k, m = w.shape[0], w.shape[1]
-    subsets, pair_idx, pair_sgn = _TABLES[m]
+    subsets = _TABLES[m][0]
     out = np.empty(k, dtype=bool)
     for s in range(0, k, _CHUNK):
-        ws = w[s : s + _CHUNK]
-        sg = orient3d_subsets(ws, subsets)
-        t = sg[:, pair_idx] * pair_sgn  # (k, pairs, m-2): the signs of [p q r]
-        both = (t > 0).any(axis=2) & (t < 0).any(axis=2)
-        parallel = ~(t != 0).any(axis=2)
-        out[s : s + _CHUNK] = (both | parallel).all(axis=1) & (sg != 0).any(axis=1)
+        out[s : s + _CHUNK] = spans_from_signs(orient3d_subsets(w[s : s + _CHUNK], subsets))
     return out
+
+
+def spans_from_signs(sg: np.ndarray) -> np.ndarray:
+    """The criterion of this module's docstring from exact signs: sg (K, C(m, 3)) int8, the
+    signs of ``det[w_a, w_b, w_c]`` for the subsets ``combinations(range(m), 3)`` in
+    order (m in (4, 6)). Returns (K,) bool: whether each set positively spans R^3."""
+    sg = np.asarray(sg, dtype=np.int8)
+    m = {4: 4, 20: 6}[sg.shape[1]]
+    _, pair_idx, pair_sgn = _TABLES[m]
+    t = sg[:, pair_idx] * pair_sgn  # (k, pairs, m-2): the signs of [p q r]
+    both = (t > 0).any(axis=2) & (t < 0).any(axis=2)
+    parallel = ~(t != 0).any(axis=2)
+    return (both | parallel).all(axis=1) & (sg != 0).any(axis=1)
 
 
 def exact_force_closure(wrenches: np.ndarray, triples: np.ndarray) -> np.ndarray:

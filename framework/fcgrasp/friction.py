@@ -17,9 +17,21 @@ Closure changes only where one of the 20 determinants changes sign:
 
 The candidates, 0 and pi/2 are sorted per triple, and a binary search with the exact oracle
 at the midpoint of each candidate interval (where every determinant has a constant, non-zero
-sign) finds the first interval in force closure; its left end is alpha*. The root values
-are float constructions (closed-form cubic roots, polished by Newton steps); every closure
-decision is the exact oracle's, on wrenches well inside an interval.
+sign) finds the first interval in force closure; its left end is the guess g. The root
+values are float constructions (closed-form cubic roots, polished by Newton steps), and
+the oracle there sees float-rounded edges, which is not the contacts' geometry (rounding
+breaks the exact coplanarity of coincident contacts, for one), so g is only a guess.
+
+Exactly (:mod:`fcgrasp._friction_exact`): the 20 determinants are integer polynomials of
+degree <= 3 in mu, built from the float points and normals as the exact rationals they
+are. Every step of the search decides closure at its float mu on these exact edges: a float
+filter with a proven bound on the edges' rounding, the polynomials' integer signs where it
+cannot tell. The search's result g is returned when exact signs prove no closure at
+mu = tan(g) (1 - 2**-40) and closure at tan(g) (1 + 2**-40): the exact alpha* lies within
+a relative 2**-40 of g. Otherwise alpha* = 0 exactly where the polynomials' lowest
+non-zero coefficients' signs already close (every alpha > 0 closes), pi/2 exactly where
+their highest ones' do not (no alpha below pi/2 closes), and else it is bisected in mu
+with exact signs down to that width. Every comparison is decided exactly.
 """
 
 from __future__ import annotations
@@ -28,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _friction_exact as _exact
 from .closure import positively_spans
 from .errors import InputError
 from .types import Contacts, Friction
@@ -229,7 +242,11 @@ def closure_at(points: np.ndarray, normals: np.ndarray, alpha: np.ndarray) -> np
     return positively_spans(_edge_wrenches(points, normals, np.tan(alpha)))
 
 
-def _search(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+def _float_search(points: np.ndarray, normals: np.ndarray, closure=None) -> np.ndarray:
+    """alpha* searched among the float candidates; ``closure(points, normals, mu)`` decides
+    each step (default: the exact oracle on float-rounded edges, :func:`closure_at`).
+    The guess that :func:`_search` proves (or replaces) with exact signs."""
+    closure = closure or (lambda p, n, mu: closure_at(p, n, np.arctan(mu)))
     cand = candidate_angles(points, normals)
     k, m = cand.shape
     # next cluster start after each candidate: the sample interval's right end
@@ -252,7 +269,7 @@ def _search(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
         test = ~last
         if test.any():
             ta = act[test]
-            ok[test] = closure_at(points[ta], normals[ta], sample[test])
+            ok[test] = closure(points[ta], normals[ta], np.tan(sample[test]))
         hi[act[ok]] = mid[ok]
         lo[act[~ok]] = mid[~ok] + 1
     out = cand[rows, lo]
@@ -269,10 +286,79 @@ def _search(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
             if not np.any(up - down > 1e-12 * up):
                 break
             mid = 0.5 * (up + down)
-            ok = closure_at(p, nrm, mid)
+            ok = closure(p, nrm, np.tan(mid))
             up, down = np.where(ok, mid, up), np.where(ok, down, mid)
         out[tiny] = up
     return out
+
+
+# Relative half-width of the bracket around alpha* proven by exact signs.
+_BRACKET = 2.0**-40
+_BELOW_HALF_PI = float(np.nextafter(HALF_PI, 0.0))
+
+
+def _search(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """alpha* (K,) with every comparison exact (module docstring, "Exactly").
+
+    The candidate search decides each step with :func:`fcgrasp._friction_exact.closure_filtered`
+    (exact closure on the exact edges); its result g is kept where exact signs prove no
+    closure at tan(g) (1 - 2**-40) and closure at tan(g) (1 + 2**-40). The other triples
+    get their integer polynomials: alpha* = 0 where the lowest coefficients' signs close,
+    pi/2 where the highest ones' do not, else an exact bisection in mu."""
+    guess = _float_search(points, normals, _exact.closure_filtered)
+    out = np.minimum(guess, _BELOW_HALF_PI)
+    mu = np.tan(out)
+    ok = (out > 0) & (guess < HALF_PI)
+    idx = np.flatnonzero(ok)
+    if len(idx):
+        p, n, m = points[idx], normals[idx], mu[idx]
+        up = _exact.closure_filtered(p, n, m * (1 + _BRACKET))
+        down = _exact.closure_filtered(p, n, m * (1 - _BRACKET))
+        ok[idx] = up & ~down
+    rest = np.flatnonzero(~ok)
+    if not len(rest):
+        return out
+    coef = _exact.polynomials(points[rest], normals[rest])
+    zero = _exact.closure_near_zero(coef)
+    never = ~zero & ~_exact.closure_for_large(coef)
+    out[rest[zero]], out[rest[never]] = 0.0, HALF_PI
+    bad = ~zero & ~never
+    if bad.any():
+        out[rest[bad]] = _bisect_exact(coef[bad])
+    return out
+
+
+def _bisect_exact(coef: np.ndarray) -> np.ndarray:
+    """alpha* by bisection in mu with exact closure, for triples closing for some alpha in
+    (0, pi/2) but not as alpha -> 0+: brackets lo (no closure) < hi (closure), geometric
+    steps (halving from 0), until hi / lo - 1 < 2**-40 or hi reaches the largest float
+    tan below pi/2's neighbour."""
+    k = len(coef)
+    lo = np.zeros(k)
+    hi = np.ones(k)
+    top = float(np.tan(_BELOW_HALF_PI))
+    # a closing hi: doubling (closure holds for large enough mu)
+    need = np.arange(k)
+    while len(need):
+        fc = _exact.closure_at_rational(coef[need], hi[need])
+        lo[need[~fc]] = hi[need[~fc]]
+        grow = need[~fc]
+        hi[grow] = np.minimum(hi[grow] * 2.0**16, top)
+        need = grow[hi[grow] < top]  # at top: beyond float angles, alpha* rounds to pi/2
+        done = grow[hi[grow] >= top]
+        if len(done):
+            top_ok = _exact.closure_at_rational(coef[done], hi[done])
+            lo[done[~top_ok]] = top  # closes only past every float angle below pi/2
+    for _ in range(400):
+        act = np.flatnonzero((hi - lo > _BRACKET * hi) & (lo < top))
+        if not len(act):
+            break
+        mid = np.where(lo[act] > 0, np.sqrt(lo[act] * hi[act]), hi[act] * 2.0**-32)
+        mid = np.where((mid > lo[act]) & (mid < hi[act]), mid, 0.5 * (lo[act] + hi[act]))
+        fc = _exact.closure_at_rational(coef[act], mid)
+        hi[act[fc]] = mid[fc]
+        lo[act[~fc]] = mid[~fc]
+    return np.minimum(np.arctan(hi), _BELOW_HALF_PI)
 
 
 def critical_friction(contacts: Contacts | Any, triples: Any) -> np.ndarray:
