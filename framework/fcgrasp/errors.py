@@ -75,6 +75,12 @@ class RunInterrupted(KeyboardInterrupt):
         self.status = status
 
 
+class RoundedInputWarning(UserWarning):
+    """An input that fcgrasp's documentation calls exact had to be rounded to float64
+    (integer contacts with friction "p/q" whose wrenches pass 2**53): the exact
+    enumerators then decide the rounded fans, not the true geometry."""
+
+
 class PluginError(FcgraspError):
     """A plugin could not be loaded, or two plugins registered the same name."""
 

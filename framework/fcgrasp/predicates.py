@@ -13,12 +13,19 @@ zero, or two floats with each other, to make a decision themselves.
 Error bound (orient3d). For ``det = a0 (b1 c2 - b2 c1) + a1 (b2 c0 - b0 c2) + a2 (b0 c1 - b1 c0)``
 evaluated in that order in round-to-nearest float64 with unit roundoff ``u = 2**-53``,
 ``|fl(det) - det| <= 5u P + O(u^2) P`` where ``P`` is the permanent (the same expression with
-every term replaced by its absolute value). We use ``8u P`` plus an absolute ``2**-1000``
-for underflow. When every input of an entry is an integer and ``P < 2**52``, every
+every term replaced by its absolute value). We use ``8u P`` plus an absolute
+``2**-1000 (1 + |a0| + |a1| + |a2|)`` for underflow: each of the six products ``b_i c_j``
+may lose up to ``2**-1075`` to underflow, which the outer factor ``a_i`` multiplies (the
+sums and the outer products add at most ``3 * 2**-1075``), and the permanent, computed
+with the same underflow, may miss the same terms. Without the factor ``1 + sum |a_i|``
+an input with components near ``2**95`` and products below ``2**-1022`` got a wrong
+certain sign. When every input of an entry is an integer and ``P < 2**52``, every
 intermediate value is an exact integer, so the float sign is exact and certain.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numba
 import numpy as np
@@ -64,9 +71,13 @@ def _det3_float(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray
     return det, perm
 
 
-def _certain(det: np.ndarray, perm: np.ndarray, bound: float, *vecs: np.ndarray) -> np.ndarray:
-    """Mask of entries whose float sign is proven (NaN/inf intermediates are never certain)."""
-    ok = np.abs(det) > bound * perm + _ABS_TINY
+def _certain(
+    det: np.ndarray, perm: np.ndarray, bound: float, *vecs: np.ndarray, tiny: Any = _ABS_TINY
+) -> np.ndarray:
+    """Mask of entries whose float sign is proven (NaN/inf intermediates are never certain).
+
+    tiny: the absolute underflow term (module docstring), a float or broadcast array."""
+    ok = np.abs(det) > bound * perm + tiny
     # Small-integer inputs: the float evaluation is exact, zero included.
     small = (perm < _INT_EXACT) & ~ok
     if small.any():
@@ -86,7 +97,12 @@ def orient3d_filtered(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.n
     """
     a, b, c = (np.asarray(x, dtype=np.float64) for x in (a, b, c))
     det, perm = _det3_float(a, b, c)
-    return det, _certain(det, perm, ORIENT3D_BOUND, a, b, c)
+    return det, _certain(det, perm, ORIENT3D_BOUND, a, b, c, tiny=_underflow_term(a))
+
+
+def _underflow_term(a: np.ndarray) -> np.ndarray:
+    """``2**-1000 (1 + |a0| + |a1| + |a2|)`` for the outer vector a of ``a . (b x c)``."""
+    return _ABS_TINY * (1.0 + np.abs(a).sum(axis=-1))
 
 
 def orient3d_rows_bound(
@@ -94,9 +110,10 @@ def orient3d_rows_bound(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Float ``det[b_r, c_r, v_s]`` for every row r of b, c (R, 3) and every v_s of v (S, 3).
 
-    Returns (det, err), both (R, S), with ``|det - exact| <= err``: ``err = 8u P + 2**-1000``
-    (module docstring), 0 where the small-integer path makes the float value exact, +inf
-    where an intermediate is not finite; the sign of det is proven where ``|det| > err``.
+    Returns (det, err), both (R, S), with ``|det - exact| <= err``: ``err = 8u P +
+    2**-1000 (1 + |v_s|_1)`` (module docstring; v is the outer factor here), 0 where the
+    small-integer path makes the float value exact, +inf where an intermediate is not
+    finite; the sign of det is proven where ``|det| > err``.
     The cofactors ``b_r x c_r`` are formed once per row and dotted
     with every v (a matrix product, in any summation order: a length-3 dot product with
     exact or rounded cofactors stays within 4u of the permanent, inside the 8u bound).
@@ -120,7 +137,7 @@ def orient3d_rows_bound(
     )
     det = cof @ v.T
     perm = pcof @ np.abs(v).T
-    err = ORIENT3D_BOUND * perm + _ABS_TINY
+    err = ORIENT3D_BOUND * perm + _underflow_term(v)[None, :]
     row_int = np.all(b == np.round(b), axis=1) & np.all(c == np.round(c), axis=1)
     col_int = np.all(v == np.round(v), axis=1)
     if row_int.any() and col_int.any():
@@ -478,7 +495,8 @@ def _table_det_sign(table, whole, p, q, r, buf):
         + abs(a1) * (abs(b2 * c0) + abs(b0 * c2))
         + abs(a2) * (abs(b0 * c1) + abs(b1 * c0))
     )
-    certain = abs(det) > ORIENT3D_BOUND * perm + _ABS_TINY
+    tiny = _ABS_TINY * (1.0 + abs(a0) + abs(a1) + abs(a2))  # underflow (module docstring)
+    certain = abs(det) > ORIENT3D_BOUND * perm + tiny
     if not certain and perm < _INT_EXACT and whole[p] and whole[q] and whole[r]:
         certain = True  # small integers: the float evaluation is exact, zero included
     if certain and np.isfinite(det):
@@ -554,7 +572,8 @@ def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip,
     class of equal keys without any comparison (f, u, v then have force columns of rank
     1, so det[f u v] = 0). The other points are merge sorted, and that class is placed
     by a binary search with one representative.
-    Returns (comparisons past the float filter, 1 if an entry was out of range)."""
+    Returns (comparisons past the float filter, 1 if an entry was out of range: then
+    the caller redoes every group with Python integers, and order is left part sorted)."""
     buf = np.empty(80)
     state = np.zeros(2, dtype=np.int64)
     for g in range(starts.shape[0]):
@@ -563,6 +582,15 @@ def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip,
         run = order[lo:hi]
         scratch = tmp[lo:hi]
         f0, f1 = table[f, 0], table[f, 1]
+        # _zero_minors is exact only inside the expansions' range (like the expansion
+        # stage): a group with a force component outside it goes to the integer stage
+        fine = _in_range(f0) and _in_range(f1)
+        for t in range(n):
+            u = run[t] % m
+            fine = fine and _in_range(table[u, 0]) and _in_range(table[u, 1])
+        if not fine:
+            state[1] = 1
+            return state[0], state[1]
         npar = 0
         if f0 != 0.0 or f1 != 0.0:
             for t in range(n):  # stable partition: parallel ones to scratch's tail
@@ -738,7 +766,7 @@ def orient3d_subsets(w: np.ndarray, subsets: np.ndarray) -> np.ndarray:
         a, b, c = w[row, sub[:, 0]], w[row, sub[:, 1]], w[row, sub[:, 2]]
         _, perm = _det3_float(a, b, c)  # the permanent of |[a b c]|, any expansion order
         d = det[unsure]
-        ok = np.abs(d) > ORIENT3D_BOUND * perm + _ABS_TINY
+        ok = np.abs(d) > ORIENT3D_BOUND * perm + _underflow_term(c)
         # small-integer inputs: the float evaluation is exact, zero included
         integral = np.all(a == np.round(a), axis=1) & np.all(b == np.round(b), axis=1)
         integral &= np.all(c == np.round(c), axis=1)

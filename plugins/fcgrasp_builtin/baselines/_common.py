@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from fcgrasp import Fans
 from fcgrasp.closure import positively_spans
+from fcgrasp.scaling import normalised_rows
 
 # Triples per vectorised block: bounds each tester's temporaries to a few tens of MB.
 BLOCK = 4096
@@ -61,12 +62,25 @@ def blockwise(
     block: int = BLOCK,
 ) -> np.ndarray:
     """Apply ``fn((k, 6, 3) raw wrenches) -> FloatDecision`` to the batch in blocks of
-    ``block`` triples; each block's unsure rows are ``settled`` exactly."""
+    ``block`` triples; each block's unsure rows are ``settled`` exactly.
+
+    Each triple's six wrenches are first scaled by one power of two to a largest component
+    in [1/2, 1) (:func:`fcgrasp.scaling.normalised_rows`: exact, no sign changes), so that
+    no float method overflows or meets its absolute tolerances at the wrong scale; a set
+    whose range forbids an exact scaling (over ~2**1021) is not given to the float method
+    at all but decided by the exact sign."""
     t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
     out = np.zeros(len(t), dtype=bool)
     for s in range(0, len(t), block):
-        w = triple_wrenches(fans, t[s : s + block])
-        out[s : s + block] = settled(w, fn(w))
+        w, fine = normalised_rows(triple_wrenches(fans, t[s : s + block]))
+        if fine.all():
+            out[s : s + block] = settled(w, fn(w))
+            continue
+        part = np.zeros(len(w), dtype=bool)
+        if fine.any():
+            part[fine] = settled(w[fine], fn(w[fine]))
+        part[~fine] = positively_spans(w[~fine])
+        out[s : s + block] = part
     return out
 
 
@@ -124,9 +138,12 @@ def conditioned(w: np.ndarray) -> np.ndarray:
 
 
 def _with_torque(w: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """w with torques tau, ``torque_normalised``, and the whole set scaled by a power of
+    two to a largest component in [1/2, 1): the methods' absolute tolerances (HiGHS's,
+    GJK's squared norms) then meet every set at one scale."""
     out = w.copy()
     out[..., 2] = tau
-    return torque_normalised(out)
+    return normalised_rows(torque_normalised(out))[0]
 
 
 # Rounding of the conditioning, times this, widens a band (``band_for``): the float methods'

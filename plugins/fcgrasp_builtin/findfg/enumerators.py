@@ -27,12 +27,14 @@ from fcgrasp.options import PositiveInt
 from fcgrasp.predicates import (
     enclosure_keys,
     exact_orient3d,
+    orient2d,
     orient3d,
     orient3d_rows_bound,
     quotient_interval,
     sort_by_exact_key,
 )
 from fcgrasp.progress import progress
+from fcgrasp.scaling import normalised, normalised_rows
 from fcgrasp.triples import TripleIndex, mark_ranks, sorted_unique
 from fcgrasp.types import index_dtype
 
@@ -183,9 +185,12 @@ class AnchorBatch:
     """A batch of anchors, each a row over all 2n wrenches (column = 2 * contact + edge).
 
     anchors: (B,) contact of each row; a1, a2, e: (B, 3) its edges and the frame vector
-    e = +-fl(a1 x a2) chosen with [a1 a2 e] > 0 (any e with [a1 a2 e] != 0 gives the key
-    identities of docs/algorithm.md section 3). degenerate: anchors without a frame
-    ([a1 a2 e] = 0: parallel edges), which get no row.
+    e = +-fl(a1' x a2') chosen with [a1 a2 e] > 0, a1' and a2' the edges each scaled by
+    a power of two to a largest component in [1/2, 1) (so that e neither underflows nor
+    overflows); where rounding still gives [a1 a2 e] = 0 for edges that are not parallel,
+    e = +-(a coordinate axis k with (a1 x a2)_k != 0). Any e with [a1 a2 e] != 0 gives the
+    key identities of docs/algorithm.md section 3. degenerate: anchors without a frame
+    (parallel edges, exactly), which get no row.
     """
 
     anchors: np.ndarray
@@ -202,8 +207,22 @@ def anchor_batches(w: np.ndarray, batch_points: int = _BATCH_POINTS):
     for s in range(0, n, per):
         anchors = np.arange(s, min(n, s + per), dtype=np.int64)
         a1, a2 = w[anchors, 0], w[anchors, 1]
-        e = np.cross(a1, a2)
+        e = np.cross(*(normalised_rows(a)[0] for a in (a1, a2)))
         d = orient3d(a1, a2, e)
+        lost = np.flatnonzero(d == 0)
+        if len(lost):  # rounding, or parallel edges: the exact minors of a1 x a2 decide
+            minors = np.stack(
+                [
+                    orient2d(a1[lost][:, [1, 2]], a2[lost][:, [1, 2]]),
+                    orient2d(a2[lost][:, [0, 2]], a1[lost][:, [0, 2]]),
+                    orient2d(a1[lost][:, [0, 1]], a2[lost][:, [0, 1]]),
+                ],
+                axis=1,
+            ).astype(np.float64)  # the exact signs of the components of a1 x a2
+            k = np.argmax(minors != 0, axis=1)
+            axis = np.zeros((len(lost), 3))
+            axis[np.arange(len(lost)), k] = minors[np.arange(len(lost)), k]
+            e[lost], d[lost] = axis, np.abs(axis).sum(axis=1).astype(np.int8)
         ok = d != 0
         e = e[ok] * d[ok, None]
         yield AnchorBatch(anchors[ok], a1[ok], a2[ok], e, anchors[~ok])
@@ -469,8 +488,11 @@ def enumerate_findfg(
 
     The ranks stay in their deduplicating RankSet (a bitmap once many), so callers can
     turn them into triples all at once (:func:`findfg`) or chunk by chunk (:func:`iter_findfg`).
+    The wrenches are first scaled by one power of two to a largest component in [1/2, 1)
+    (exact, no sign changes; :mod:`fcgrasp.scaling`), which keeps the float filters'
+    error bounds valid at every magnitude; a set whose range forbids it is refused.
     """
-    w = np.asarray(fans.wrenches, dtype=np.float64)
+    w = normalised(np.asarray(fans.wrenches, dtype=np.float64), "fans.wrenches")
     n = len(w)
     t0 = time.perf_counter()
     index = TripleIndex(max(n, 0))
