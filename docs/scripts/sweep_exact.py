@@ -1,6 +1,6 @@
 """Sweep fcgrasp's components against the independent rational oracle (issue 29).
 
-    .venv/bin/python docs/scripts/sweep_exact.py [--quick]
+    .venv/bin/python docs/scripts/sweep_exact.py [--quick] [--friction-only]
 
 Families: the issue's reproducers; small integer contact sets with their points scaled by
 2^k and, separately, their normals scaled by 2^k, k from -1000 to 1000; coincident
@@ -248,5 +248,6 @@ if __name__ == "__main__":
     warnings.simplefilter("ignore")  # overflow warnings of the float methods, rounded p/q
     np.seterr(all="ignore")
     quick = "--quick" in sys.argv
-    sweep(quick)
+    if "--friction-only" not in sys.argv:
+        sweep(quick)
     sweep_friction(quick)
