@@ -43,6 +43,7 @@ PLUGIN_API = {
     "fcgrasp.predicates",
     "fcgrasp.progress",
     "fcgrasp.regions",
+    "fcgrasp.scaling",
     "fcgrasp.shape",
     "fcgrasp.testing",
     "fcgrasp.triples",

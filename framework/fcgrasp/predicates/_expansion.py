@@ -314,7 +314,8 @@ def _table_det_sign(table, whole, p, q, r, buf):
         + abs(a1) * (abs(b2 * c0) + abs(b0 * c2))
         + abs(a2) * (abs(b0 * c1) + abs(b1 * c0))
     )
-    certain = abs(det) > ORIENT3D_BOUND * perm + _ABS_TINY
+    tiny = _ABS_TINY * (1.0 + abs(a0) + abs(a1) + abs(a2))  # underflow (predicates doc)
+    certain = abs(det) > ORIENT3D_BOUND * perm + tiny
     if not certain and perm < _INT_EXACT and whole[p] and whole[q] and whole[r]:
         certain = True  # small integers: the float evaluation is exact, zero included
     if certain and np.isfinite(det):

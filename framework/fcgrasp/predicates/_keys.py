@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import kernel
-from ._expansion import _ABS_TINY, _table_det_sign, _zero_minors
+from ._expansion import _ABS_TINY, _in_range, _table_det_sign, _zero_minors
 from ._orient import orient3d_indexed
 
 __all__ = ["quotient_interval", "enclosure_keys", "sort_by_exact_key"]
@@ -119,7 +119,8 @@ def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip,
     class of equal keys without any comparison (f, u, v then have force columns of rank
     1, so det[f u v] = 0). The other points are merge sorted, and that class is placed
     by a binary search with one representative.
-    Returns (comparisons past the float filter, 1 if an entry was out of range)."""
+    Returns (comparisons past the float filter, 1 if an entry was out of range: then
+    the caller redoes every group with Python integers, and order is left part sorted)."""
     buf = np.empty(80)
     state = np.zeros(2, dtype=np.int64)
     for g in range(starts.shape[0]):
@@ -128,6 +129,15 @@ def _sort_groups_kernel(table, whole, m, order, starts, ends, fixed, side, flip,
         run = order[lo:hi]
         scratch = tmp[lo:hi]
         f0, f1 = table[f, 0], table[f, 1]
+        # _zero_minors is exact only inside the expansions' range (like the expansion
+        # stage): a group with a force component outside it goes to the integer stage
+        fine = _in_range(f0) and _in_range(f1)
+        for t in range(n):
+            u = run[t] % m
+            fine = fine and _in_range(table[u, 0]) and _in_range(table[u, 1])
+        if not fine:
+            state[1] = 1
+            return state[0], state[1]
         npar = 0
         if f0 != 0.0 or f1 != 0.0:
             for t in range(n):  # stable partition: parallel ones to scratch's tail

@@ -4,13 +4,20 @@ cross products, each a float evaluation with a proven error bound first.
 Error bound (orient3d). For ``det = a0 (b1 c2 - b2 c1) + a1 (b2 c0 - b0 c2) + a2 (b0 c1 - b1 c0)``
 evaluated in that order in round-to-nearest float64 with unit roundoff ``u = 2**-53``,
 ``|fl(det) - det| <= 5u P + O(u^2) P`` where ``P`` is the permanent (the same expression with
-every term replaced by its absolute value). We use ``8u P`` plus an absolute ``2**-1000``
-for underflow. When every input of an entry is an integer and ``P < 2**52``, every
+every term replaced by its absolute value). We use ``8u P`` plus an absolute
+``2**-1000 (1 + |a0| + |a1| + |a2|)`` for underflow: each of the six products ``b_i c_j``
+may lose up to ``2**-1075`` to underflow, which the outer factor ``a_i`` multiplies (the
+sums and the outer products add at most ``3 * 2**-1075``), and the permanent, computed
+with the same underflow, may miss the same terms. Without the factor ``1 + sum |a_i|``
+an input with components near ``2**95`` and products below ``2**-1022`` got a wrong
+certain sign. When every input of an entry is an integer and ``P < 2**52``, every
 intermediate value is an exact integer, so the float sign is exact and certain. The
 entries the bound leaves uncertain go to the exact stage (:mod:`fcgrasp.predicates._expansion`).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 
@@ -56,9 +63,13 @@ def _det3_float(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray
     return det, perm
 
 
-def _certain(det: np.ndarray, perm: np.ndarray, bound: float, *vecs: np.ndarray) -> np.ndarray:
-    """Mask of entries whose float sign is proven (NaN/inf intermediates are never certain)."""
-    ok = np.abs(det) > bound * perm + _ABS_TINY
+def _certain(
+    det: np.ndarray, perm: np.ndarray, bound: float, *vecs: np.ndarray, tiny: Any = _ABS_TINY
+) -> np.ndarray:
+    """Mask of entries whose float sign is proven (NaN/inf intermediates are never certain).
+
+    tiny: the absolute underflow term (module docstring), a float or broadcast array."""
+    ok = np.abs(det) > bound * perm + tiny
     # Small-integer inputs: the float evaluation is exact, zero included.
     small = (perm < _INT_EXACT) & ~ok
     if small.any():
@@ -78,7 +89,12 @@ def orient3d_filtered(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.n
     """
     a, b, c = (np.asarray(x, dtype=np.float64) for x in (a, b, c))
     det, perm = _det3_float(a, b, c)
-    return det, _certain(det, perm, ORIENT3D_BOUND, a, b, c)
+    return det, _certain(det, perm, ORIENT3D_BOUND, a, b, c, tiny=_underflow_term(a))
+
+
+def _underflow_term(a: np.ndarray) -> np.ndarray:
+    """``2**-1000 (1 + |a0| + |a1| + |a2|)`` for the outer vector a of ``a . (b x c)``."""
+    return _ABS_TINY * (1.0 + np.abs(a).sum(axis=-1))
 
 
 def orient3d_rows_bound(
@@ -86,9 +102,10 @@ def orient3d_rows_bound(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Float ``det[b_r, c_r, v_s]`` for every row r of b, c (R, 3) and every v_s of v (S, 3).
 
-    Returns (det, err), both (R, S), with ``|det - exact| <= err``: ``err = 8u P + 2**-1000``
-    (module docstring), 0 where the small-integer path makes the float value exact, +inf
-    where an intermediate is not finite; the sign of det is proven where ``|det| > err``.
+    Returns (det, err), both (R, S), with ``|det - exact| <= err``: ``err = 8u P +
+    2**-1000 (1 + |v_s|_1)`` (module docstring; v is the outer factor here), 0 where the
+    small-integer path makes the float value exact, +inf where an intermediate is not
+    finite; the sign of det is proven where ``|det| > err``.
     The cofactors ``b_r x c_r`` are formed once per row and dotted
     with every v (a matrix product, in any summation order: a length-3 dot product with
     exact or rounded cofactors stays within 4u of the permanent, inside the 8u bound).
@@ -112,7 +129,7 @@ def orient3d_rows_bound(
     )
     det = cof @ v.T
     perm = pcof @ np.abs(v).T
-    err = ORIENT3D_BOUND * perm + _ABS_TINY
+    err = ORIENT3D_BOUND * perm + _underflow_term(v)[None, :]
     row_int = np.all(b == np.round(b), axis=1) & np.all(c == np.round(c), axis=1)
     col_int = np.all(v == np.round(v), axis=1)
     if row_int.any() and col_int.any():
@@ -213,7 +230,7 @@ def orient3d_subsets(w: np.ndarray, subsets: np.ndarray) -> np.ndarray:
         a, b, c = w[row, sub[:, 0]], w[row, sub[:, 1]], w[row, sub[:, 2]]
         _, perm = _det3_float(a, b, c)  # the permanent of |[a b c]|, any expansion order
         d = det[unsure]
-        ok = np.abs(d) > ORIENT3D_BOUND * perm + _ABS_TINY
+        ok = np.abs(d) > ORIENT3D_BOUND * perm + _underflow_term(c)
         # small-integer inputs: the float evaluation is exact, zero included
         integral = np.all(a == np.round(a), axis=1) & np.all(b == np.round(b), axis=1)
         integral &= np.all(c == np.round(c), axis=1)
