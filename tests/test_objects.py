@@ -20,6 +20,7 @@ from fcgrasp.config import load_config, packaged_config_path
 from fcgrasp.pipeline import build_shape, sample_contacts
 from fcgrasp.plugins import lookup
 from fcgrasp.polygon import PolygonShape
+from fcgrasp_builtin.samplers import random as random_sampler
 from fcgrasp_builtin.samplers import uniform
 from shape_checks import assert_inward
 
@@ -392,8 +393,12 @@ def test_mesh_section_with_hole_from_the_gallery_torus() -> None:
 @pytest.mark.parametrize(
     "case,message",
     [
-        ("miss", "misses the mesh"),
-        ("open", "open boundary: 1 loose end"),
+        (
+            "miss",
+            r"misses the mesh: along the normal the plane is at 3 and the mesh lies "
+            r"from -0.5 to 0.5",
+        ),
+        ("open", r"open boundary: 1 loose end.*; the largest gap is 1\b"),
         ("empty", "the file is empty"),
         ("garbage", "cannot read mesh|no triangles"),
         ("missing", "mesh file not found"),
@@ -408,6 +413,7 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
     if case == "open":  # a box missing its faces on the x = 0.5 side: the section is open
         keep = ~np.all(box.vertices[box.faces][:, :, 0] > 0.49, axis=1)
         box = trimesh.Trimesh(box.vertices, box.faces[keep], process=False)
+        params["close"] = "none"  # the strict behaviour; the default closes it (below)
     if case == "miss":
         params["origin"] = [0, 0, 3.0]
     if case == "zero-normal":
@@ -427,6 +433,27 @@ def test_mesh_section_bad_input(tmp_path: Path, case: str, message: str) -> None
         return
     with pytest.raises(InputError, match=f"{_re(str(f))}.*({message})"):
         make("mesh-section", **params)
+
+
+def test_open_mesh_section_is_closed_by_a_cap_that_gets_no_contact(tmp_path: Path) -> None:
+    # the unit box without its two faces on x = 0.5: the section is a U closed by a cap
+    f = tmp_path / "open.stl"
+    box = trimesh.creation.box(extents=[1.0, 1.0, 1.0])
+    keep = ~np.all(box.vertices[box.faces][:, :, 0] > 0.49, axis=1)
+    trimesh.Trimesh(box.vertices, box.faces[keep], process=False).export(str(f))
+    shape = make("mesh-section", file=str(f), normal=[0, 0, 1], x_axis=[1, 0, 0])
+    assert polygon_area(shape.loops()) == pytest.approx(1.0, rel=1e-12)
+    caps = shape.caps()
+    assert len(caps) == 1 and caps[0, 1] - caps[0, 0] == pytest.approx(1.0, rel=1e-12)
+    assert shape.material_length == pytest.approx(3.0, rel=1e-12)
+    assert any("1 cap(s), 25.0% of the outline" in n for n in shape.notes)
+    # the cap lies on x = 0.5 (the plane's x is the mesh's x): no contact there
+    for c in (uniform(shape, 101), random_sampler(shape, 101, seed=3)):
+        assert np.all(c.points[:, 0] < 0.5 - 1e-9)
+        assert_inward(c)
+    p = uniform(shape, 30, offset=0.5).points  # evenly spread on the 3 material sides
+    on = [np.isclose(p[:, 1], -0.5), np.isclose(p[:, 0], -0.5), np.isclose(p[:, 1], 0.5)]
+    assert [int(np.count_nonzero(m)) for m in on] == [10, 10, 10]
 
 
 # -- the gallery ----------------------------------------------------------------------

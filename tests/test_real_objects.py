@@ -346,14 +346,19 @@ def test_a_long_meander_validates() -> None:
     assert len(shape.vertex_loops()[0]) == 6000
 
 
-def test_open_mesh_has_a_silhouette_but_no_section() -> None:
+def test_open_mesh_has_a_silhouette_and_a_capped_section() -> None:
     f = str(packaged_config_path("gallery/blob099-top.obj"))
     full = "/".join(f.split("/")[:-1]) + "/blob807.obj"
     assert make("mesh-silhouette", file=full).parts == (1,)
     top = make("mesh-silhouette", file=f)
     assert polygon_area(top.loops()) > 0
-    with pytest.raises(InputError, match=r"\(section\): open boundary: \d+ loose end"):
-        make("mesh-section", file=f)
+    with pytest.raises(
+        InputError, match=r"\(section\): open boundary: \d+ loose end.*the largest gap is"
+    ):
+        make("mesh-section", file=f, close="none")
+    capped = make("mesh-section", file=f)
+    assert len(capped.caps()) > 0 and 0 < capped.material_length < capped.perimeter
+    assert any("closed across holes" in n for n in capped.notes)
 
 
 def test_real_icons_fill_by_their_rules() -> None:

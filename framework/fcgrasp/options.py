@@ -44,6 +44,7 @@ from .errors import ConfigError
 __all__ = [
     "Finite",
     "Positive",
+    "NonNegative",
     "PositiveInt",
     "NonNegativeInt",
     "Vec2",
@@ -77,6 +78,8 @@ Finite = Annotated[float, _Plain, Strict(), Field(allow_inf_nan=False)]
 """A finite number (an integer is accepted, a string is not)."""
 Positive = Annotated[float, _Plain, Strict(), Field(gt=0, allow_inf_nan=False)]
 """A finite number > 0."""
+NonNegative = Annotated[float, _Plain, Strict(), Field(ge=0, allow_inf_nan=False)]
+"""A finite number >= 0."""
 PositiveInt = Annotated[int, _Plain, Strict(), Field(gt=0)]
 NonNegativeInt = Annotated[int, _Plain, Strict(), Field(ge=0)]
 Vec2 = Annotated[tuple[Finite, Finite], _Plain]

@@ -14,6 +14,7 @@ the exact sign of the 2-D orientation of three float points.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from typing import Any
 
@@ -263,6 +264,34 @@ class PolygonShape(Shape):
         first = np.repeat(np.cumsum(sizes) - sizes, sizes)
         local = np.arange(len(a)) - first
         self._incoming = first + (local - 1) % np.repeat(sizes, sizes)
+        self._cap = _frozen_mask(np.zeros(len(a), dtype=bool))
+
+    def with_caps(self, is_cap: np.ndarray) -> PolygonShape:
+        """This polygon with the edges flagged in ``is_cap`` (E,) bool (edge e starts at
+        vertex e of the concatenated :meth:`vertex_loops`) marked as caps: boundary that is
+        not material (``Shape.caps``), e.g. the straight edge a mesh section draws across
+        an open mouth. The geometry and its validation are unchanged."""
+        is_cap = np.asarray(is_cap, dtype=bool)
+        if is_cap.shape != self._cap.shape:
+            raise ValueError(f"is_cap has shape {is_cap.shape}, expected {self._cap.shape}")
+        if is_cap.all():
+            raise InputError(f"{self.source}: every edge of the outline is a cap (no material)")
+        out = copy.copy(self)
+        out._cap = _frozen_mask(is_cap.copy())
+        return out
+
+    def cap_edges(self) -> np.ndarray:
+        """(E,) bool: which edges are caps (:meth:`with_caps`); all False by default."""
+        return self._cap
+
+    def caps(self) -> np.ndarray:
+        if not self._cap.any():
+            return np.zeros((0, 2))
+        e = np.nonzero(self._cap)[0]
+        lo, hi = self._cum[e], self._cum[e + 1]
+        new = np.r_[True, lo[1:] != hi[:-1]]  # consecutive cap edges make one interval
+        ends = np.r_[np.nonzero(new)[0][1:], len(e)] - 1
+        return np.stack([lo[new], hi[ends]], axis=1)
 
     @staticmethod
     def _check_simple(loops: list[np.ndarray], source: str) -> None:
@@ -382,10 +411,14 @@ class PolygonShape(Shape):
         prim = np.stack([-u[:, 1], u[:, 0]], axis=1)  # primitive inward normal per edge
         per_edge = (g - 1) // step  # interior lattice points t = step, 2 step, ... < g
         with_corner = int(corners == "bisector")
-        counts = per_edge + with_corner
+        # no contact on a cap, nor on a corner where a cap begins or ends
+        per_edge[self._cap] = 0
+        corner_ok = ~(self._cap | self._cap[self._incoming])
+        counts = per_edge + with_corner * corner_ok
         e = np.repeat(np.arange(len(a)), counts)
         k = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        t = (k + 1 - with_corner) * step  # t = 0 is the corner
+        has_corner = (with_corner * corner_ok)[e]
+        t = (k + 1 - has_corner) * step  # t = 0 is the corner
         pts = (a[e] + t[:, None] * u[e]).astype(np.float64)
         nrm = prim[e].astype(np.float64)
         if with_corner:
@@ -405,6 +438,11 @@ class PolygonShape(Shape):
         unit /= np.hypot(*unit.T)[:, None]
         out[~exact] = unit[~exact]
         return out
+
+
+def _frozen_mask(m: np.ndarray) -> np.ndarray:
+    m.setflags(write=False)
+    return m
 
 
 def _frozen(v: np.ndarray) -> np.ndarray:

@@ -56,6 +56,32 @@ class Shape:
         """Area centroid (2,) of the material, from the display loops (shoelace formula)."""
         return loops_centroid(self.loops())
 
+    def caps(self) -> np.ndarray:
+        """Arc-length intervals (c, 2) [start, end) of the boundary that is not material,
+        sorted and disjoint: the straight caps a source drew across the holes of an open
+        outline (a mesh section's open mouth). Samplers put no contact there; pictures draw
+        them dashed. Empty (the default): all of the boundary is material."""
+        return np.zeros((0, 2))
+
+    @property
+    def material_length(self) -> float:
+        """Boundary length that is material: :attr:`perimeter` less the :meth:`caps`."""
+        c = self.caps()
+        return float(self.perimeter - (c[:, 1] - c[:, 0]).sum()) if len(c) else self.perimeter
+
+    def material_arclength(self, t: np.ndarray) -> np.ndarray:
+        """Arc length s (m,) in [0, perimeter) of the material position t (m,) in
+        [0, :attr:`material_length`): the boundary walked with the caps skipped. Without
+        caps this is t itself (modulo the perimeter)."""
+        c = self.caps()
+        if len(c) == 0:
+            return np.mod(np.asarray(t, dtype=np.float64), self.perimeter)
+        t = np.mod(np.asarray(t, dtype=np.float64), self.material_length)
+        skipped = np.concatenate([[0.0], np.cumsum(c[:, 1] - c[:, 0])])
+        starts_t = c[:, 0] - skipped[:-1]  # material position where each cap begins
+        k = np.searchsorted(starts_t, t, side="right")  # caps lying before t
+        return np.minimum(t + skipped[k], np.nextafter(self.perimeter, 0.0))
+
 
 def loops_centroid(loops: tuple[np.ndarray, ...]) -> np.ndarray:
     """Area centroid (2,) of the region bounded by closed polylines (m, 2), outer boundary

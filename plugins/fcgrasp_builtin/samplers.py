@@ -5,7 +5,10 @@ boundary first) with inward normals, each with its loop and its position along t
 (``Contacts.loop``, ``Contacts.order``: the neighbourhoods of the ``icr`` metric). A
 shape's corners (``Shape.corners()``, e.g. polygon vertices) have no normal: a contact
 never lands on one unless ``corners: bisector`` asks for the bisector of the two edge
-normals there.
+normals there. Nor does one land on a cap (``Shape.caps()``: the straight edges a mesh
+section draws across the holes of an open mesh, which are not material): ``uniform`` and
+``random`` space contacts along the material only, ``lattice`` skips cap edges and their
+corners.
 """
 
 from __future__ import annotations
@@ -107,8 +110,11 @@ def uniform(
     corners, so that contacts miss them). Deterministic: ``seed`` is ignored."""
     if offset is None:
         offset = CORNER_OFFSET if len(shape.corners()[0]) else 0.0
-    step = shape.perimeter / count
+    capped = len(shape.caps()) > 0
+    step = (shape.material_length if capped else shape.perimeter) / count
     s = (np.arange(count) + float(offset)) * step
+    if capped:  # evenly spaced along the material, the caps skipped
+        s = shape.material_arclength(s)
     pts, nrm = sample_arclength(shape, s, corners, "uniform")
     meta = {"sampler": "uniform", "count": count, "offset": offset, "corners": corners}
     meta["spacing"] = step  # arc length between neighbours along a loop (see docs/ranking.md)
@@ -125,7 +131,10 @@ def random(
     """``count`` contacts drawn uniformly by arc length (``numpy.random.default_rng(seed)``),
     sorted along the boundary. seed=None draws fresh entropy (not reproducible)."""
     rng = np.random.default_rng(seed)
-    s = np.sort(rng.uniform(0.0, shape.perimeter, count))
+    if len(shape.caps()):  # uniform along the material, the caps skipped
+        s = np.sort(shape.material_arclength(rng.uniform(0.0, shape.material_length, count)))
+    else:
+        s = np.sort(rng.uniform(0.0, shape.perimeter, count))
     pts, nrm = sample_arclength(shape, s, corners, "random")
     meta = {"sampler": "random", "count": count, "seed": seed}
     return _contacts(shape, pts, nrm, meta, shape.loop_at(s))

@@ -7,6 +7,8 @@
       normal: [0, 0, 1]       # the plane's normal
       x_axis: [1, 0, 0]       # optional: the 2-D x direction (projected into the plane)
       body: largest           # largest (default), all, or an index (0 = the largest)
+      close: caps             # caps (default) or none: how an open section is closed
+      stitch: 1.0e-6          # seams closer than this x the mesh's size are welded first
 
     object: {type: mesh-silhouette, file: part.stl, normal: [0, 0, 1]}
 
@@ -18,6 +20,15 @@ outline of the mesh projected along ``normal`` (the footprint a top-down gripper
 union of the projected triangles, which needs no closed surface and keeps through-holes.
 Both are repaired as ``regions`` documents (near-duplicate vertices, short edges, tiny
 loops; small gaps of open meshes for sections) and then validated exactly by PolygonShape.
+
+An open section (a visual CAD mesh with holes: a bottle's open mouth, dropped inner
+faces, seams whose sides share no vertex) is cut again from the mesh with its safe repairs
+done (:func:`repaired_mesh`: vertices within ``stitch`` x the bounding-box diagonal
+merged, degenerate faces dropped, the winding made consistent). What is still open is, with
+``close: caps`` (the default), closed the way a user would: each loose end joined across
+the hole to a loose start by a straight cap (``caps``); the caps are not material (no
+contact is sampled there) and the notes give their share of the outline. ``close: none``
+keeps the strict behaviour: the error names the loose ends and the largest gap.
 
 The 2-D frame has its origin at ``origin`` (default: the centre of the mesh's bounding
 box; ``centroid``: trimesh's area-weighted surface centroid), x along ``x_axis``
@@ -32,14 +43,17 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
-from fcgrasp.options import NonNegativeInt, Positive, Vec3, checked
+from fcgrasp.options import NonNegative, NonNegativeInt, Positive, Vec3, checked
 from fcgrasp.polygon import PolygonShape
 from pydantic import AfterValidator
 
-from .regions import choose_bodies, fill, geometry_errors, region_of
+from .regions import OpenBoundary, choose_bodies, fill, geometry_errors, region_of
 from .silhouettes import triangle_union
 
 ORIGINS = ("center", "centroid")
+#: ``stitch`` default: an open section's mesh has its vertices closer than this fraction of
+#: the bounding-box diagonal merged before it is cut again
+STITCH_TOL = 1e-6
 
 
 def _nonzero(v: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -52,6 +66,7 @@ Direction = Annotated[Vec3, AfterValidator(_nonzero)]
 """A non-zero [x, y, z]."""
 Origin = Vec3 | Literal["center", "centroid"] | None
 Body = Literal["largest", "all"] | NonNegativeInt | None
+Close = Literal["caps", "none"]
 
 
 def plane_frame(origin: np.ndarray, normal: np.ndarray, x_axis: np.ndarray | None) -> np.ndarray:
@@ -119,13 +134,131 @@ def mesh_section(
     x_axis: Direction | None = None,
     scale: Positive = 1.0,
     body: Body = "largest",
+    close: Close = "caps",
+    stitch: NonNegative = STITCH_TOL,
 ) -> PolygonShape:
-    """The cross-section of the mesh in ``file`` by a plane, as a planar polygon."""
+    """The cross-section of the mesh in ``file`` by a plane, as a planar polygon; an open
+    section is repaired and closed across its holes (``close``, module docstring)."""
     source, n, x = _axes(file, normal, x_axis)
     mesh = load_mesh(file)
     o = _origin(mesh, origin)
     with geometry_errors(source):
-        return section_outline(mesh, o, n, x, scale, body, source, Path(file).stem)
+        return section_outline(
+            mesh, o, n, x, scale, body, source, Path(file).stem, close=close, stitch=stitch
+        )
+
+
+def _section_segments(
+    mesh: Any,
+    origin: np.ndarray,
+    normal: np.ndarray,
+    x_axis: np.ndarray | None,
+    scale: float,
+    source: str,
+) -> np.ndarray:
+    """The directed section segments (S, 2, 2) in the plane's frame, material on the left."""
+    import trimesh
+
+    lines, faces = trimesh.intersections.mesh_plane(
+        mesh, plane_normal=normal, plane_origin=origin, return_faces=True
+    )
+    if len(lines) == 0:
+        lo, hi = mesh.bounds
+        h = np.asarray(mesh.vertices, dtype=np.float64) @ normal
+        raise InputError(
+            f"{source}: the plane through {origin.tolist()} with normal {normal.tolist()} "
+            f"misses the mesh: along the normal the plane is at {float(origin @ normal):.6g} "
+            f"and the mesh lies from {float(h.min()):.6g} to {float(h.max()):.6g} "
+            f"(bounds {lo.tolist()} .. {hi.tolist()})"
+        )
+    # material on the left: the segment runs along normal x (the face's normal)
+    along = np.cross(normal, mesh.face_normals[faces])
+    flip = np.einsum("ij,ij->i", lines[:, 1] - lines[:, 0], along) < 0
+    lines[flip] = lines[flip][:, ::-1]
+    return _to_plane(lines, plane_frame(origin, normal, x_axis), scale)
+
+
+def repaired_mesh(mesh: Any, stitch: float) -> Any:
+    """A copy of the trimesh.Trimesh with its safe repairs done: vertices closer than
+    ``stitch`` times the bounding-box diagonal merged (duplicate vertices and seams whose
+    sides do not share vertices), degenerate faces dropped, and the faces' winding made
+    consistent across each connected surface (``trimesh.repair.fix_winding``), so that
+    the section's segments of one surface run one way."""
+    import trimesh
+
+    out = mesh.copy()
+    radius = stitch * float(np.linalg.norm(out.extents))
+    if radius > 0:
+        from scipy.spatial import cKDTree
+
+        v = np.asarray(out.vertices, dtype=np.float64)
+        pairs = cKDTree(v).query_pairs(radius, output_type="ndarray")
+        if len(pairs):
+            from scipy.sparse import coo_matrix
+            from scipy.sparse.csgraph import connected_components
+
+            g = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(v),) * 2)
+            _, comp = connected_components(g, directed=False)
+            first = np.full(comp.max() + 1, len(v))
+            np.minimum.at(first, comp, np.arange(len(v)))
+            out = trimesh.Trimesh(v, first[comp][out.faces], process=False)
+    out.merge_vertices()
+    out.update_faces(out.nondegenerate_faces())
+    out.remove_unreferenced_vertices()
+    if len(out.faces):
+        out = trimesh.Trimesh(out.vertices, consistent_winding(out.faces), process=False)
+    return out
+
+
+def consistent_winding(faces: np.ndarray) -> np.ndarray:
+    """The faces (F, 3) with some reversed so that across every edge shared by exactly two
+    faces the edge runs opposite ways (one orientation per connected surface; the first
+    face of each keeps its own). Faces that cannot all agree (a Moebius strip) keep the
+    orientation their spanning tree gives. What ``trimesh.repair.fix_winding`` does, in
+    array operations: a breadth-first tree of the face adjacency and the parity along it."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+    faces = np.asarray(faces, dtype=np.int64)
+    m = len(faces)
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    face = np.tile(np.arange(m), 3)
+    lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
+    order = np.lexsort((hi, lo))
+    key_lo, key_hi = lo[order], hi[order]
+    start = np.nonzero(np.r_[True, (key_lo[1:] != key_lo[:-1]) | (key_hi[1:] != key_hi[:-1])])[0]
+    two = start[np.diff(np.r_[start, len(order)]) == 2]
+    a, b = order[two], order[two + 1]
+    a, b = a[face[a] != face[b]], b[face[a] != face[b]]
+    if len(a) == 0:
+        return faces
+    # the two uses run the same way: one of the two faces must be reversed
+    same = e[a, 0] == e[b, 0]
+    fa, fb = face[a], face[b]
+    # a virtual root (face m) joined to the first face of every surface: one tree for all
+    _, comp = connected_components(coo_matrix((np.ones(len(a)), (fa, fb)), shape=(m, m)))
+    firsts = np.unique(comp, return_index=True)[1]
+    u, v = np.r_[fa, firsts], np.r_[fb, np.full(len(firsts), m)]
+    g = coo_matrix((np.ones(len(u)), (u, v)), shape=(m + 1, m + 1)).tocsr()
+    nodes, pred = breadth_first_order(g, m, directed=False, return_predecessors=True)
+    # whether each tree edge (face, its predecessor) asks for a reversal
+    key = np.r_[fa * (m + 1) + fb, fb * (m + 1) + fa]
+    val = np.r_[same, same]
+    srt = np.argsort(key, kind="stable")
+    child = nodes[1:]
+    parent = pred[child]
+    at = np.searchsorted(key[srt], child * (m + 1) + parent)
+    at = np.minimum(at, len(srt) - 1)
+    hit = key[srt][at] == child * (m + 1) + parent  # False under the virtual root
+    reverse = np.where(hit, val[srt][at], False).tolist()
+    flip_of = {m: False}
+    for f, p, r in zip(child.tolist(), parent.tolist(), reverse, strict=True):
+        flip_of[f] = flip_of[p] ^ r
+    flip = np.zeros(m, dtype=bool)
+    flip[child] = [flip_of[f] for f in child.tolist()]
+    out = faces.copy()
+    out[flip] = out[flip][:, ::-1]
+    return out
 
 
 def section_outline(
@@ -137,26 +270,26 @@ def section_outline(
     body: Any = "largest",
     source: str = "mesh",
     name: str = "mesh",
+    *,
+    close: str = "caps",
+    stitch: float = STITCH_TOL,
 ) -> PolygonShape:
-    """The section of a loaded trimesh.Trimesh by the plane (origin, unit normal)."""
-    import trimesh
+    """The section of a loaded trimesh.Trimesh by the plane (origin, unit normal).
 
-    lines, faces = trimesh.intersections.mesh_plane(
-        mesh, plane_normal=normal, plane_origin=origin, return_faces=True
-    )
-    if len(lines) == 0:
-        lo, hi = mesh.bounds
-        raise InputError(
-            f"{source}: the plane through {origin.tolist()} with normal {normal.tolist()} "
-            f"misses the mesh (bounds {lo.tolist()} .. {hi.tolist()})"
-        )
-    # material on the left: the segment runs along normal x (the face's normal)
-    along = np.cross(normal, mesh.face_normals[faces])
-    flip = np.einsum("ij,ij->i", lines[:, 1] - lines[:, 0], along) < 0
-    lines[flip] = lines[flip][:, ::-1]
-    seg = _to_plane(lines, plane_frame(origin, normal, x_axis), scale)
+    A closed section is filled as cut. An open one (loose ends beyond the gap tolerance)
+    is cut again from :func:`repaired_mesh`; what stays open is an error with
+    ``close: none``, and with ``close: caps`` is closed across its holes by caps that are
+    not material (``caps``)."""
+    seg = _section_segments(mesh, origin, normal, x_axis, scale, source)
     where = f"{source} (section)"
-    region = fill(seg, "nonzero", where)
+    try:
+        region = fill(seg, "nonzero", where)
+    except OpenBoundary:
+        fixed = repaired_mesh(mesh, stitch)
+        if len(fixed.faces) == 0:
+            raise
+        seg = _section_segments(fixed, origin, normal, x_axis, scale, source)
+        region = fill(seg, "nonzero", where, caps=close == "caps")
     return choose_bodies(region, body, where, name)
 
 

@@ -16,7 +16,9 @@ all its segments):
   (zero-length and sliver edges), and so are output vertices that close to the previous one.
 - ``GAP_TOL`` (1e-3): where the boundary is open (a mesh with holes in its surface, an open
   chain in a DXF), a loose end is joined by a straight edge to the nearest loose start no
-  farther than ``GAP_TOL * L``; loose ends farther apart are an error.
+  farther than ``GAP_TOL * L``; loose ends farther apart are an error (naming the largest
+  gap), or for a mesh section are closed across the hole by caps that are not material
+  (``caps``).
 - ``AREA_TOL`` (1e-7): bodies and holes of area below ``AREA_TOL * L**2`` are dropped.
 - ``SLIVER_TOL`` (1e-4): so are slivers, bodies and holes thinner than ``SLIVER_TOL * L``
   (mean width 2 area / perimeter): the thin voids left between parts whose faces nearly
@@ -39,6 +41,8 @@ import numpy as np
 from fcgrasp import InputError
 from fcgrasp.polygon import PolygonShape, orient_points
 
+from .caps import cap_mask, cap_note, join_across, largest_gap
+
 VERTEX_TOL = 1e-7
 GAP_TOL = 1e-3
 AREA_TOL = 1e-7
@@ -56,6 +60,13 @@ class Region:
     size: float
     repairs: dict[str, int] = field(default_factory=dict)
     max_gap: float = 0.0
+    #: straight caps (K, 2, 2) drawn across the holes of an open boundary (``caps``):
+    #: the outline's edges along them are not material
+    caps: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
+
+
+class OpenBoundary(InputError):
+    """An outline with loose ends beyond the gap tolerance (``fill_geometry``)."""
 
 
 @contextmanager
@@ -197,12 +208,16 @@ def fill_geometry(
     *,
     gaps: str | None = "directed",
     size: float | None = None,
+    caps: list[np.ndarray] | None = None,
 ) -> tuple[Any, dict[str, int], float]:
     """The region (a shapely geometry, None if nothing is filled) of directed segments
     (S, 2, 2) under ``rule`` (nonzero, evenodd, or positive: winding > 0), before the
     output repairs. ``gaps``: how loose ends are joined: "directed" (an end to a start),
     "undirected" (odd-degree vertices in pairs, for even-odd fills of undirected chains)
-    or None (not at all). Returns (geometry, repair counts, largest gap closed)."""
+    or None (not at all). Loose ends left beyond the gap tolerance are an error, unless
+    ``caps`` is a list (directed gaps only): then they are joined across the holes
+    (``caps.join_across``) and the caps' segments are appended to it. Returns (geometry,
+    repair counts, largest gap closed within the tolerance)."""
     import shapely
 
     if rule not in FILL_RULES:
@@ -224,10 +239,14 @@ def fill_geometry(
     if gaps is not None and len(seg):
         seg, joined, max_gap, loose = close_gaps(seg, GAP_TOL * size, gaps == "directed")
         repairs["gaps closed"] = joined
-        if loose:
-            raise InputError(
+        if loose and caps is not None and gaps == "directed":
+            seg, cap = join_across(seg)
+            caps.append(cap)
+        elif loose:
+            widest = f"; the largest gap is {largest_gap(seg):.3g}" if gaps == "directed" else ""
+            raise OpenBoundary(
                 f"{source}: open boundary: {loose} loose end(s) farther than the gap "
-                f"tolerance {GAP_TOL:g} x size ({GAP_TOL * size:.3g}) from any other"
+                f"tolerance {GAP_TOL:g} x size ({GAP_TOL * size:.3g}) from any other{widest}"
             )
     if len(seg) == 0:
         return None, repairs, max_gap
@@ -249,17 +268,28 @@ def fill_geometry(
 
 
 def fill(
-    seg: Any, rule: str, source: str, *, gaps: str | None = "directed", size: float | None = None
+    seg: Any,
+    rule: str,
+    source: str,
+    *,
+    gaps: str | None = "directed",
+    size: float | None = None,
+    caps: bool = False,
 ) -> Region:
-    """:func:`fill_geometry`, repaired and split into bodies (:func:`region_of`)."""
+    """:func:`fill_geometry`, repaired and split into bodies (:func:`region_of`); with
+    ``caps``, what stays open is closed across the holes (``Region.caps``)."""
     seg = np.asarray(seg, dtype=np.float64).reshape(-1, 2, 2)
     if len(seg) == 0:
         raise InputError(f"{source}: no closed area")
     size = size_of(seg) if size is None else size
-    geom, repairs, gap = fill_geometry(seg, rule, source, gaps=gaps, size=size)
+    drawn: list[np.ndarray] | None = [] if caps else None
+    geom, repairs, gap = fill_geometry(seg, rule, source, gaps=gaps, size=size, caps=drawn)
     if geom is None:
         raise InputError(f"{source}: no closed area (nothing is filled by the {rule} rule)")
-    return region_of(geom, size, repairs, gap, source)
+    region = region_of(geom, size, repairs, gap, source)
+    if drawn:
+        region.caps = np.concatenate(drawn)
+    return region
 
 
 def _nudged(ring: np.ndarray, k: int, delta: float, inside: Any) -> np.ndarray | None:
@@ -442,7 +472,15 @@ def choose_bodies(region: Region, body: Any, source: str, name: str) -> PolygonS
     if done:
         gap = f" (largest gap {region.max_gap:.3g})" if region.repairs.get("gaps closed") else ""
         notes.append(f"{source}: repaired: {', '.join(done)}{gap}")
-    return PolygonShape(loops, name=name, source=source, parts=parts, notes=notes)
+    shape = PolygonShape(loops, name=name, source=source, parts=parts, notes=notes)
+    if len(region.caps) == 0:
+        return shape
+    # the repairs move a vertex by at most TOUCH_TOL * L (VERTEX_TOL merges come before)
+    shape = shape.with_caps(cap_mask(shape, region.caps, 2 * TOUCH_TOL * region.size))
+    note = cap_note(shape, source)
+    if note is not None:
+        shape.notes = (*shape.notes, note)
+    return shape
 
 
 def segments_of_loops(loops: Sequence[np.ndarray], closed: bool = True) -> np.ndarray:

@@ -7,7 +7,11 @@ others. :func:`triangle_union` uses both:
 1. **Points and orientation.** Projected points are compared exactly (unwelded copies of a
    vertex, and vertices one above the other, are one point). Each triangle is turned
    counter-clockwise by the exact sign of its orientation (``orient_points``); edge-on
-   triangles cover no area and are dropped.
+   triangles cover no area and are dropped. When the faces form a closed surface (every
+   directed edge is used as often as its reverse: :func:`is_cycle`), the view line through
+   a covered point crosses the surface as often one way as the other, so the triangles of
+   one orientation alone cover the silhouette (up to a set of no area): only the side with
+   fewer triangles is kept, which halves the work and drops most folded patches.
 2. **Patches.** Two triangles that are the only users of a segment and run it in opposite
    directions lie on its two sides, so they join one patch (connected components of that
    relation; the mesh's own edges are paired first, then segments of points that coincide
@@ -63,6 +67,16 @@ def opposite_pairs(edges: np.ndarray, among: np.ndarray, n: int) -> tuple[np.nda
     two = start[np.diff(np.r_[start, len(ks)]) == 2]
     pair = two[forward[order[two]] != forward[order[two + 1]]]
     return among[order[pair]], among[order[pair + 1]]
+
+
+def is_cycle(faces: np.ndarray) -> bool:
+    """Do the faces (F, 3) form a closed surface: every directed edge (a, b) used as
+    often as its reverse (b, a)?"""
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    n = int(faces.max()) + 1
+    fwd = np.sort(e[:, 0] * n + e[:, 1])
+    back = np.sort(e[:, 1] * n + e[:, 0])
+    return bool(np.array_equal(fwd, back))
 
 
 def _ranges(starts: np.ndarray, stops: np.ndarray) -> np.ndarray:
@@ -163,18 +177,28 @@ class _Patches:
         return np.concatenate(out)
 
 
-def triangle_union(v2: np.ndarray, faces: np.ndarray, where: str) -> tuple[Any, float]:
+def triangle_union(
+    v2: np.ndarray, faces: np.ndarray, where: str, *, one_side: bool = True
+) -> tuple[Any, float]:
     """The union (a shapely geometry) of the triangles ``faces`` (F, 3) of the projected
     points ``v2`` (V, 2), and its size (the diagonal of its bounding box); (None, 0.0) if
-    every triangle is edge-on. Module docstring."""
+    every triangle is edge-on. Module docstring; ``one_side=False`` keeps both sides of a
+    closed surface (the same union, slower: for comparison)."""
     import shapely
 
     pts, vid = point_ids(np.asarray(v2, dtype=np.float64))
     faces = np.asarray(faces, dtype=np.int64)
     o = orient_points(pts[vid[faces[:, 0]]], pts[vid[faces[:, 1]]], pts[vid[faces[:, 2]]])
-    fi, o = faces[o != 0], o[o != 0]
+    if len(faces) and one_side and is_cycle(faces):  # one side covers it all
+        side = 1 if np.count_nonzero(o > 0) <= np.count_nonzero(o < 0) else -1
+        if not np.any(o == side):
+            side = -side
+        fi, o = faces[o == side], o[o == side]
+    else:
+        fi, o = faces[o != 0], o[o != 0]
     if len(fi) == 0:
         return None, 0.0
+    fi = fi.copy()
     fi[o < 0] = fi[o < 0][:, ::-1]
     used = pts[np.unique(vid[fi])]
     size = float(np.hypot(*(used.max(axis=0) - used.min(axis=0))))

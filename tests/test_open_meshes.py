@@ -1,0 +1,123 @@
+"""Sections of open CAD meshes (repaired, then closed across their holes by caps that are
+not material) and silhouettes of closed ones from one side of their faces.
+
+Real meshes from pybullet_data (pybullet 3.2.7 on PyPI), as shipped, renamed only
+(licence: tests/data/LICENSE-pybullet_data.txt): ``objects/mug.obj`` (a household mug,
+an open visual mesh) and ``kuka_iiwa/meshes/link_7.stl`` (a robot arm's last link).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+import trimesh
+from fcgrasp import InputError, run_pipeline
+from fcgrasp.plugins import lookup
+from fcgrasp_builtin.samplers import random as random_sampler
+from fcgrasp_builtin.samplers import uniform
+from fcgrasp_builtin.shapes.meshes import consistent_winding, load_mesh, plane_frame
+from fcgrasp_builtin.shapes.silhouettes import is_cycle, triangle_union
+from shape_checks import assert_inward
+
+DATA = Path(__file__).parent / "data"
+MUG = str(DATA / "pybullet-mug.obj")
+LINK7 = str(DATA / "pybullet-kuka_iiwa-link_7.stl")
+
+
+def make(kind: str, **params):
+    return lookup("shapes", kind, "object.type").impl(**params)
+
+
+def _on_caps(shape, points: np.ndarray) -> np.ndarray:
+    """(m,) bool: which points lie within 1e-9 x size of one of the shape's cap edges."""
+    start = np.concatenate(shape.vertex_loops())
+    end = np.concatenate([np.roll(v, -1, axis=0) for v in shape.vertex_loops()])
+    caps = shapely.linestrings(np.stack([start, end], axis=1)[shape.cap_edges()])
+    size = float(np.hypot(*np.ptp(start, axis=0)))
+    d = shapely.distance(shapely.points(points)[:, None], caps[None, :])
+    return np.any(d <= 1e-9 * size, axis=1)
+
+
+@pytest.mark.parametrize("normal", [[1, 0, 0], [0, 1, 0]])
+def test_robot_link_section_is_closed_by_caps_without_contacts(normal: list[int]) -> None:
+    with pytest.raises(InputError, match=r"open boundary: \d+ loose end.*largest gap is"):
+        make("mesh-section", file=LINK7, normal=normal, close="none")
+    shape = make("mesh-section", file=LINK7, normal=normal)
+    caps = shape.caps()
+    assert len(caps) > 0 and np.all(caps[:, 1] > caps[:, 0])
+    frac = 1 - shape.material_length / shape.perimeter
+    assert 0 < frac < 0.05
+    assert any(f"{frac:.1%} of the outline" in n for n in shape.notes)
+    for c in (uniform(shape, 400), random_sampler(shape, 400, seed=1)):
+        assert not _on_caps(shape, c.points).any()
+        assert_inward(c, rel_step=1e-6)  # thin walls: a short step
+    # the cap edges' points are on caps: the check can fail
+    e = np.nonzero(shape.cap_edges())[0][0]
+    mid = (
+        np.concatenate(shape.vertex_loops())[e]
+        + np.concatenate(shape.vertex_loops())[(e + 1) % len(np.concatenate(shape.vertex_loops()))]
+    ) / 2
+    assert _on_caps(shape, mid[None])[0]
+
+
+def test_mug_section_is_closed_and_keeps_its_hole() -> None:
+    with pytest.raises(InputError, match="open boundary"):
+        make("mesh-section", file=MUG, normal=[1, 0, 0], close="none")
+    shape = make("mesh-section", file=MUG, normal=[1, 0, 0])
+    assert shape.parts == (2,)  # the handle's hole is kept
+    assert shape.material_length <= shape.perimeter
+
+
+def test_a_capped_section_runs_end_to_end() -> None:
+    cfg = {
+        "object": {"type": "mesh-section", "file": LINK7, "normal": [1, 0, 0]},
+        "contacts": {"sampler": "uniform", "count": 60},
+        "fans": {"friction": "1120/6351"},
+        "closure": {"enumerator": "findfg"},
+    }
+    result = run_pipeline(cfg)
+    assert len(result.grasps) > 0
+    assert any("closed across holes" in n for n in result.object_notes)
+
+
+def test_consistent_winding_undoes_random_flips() -> None:
+    mesh = load_mesh(LINK7)
+    mesh.merge_vertices()
+    assert mesh.is_winding_consistent
+    rng = np.random.default_rng(0)
+    flipped = mesh.faces.copy()
+    which = rng.random(len(flipped)) < 0.3
+    flipped[which] = flipped[which][:, ::-1]
+    assert not trimesh.Trimesh(mesh.vertices, flipped, process=False).is_winding_consistent
+    fixed = consistent_winding(flipped)
+    assert trimesh.Trimesh(mesh.vertices, fixed, process=False).is_winding_consistent
+    # each face is the original, or every face of its surface is reversed
+    same = np.all(fixed == mesh.faces, axis=1)
+    assert same.all() or (~same).all()
+
+
+@pytest.mark.parametrize("normal", [[0, 0, 1], [1, 0, 0], [0.3, -0.5, 0.8]])
+def test_silhouette_of_a_closed_mesh_from_one_side_is_the_full_union(normal) -> None:
+    mesh = trimesh.creation.torus(1.0, 0.4, major_sections=24, minor_sections=12)
+    assert is_cycle(np.asarray(mesh.faces))
+    n = np.asarray(normal, dtype=np.float64) / np.linalg.norm(normal)
+    f = plane_frame(mesh.bounds.mean(axis=0), n, None)
+    v2 = (mesh.vertices @ f[:3, :3].T + f[:3, 3])[:, :2]
+    got, _ = triangle_union(v2, mesh.faces, "torus")
+    want = shapely.union_all(shapely.polygons(v2[mesh.faces]))
+    assert got.area == pytest.approx(want.area, rel=1e-9)
+    assert shapely.symmetric_difference(got, want).area <= 1e-9 * want.area
+
+
+def test_silhouette_of_an_open_mesh_keeps_both_sides() -> None:
+    # a closed box without its top: not a cycle, so back faces are kept
+    box = trimesh.creation.box(extents=[1.0, 1.0, 1.0])
+    keep = ~np.all(box.vertices[box.faces][:, :, 2] > 0.49, axis=1)
+    faces = box.faces[keep]
+    assert not is_cycle(faces)
+    v2 = box.vertices[:, [0, 2]]  # seen along y
+    got, _ = triangle_union(v2, faces, "box")
+    assert got.area == pytest.approx(1.0, rel=1e-12)
