@@ -75,7 +75,9 @@ def main() -> int:
                     continue
                 seconds.append(time.perf_counter() - t0)
                 slow.append((seconds[-1], f"{f.name} {axis}"))
-                caps.append(1.0 - shape.material_length / shape.perimeter)
+                caps.append(
+                    1.0 - getattr(shape, "material_length", shape.perimeter) / shape.perimeter
+                )
         ok = cases - sum(fails.values())
         capped = [c for c in caps if c > 0]
         report[kind] = {
