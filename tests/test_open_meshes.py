@@ -121,3 +121,48 @@ def test_silhouette_of_an_open_mesh_keeps_both_sides() -> None:
     v2 = box.vertices[:, [0, 2]]  # seen along y
     got, _ = triangle_union(v2, faces, "box")
     assert got.area == pytest.approx(1.0, rel=1e-12)
+
+
+def test_grasps_of_a_section_and_a_silhouette_in_the_mesh_frame() -> None:
+    mesh = load_mesh(LINK7)
+    for kind, normal, x_axis in [
+        ("mesh-section", [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+        ("mesh-section", [0.0, 0.6, 0.8], None),
+        ("mesh-silhouette", [0.0, 0.0, 1.0], None),
+    ]:
+        obj = {"type": kind, "file": LINK7, "normal": normal, "scale": 100.0}
+        if x_axis is not None:
+            obj["x_axis"] = x_axis
+        cfg = {
+            "object": obj,
+            "contacts": {"sampler": "uniform", "count": 40},
+            "fans": {"friction": "1120/6351"},
+            "rank": {"top": 3},
+        }
+        result = run_pipeline(cfg)
+        p3, n3 = result.contacts_3d()
+        n = np.asarray(normal) / np.linalg.norm(normal)
+        assert np.allclose(np.linalg.norm(n3, axis=1), 1.0)
+        assert np.allclose(n3 @ n, 0.0, atol=1e-12)  # normals lie in the plane
+        origin = mesh.bounds.mean(axis=0)
+        assert np.allclose((p3 - origin) @ n, 0.0, atol=1e-12)  # points on the plane
+        if kind == "mesh-section":  # a section's contacts lie on the mesh's cut
+            lines = trimesh.intersections.mesh_plane(mesh, n, origin)
+            a, d = lines[:, 0], lines[:, 1] - lines[:, 0]
+            w = p3[:, None, :] - a[None]
+            t = np.clip(np.einsum("pkj,kj->pk", w, d) / np.einsum("kj,kj->k", d, d), 0, 1)
+            dist = np.linalg.norm(w - t[..., None] * d[None], axis=2).min(axis=1)
+            size = np.linalg.norm(mesh.extents)
+            assert np.median(dist) < 1e-12 * size
+            assert dist.max() < 1e-3 * size  # seams joined within the gap tolerance
+            assert result.approach is None
+        else:
+            assert np.allclose(result.approach, -n)
+        top = result.top_3d()
+        assert len(top) == 3 and all(len(g) == 3 for g in top)
+        i = top[0][0]["contact"]
+        assert np.allclose(top[0][0]["point"], p3[i]) and np.allclose(top[0][0]["normal"], n3[i])
+    planar = run_pipeline({"object": {"type": "ellipse"}, "contacts": {"count": 20}})
+    assert planar.frame is None and planar.top_3d() == []
+    with pytest.raises(ValueError, match="planar"):
+        planar.contacts_3d()

@@ -284,7 +284,16 @@ def run_pipeline(
             top = top_k(scores, k)
         at[0] = "finish"
         result = RunResult(
-            cfg, contacts, fans, ranked, top, dict(timings), run.out, tuple(shape.notes)
+            cfg,
+            contacts,
+            fans,
+            ranked,
+            top,
+            dict(timings),
+            run.out,
+            tuple(shape.notes),
+            frame=shape.frame,
+            approach=shape.approach,
         )
     except BaseException as exc:
         failed = call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])

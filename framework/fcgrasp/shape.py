@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Shape", "loops_centroid"]
+__all__ = ["Shape", "loops_centroid", "to_frame"]
 
 
 class Shape:
@@ -20,6 +20,13 @@ class Shape:
     #: lines saying how the source made the outline (bodies found and taken, repairs);
     #: the CLI prints them and the run log records them with the object stage
     notes: tuple[str, ...] = ()
+    #: for an outline cut or projected from a 3-D object (a mesh section or silhouette):
+    #: the 4x4 affine transform taking a plane point (x, y, 0, 1) to the object's frame
+    #: (a rigid motion, scaled by 1 / the source's ``scale``); None for a planar object
+    frame: np.ndarray | None = None
+    #: for a silhouette: the unit direction, in the object's frame, along which a gripper
+    #: approaches (the projection's view direction); None for sections and planar objects
+    approach: np.ndarray | None = None
 
     def loops(self) -> tuple[np.ndarray, ...]:
         """Display polylines: a tuple of (m, 2) float64 arrays, outer boundary first."""
@@ -81,6 +88,17 @@ class Shape:
         starts_t = c[:, 0] - skipped[:-1]  # material position where each cap begins
         k = np.searchsorted(starts_t, t, side="right")  # caps lying before t
         return np.minimum(t + skipped[k], np.nextafter(self.perimeter, 0.0))
+
+
+def to_frame(frame: np.ndarray, points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Plane points (m, 2) and unit normals (m, 2) in the 3-D frame of ``frame`` (4x4, see
+    :attr:`Shape.frame`): points (m, 3) and unit normals (m, 3)."""
+    frame = np.asarray(frame, dtype=np.float64)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    n = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
+    p3 = p @ frame[:3, :2].T + frame[:3, 3]
+    n3 = n @ frame[:3, :2].T
+    return p3, n3 / np.linalg.norm(n3, axis=1, keepdims=True)
 
 
 def loops_centroid(loops: tuple[np.ndarray, ...]) -> np.ndarray:

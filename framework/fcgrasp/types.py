@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
+from .shape import to_frame
 from .triples import unique_rows
 
 __all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult", "index_dtype"]
@@ -352,3 +353,32 @@ class RunResult:
     files: tuple[str, ...] = ()
     #: run-event hooks that raised after the result existed, one line each naming the plugin
     failures: tuple[str, ...] = ()
+    #: the object's 3-D frame (``Shape.frame``: plane point (x, y, 0, 1) -> mesh frame, 4x4)
+    #: for a mesh section or silhouette; None for a planar object
+    frame: np.ndarray | None = None
+    #: a silhouette's approach direction in the mesh frame (``Shape.approach``), else None
+    approach: np.ndarray | None = None
+
+    def contacts_3d(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every contact's point (n, 3) and unit inward normal (n, 3) in the mesh frame
+        (``frame``), so that a robot can use a grasp; ValueError for a planar object."""
+        if self.frame is None:
+            raise ValueError("the object is planar: its run has no 3-D frame")
+        return to_frame(self.frame, self.contacts.points, self.contacts.normals)
+
+    def top_3d(self) -> list[list[dict[str, Any]]]:
+        """The top grasps (best first), each as its three contacts in the mesh frame:
+        ``{"contact": i, "point": [x, y, z], "normal": [nx, ny, nz]}``; with ``approach``
+        for a silhouette. Empty for a planar object (no ``frame``)."""
+        if self.frame is None:
+            return []
+        p3, n3 = self.contacts_3d()
+        rows = self.grasps.triples[np.asarray(self.top, dtype=np.int64)]
+        extra = {} if self.approach is None else {"approach": list(map(float, self.approach))}
+        return [
+            [
+                {"contact": int(i), "point": p3[i].tolist(), "normal": n3[i].tolist(), **extra}
+                for i in row.tolist()
+            ]
+            for row in rows
+        ]

@@ -83,6 +83,15 @@ def plane_frame(origin: np.ndarray, normal: np.ndarray, x_axis: np.ndarray | Non
     return t
 
 
+def to_mesh_frame(frame: np.ndarray, scale: float) -> np.ndarray:
+    """The 4x4 transform taking plane points (x, y, 0, 1) of an outline made with
+    ``plane_frame`` ``frame`` and ``scale`` back to the mesh's frame (``Shape.frame``)."""
+    back = np.eye(4)
+    back[:3, :3] = frame[:3, :3].T
+    back[:3, 3] = -frame[:3, :3].T @ frame[:3, 3]
+    return back @ np.diag([1.0 / scale, 1.0 / scale, 1.0, 1.0])
+
+
 def load_mesh(file: str) -> Any:
     """The trimesh.Trimesh in ``file`` (all its geometry as one mesh), or InputError."""
     import trimesh
@@ -290,7 +299,9 @@ def section_outline(
             raise
         seg = _section_segments(fixed, origin, normal, x_axis, scale, source)
         region = fill(seg, "nonzero", where, caps=close == "caps")
-    return choose_bodies(region, body, where, name)
+    shape = choose_bodies(region, body, where, name)
+    shape.frame = to_mesh_frame(plane_frame(origin, normal, x_axis), scale)
+    return shape
 
 
 @checked("object")
@@ -328,7 +339,12 @@ def silhouette_outline(
     if geom is None:
         raise InputError(f"{where}: no closed area (every triangle is edge-on)")
     region = region_of(geom, size, {"vertices merged": 0, "short edges dropped": 0}, 0.0, where)
-    return choose_bodies(region, body, where, name)
+    shape = choose_bodies(region, body, where, name)
+    # the plane through the bounding-box centre; seen from the side the normal points to,
+    # so a gripper comes in along -normal
+    shape.frame = to_mesh_frame(frame, scale)
+    shape.approach = -np.asarray(normal, dtype=np.float64)
+    return shape
 
 
 @hookimpl
