@@ -14,7 +14,10 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from fcgrasp import InputError, run_pipeline
+from fcgrasp import InputError, read_run, read_run_log, run_pipeline
+from fcgrasp.batch import COLUMNS, read_summary
+from fcgrasp.batch._job import run_object
+from fcgrasp.config import resolve_config
 from fcgrasp.plugins import lookup
 from fcgrasp_builtin.samplers import random as random_sampler
 from fcgrasp_builtin.samplers import uniform
@@ -166,3 +169,45 @@ def test_grasps_of_a_section_and_a_silhouette_in_the_mesh_frame() -> None:
     assert planar.frame is None and planar.top_3d() == []
     with pytest.raises(ValueError, match="planar"):
         planar.contacts_3d()
+
+
+def test_the_log_stores_the_frame_and_the_caps(tmp_path: Path) -> None:
+    cfg = {
+        "object": {"type": "mesh-section", "file": LINK7, "normal": [1, 0, 0]},
+        "contacts": {"sampler": "uniform", "count": 30},
+        "fans": {"friction": "1120/6351"},
+    }
+    result = run_pipeline(cfg, out=str(tmp_path / "run.mcap"))
+    summary = read_run_log(result.log_path).stages["object"]["summary"]
+    assert np.array_equal(np.array(summary["frame"]), result.frame)
+    back = read_run(result.log_path)  # the RunResult read back keeps the frame
+    assert np.array_equal(back.frame, result.frame) and back.approach is None
+    assert back.top_3d() == result.top_3d()
+    assert "approach" not in summary
+    caps = np.array(summary["caps"])
+    assert len(caps) > 0 and 0 < summary["cap_fraction"] < 0.05
+
+
+def test_the_batch_row_gives_the_top_grasps_in_the_mesh_frame(tmp_path: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    cfg = resolve_config(
+        {
+            "object": {"type": "mesh-silhouette", "file": LINK7},
+            "contacts": {"sampler": "uniform", "count": 30},
+            "fans": {"friction": "1120/6351"},
+            "rank": {"top": 2},
+        }
+    )
+    log = str(tmp_path / "link7.mcap")
+    row = run_object({"object": LINK7, "config": cfg, "log": log, "max_file_mb": None})
+    assert row["status"] == "ok"
+    want = read_run(log).top_3d()
+    assert row["top_3d"] == [[c["point"] + c["normal"] for c in g] for g in want]
+    assert len(row["top_3d"]) == 2
+    # a summary written before the column existed reads back with it null
+    old = {c: [row[c]] for c in COLUMNS if c != "top_3d"}
+    pq.write_table(pa.table(old), tmp_path / "old.parquet")
+    (back,) = read_summary(tmp_path / "old.parquet")
+    assert back["top_3d"] is None and back["top"] == row["top"]

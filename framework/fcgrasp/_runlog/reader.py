@@ -69,6 +69,8 @@ class RunLog:
         ]
         if missing:
             raise InputError(f"{self.path}: a finished run log without {', '.join(missing)}")
+        obj = self.stages.get("object", {}).get("summary", {})
+        frame, approach = obj.get("frame"), obj.get("approach")
         return RunResult(
             dict(self.config),
             self.contacts,
@@ -77,6 +79,8 @@ class RunLog:
             self.top,
             self.timings,
             str(self.path),
+            frame=None if frame is None else np.asarray(frame, dtype=np.float64),
+            approach=None if approach is None else np.asarray(approach, dtype=np.float64),
         )
 
 

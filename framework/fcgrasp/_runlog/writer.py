@@ -224,6 +224,14 @@ class RunLogWriter:
             summary["name"] = getattr(result, "name", "")
             if getattr(result, "notes", ()):
                 summary["notes"] = list(result.notes)
+            if getattr(result, "frame", None) is not None:  # a mesh's outline: its 3-D frame
+                summary["frame"] = np.asarray(result.frame, dtype=np.float64).tolist()
+            if getattr(result, "approach", None) is not None:
+                summary["approach"] = np.asarray(result.approach, dtype=np.float64).tolist()
+            caps = result.caps() if hasattr(result, "caps") else ()
+            if len(caps):  # boundary that is not material: arc-length intervals
+                summary["caps"] = np.asarray(caps, dtype=np.float64).tolist()
+                summary["cap_fraction"] = 1.0 - result.material_length / result.perimeter
             self.log_outline(result.loops())
         elif isinstance(result, Contacts):
             summary["count"] = len(result)

@@ -35,6 +35,7 @@ def failed_row(task: Mapping[str, Any], error: str, seconds: float = 0.0) -> dic
         "best_score": None,
         "top": None,
         "log": task["log"] if os.path.exists(task["log"]) else None,
+        "top_3d": None,
     }
 
 
@@ -108,6 +109,9 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
         "best_score": float(scores.max()) if scores is not None and len(scores) else None,
         "top": top.astype(np.int64).tolist(),
         "log": str(result.log_path) if result.log_path else None,
+        "top_3d": None
+        if result.frame is None
+        else [[c["point"] + c["normal"] for c in g] for g in result.top_3d()],
     }
 
 

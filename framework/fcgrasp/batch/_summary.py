@@ -37,9 +37,14 @@ SCHEMA = pa.schema(
         ("best_score", pa.float64()),
         ("top", pa.list_(pa.list_(pa.int64(), 3))),
         ("log", pa.string()),
+        # a mesh object's top grasps in the mesh frame: per grasp, per contact
+        # [x, y, z, nx, ny, nz] (RunResult.top_3d); null for a planar object
+        ("top_3d", pa.list_(pa.list_(pa.list_(pa.float64(), 6), 3))),
     ]
 )
 COLUMNS = tuple(SCHEMA.names)
+#: columns a summary written before they existed may lack (read back as null)
+OPTIONAL = ("top_3d",)
 
 
 def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
@@ -49,10 +54,11 @@ def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         table = pq.read_table(p)
     except (OSError, pa.ArrowException) as exc:
         raise ConfigError(f"{p}: cannot read the batch summary: {exc}") from None
-    missing = [c for c in COLUMNS if c not in table.column_names]
+    missing = [c for c in COLUMNS if c not in table.column_names and c not in OPTIONAL]
     if missing:
         raise ConfigError(f"{p}: not a batch summary (no column {', '.join(missing)})")
-    return table.select(list(COLUMNS)).to_pylist()
+    have = [c for c in COLUMNS if c in table.column_names]
+    return [{c: row.get(c) for c in COLUMNS} for row in table.select(have).to_pylist()]
 
 
 class Summary:
