@@ -211,3 +211,19 @@ def test_the_batch_row_gives_the_top_grasps_in_the_mesh_frame(tmp_path: Path) ->
     pq.write_table(pa.table(old), tmp_path / "old.parquet")
     (back,) = read_summary(tmp_path / "old.parquet")
     assert back["top_3d"] is None and back["top"] == row["top"]
+
+
+def test_silhouette_of_a_closed_mesh_with_split_vertices_is_seen_closed() -> None:
+    # a visual mesh splits vertices along texture seams: the same surface, closed in space
+    mesh = trimesh.creation.torus(1.0, 0.4, major_sections=24, minor_sections=12)
+    v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces).copy()
+    half = np.arange(len(f)) < len(f) // 2
+    v = np.concatenate([v, v])  # the second half of the faces uses copies
+    f[~half] += len(mesh.vertices)
+    assert not is_cycle(f)
+    same = np.unique(v, axis=0, return_inverse=True)[1].reshape(-1)
+    assert is_cycle(same[f])
+    v2 = v[:, :2]
+    got, _ = triangle_union(v2, f, "seams", same_3d=same)
+    want = shapely.union_all(shapely.polygons(v2[f]))
+    assert got.area == pytest.approx(want.area, rel=1e-9)

@@ -5,8 +5,9 @@
 For each MESH (pybullet_data's, from ``pip download --no-deps pybullet``, not in the
 repository) and its subdivisions (trimesh.remesh.subdivide: each triangle into four, the
 same surface) up to ``--max`` faces, times ``silhouettes.triangle_union`` along z, the
-projected points given (no file reading, no validation), once with the default (a closed
-surface from one side of its faces) and once with ``one_side=False`` (both sides: the
+projected points given (no file reading, no validation), once as ``mesh-silhouette`` calls
+it (a surface closed in space, its vertices compared by 3-D position, from one side of
+its faces) and once with ``one_side=False`` (both sides: the
 union of every projected triangle as before), after one untimed warm-up. Wall time and
 CPU time (``time.process_time``: on a shared machine the better guide to an idle one's
 cost) are printed, with the relative area difference of the two unions and, up to
@@ -53,7 +54,8 @@ def main() -> int:
         while len(f) <= args.max:
             frame = plane_frame(v.min(axis=0) / 2 + v.max(axis=0) / 2, np.eye(3)[2], None)
             v2 = (v @ frame[:3, :3].T + frame[:3, 3])[:, :2]
-            (g1, _), w1, c1 = timed(triangle_union, v2, f, "m")
+            same = np.unique(v, axis=0, return_inverse=True)[1].reshape(-1)
+            (g1, _), w1, c1 = timed(triangle_union, v2, f, "m", same_3d=same)
             (g2, _), w2, c2 = timed(triangle_union, v2, f, "m", one_side=False)
             diff = abs(g1.area - g2.area) / g2.area
             ref = "-"
@@ -62,7 +64,7 @@ def main() -> int:
                 ref = f"{abs(g1.area - full.area) / full.area:.1e}"
             name = p.name + (f", subdivided x{4**level}" if level else "")
             print(
-                f"| {name} | {len(f):,} | {'yes' if is_cycle(f) else 'no'} | {w1:.2f} | "
+                f"| {name} | {len(f):,} | {'yes' if is_cycle(same[f]) else 'no'} | {w1:.2f} | "
                 f"{c1:.2f} | {w2:.2f} | {c2:.2f} | {diff:.1e} | {ref} |",
                 flush=True,
             )

@@ -335,7 +335,8 @@ def silhouette_outline(
     frame = plane_frame(mesh.bounds.mean(axis=0), normal, x_axis)
     v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)
     where = f"{source} (silhouette)"
-    geom, size = triangle_union(v2, np.asarray(mesh.faces, dtype=np.int64), where)
+    same = np.unique(np.asarray(mesh.vertices), axis=0, return_inverse=True)[1].reshape(-1)
+    geom, size = triangle_union(v2, np.asarray(mesh.faces, dtype=np.int64), where, same_3d=same)
     if geom is None:
         raise InputError(f"{where}: no closed area (every triangle is edge-on)")
     region = region_of(geom, size, {"vertices merged": 0, "short edges dropped": 0}, 0.0, where)

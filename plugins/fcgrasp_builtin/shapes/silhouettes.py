@@ -178,18 +178,26 @@ class _Patches:
 
 
 def triangle_union(
-    v2: np.ndarray, faces: np.ndarray, where: str, *, one_side: bool = True
+    v2: np.ndarray,
+    faces: np.ndarray,
+    where: str,
+    *,
+    one_side: bool = True,
+    same_3d: np.ndarray | None = None,
 ) -> tuple[Any, float]:
     """The union (a shapely geometry) of the triangles ``faces`` (F, 3) of the projected
     points ``v2`` (V, 2), and its size (the diagonal of its bounding box); (None, 0.0) if
     every triangle is edge-on. Module docstring; ``one_side=False`` keeps both sides of a
-    closed surface (the same union, slower: for comparison)."""
+    closed surface (the same union, slower: for comparison). ``same_3d`` (V,): an id per
+    vertex, equal for vertices at the same 3-D point (a visual mesh splits its vertices
+    along texture seams), so that a surface closed in space is seen as closed."""
     import shapely
 
     pts, vid = point_ids(np.asarray(v2, dtype=np.float64))
     faces = np.asarray(faces, dtype=np.int64)
     o = orient_points(pts[vid[faces[:, 0]]], pts[vid[faces[:, 1]]], pts[vid[faces[:, 2]]])
-    if len(faces) and one_side and is_cycle(faces):  # one side covers it all
+    welded = faces if same_3d is None else np.asarray(same_3d, dtype=np.int64)[faces]
+    if len(faces) and one_side and is_cycle(welded):  # one side covers it all
         side = 1 if np.count_nonzero(o > 0) <= np.count_nonzero(o < 0) else -1
         if not np.any(o == side):
             side = -side
