@@ -227,3 +227,34 @@ def test_silhouette_of_a_closed_mesh_with_split_vertices_is_seen_closed() -> Non
     got, _ = triangle_union(v2, f, "seams", same_3d=same)
     want = shapely.union_all(shapely.polygons(v2[f]))
     assert got.area == pytest.approx(want.area, rel=1e-9)
+
+
+def test_cap_pieces_split_the_outline_into_material_and_dashes() -> None:
+    from fcgrasp.shape import cap_pieces
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    material, dashes = cap_pieces((square,), np.array([[1.0, 2.0]]), 0.1)  # edge 1 is a cap
+    assert len(material) == 1
+    assert np.array_equal(material[0], square[[2, 3, 0, 1]])  # edges 2, 3, 0 in order
+    assert len(dashes) == 10 and all(np.allclose(d[:, 0], 1.0) for d in dashes)
+    assert sum(float(np.hypot(*(d[1] - d[0]))) for d in dashes) == pytest.approx(0.5)
+    whole, none = cap_pieces((square,), np.zeros((0, 2)), 0.1)
+    assert none == [] and np.array_equal(whole[0], np.vstack([square, square[:1]]))
+
+
+def test_replay_draws_the_caps_dashed(tmp_path: Path) -> None:
+    import rerun as rr
+    from fcgrasp._replay import log_to_rerun
+
+    cfg = {
+        "object": {"type": "mesh-section", "file": LINK7, "normal": [1, 0, 0]},
+        "contacts": {"sampler": "uniform", "count": 20},
+        "fans": {"friction": "1120/6351"},
+    }
+    result = run_pipeline(cfg, out=str(tmp_path / "run.mcap"))
+    log = read_run_log(result.log_path)
+    rec = rr.RecordingStream("fcgrasp-test-caps")
+    rec.save(str(tmp_path / "caps.rrd"))
+    counts = log_to_rerun(rec, log, np.asarray(result.top))
+    rec.flush()
+    assert counts["cap_dashes"] > 0

@@ -37,6 +37,7 @@ from .errors import FcgraspError, InputError
 from .friction import critical_friction, friction_angle
 from .plan import STAGES
 from .regions import MAX_DENSE_CONTACTS, MAX_STEPS, contact_regions, windows_of
+from .shape import cap_pieces
 
 __all__ = ["replay", "ranked_rows", "blueprint", "log_to_rerun", "DEFAULT_RANKED"]
 
@@ -243,12 +244,21 @@ def log_to_rerun(rec: Any, log: RunLog, ranked: np.ndarray) -> dict[str, int]:
     size = float(np.linalg.norm(hi - lo)) or 1.0
     arrow, radius = 0.08 * size, 0.004 * size
 
+    caps = log.stages.get("object", {}).get("summary", {}).get("caps")
     if loops:
         closed = [np.vstack([lp, lp[:1]]) for lp in loops]
+        dashes: list[np.ndarray] = []
+        if caps:  # caps are not material: the material drawn solid, the caps dashed
+            closed, dashes = cap_pieces(tuple(loops), np.asarray(caps), size / 100)
         rec.log(
             "/object/outline", rr.LineStrips2D(closed, colors=_GREY, radii=radius / 2), static=True
         )
         counts["outline_loops"] = len(loops)
+        if dashes:
+            rec.log(
+                "/object/caps", rr.LineStrips2D(dashes, colors=_GREY, radii=radius / 4), static=True
+            )
+            counts["cap_dashes"] = len(dashes)
     cone_dirs = None
     if c is not None:
         labels = [str(i) for i in range(len(c))] if len(c) <= 200 else None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Shape", "loops_centroid", "to_frame"]
+__all__ = ["Shape", "cap_pieces", "loops_centroid"]
 
 
 class Shape:
@@ -90,15 +90,46 @@ class Shape:
         return np.minimum(t + skipped[k], np.nextafter(self.perimeter, 0.0))
 
 
-def to_frame(frame: np.ndarray, points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Plane points (m, 2) and unit normals (m, 2) in the 3-D frame of ``frame`` (4x4, see
-    :attr:`Shape.frame`): points (m, 3) and unit normals (m, 3)."""
-    frame = np.asarray(frame, dtype=np.float64)
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    n = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
-    p3 = p @ frame[:3, :2].T + frame[:3, 3]
-    n3 = n @ frame[:3, :2].T
-    return p3, n3 / np.linalg.norm(n3, axis=1, keepdims=True)
+def cap_pieces(
+    loops: tuple[np.ndarray, ...], caps: np.ndarray, dash: float
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """For drawing an outline whose caps (``Shape.caps``: arc-length intervals over the
+    loops in order) are not material: the material as open polylines (m, 2) (a loop
+    without caps closed back to its start), and the cap edges as dashes, segments (2, 2)
+    of length ``dash / 2`` every ``dash`` along each cap edge."""
+    caps = np.asarray(caps, dtype=np.float64).reshape(-1, 2)
+    material: list[np.ndarray] = []
+    dashes: list[np.ndarray] = []
+    s0 = 0.0
+    for loop in loops:
+        v = np.asarray(loop, dtype=np.float64)
+        w = np.roll(v, -1, axis=0)
+        length = np.hypot(*(w - v).T)
+        mid = s0 + np.r_[0.0, np.cumsum(length)[:-1]] + length / 2
+        s0 += float(length.sum())
+        k = np.searchsorted(caps[:, 0], mid, side="right") - 1
+        is_cap = (k >= 0) & (mid < caps[np.maximum(k, 0), 1]) if len(caps) else mid < 0
+        if not is_cap.any():
+            material.append(np.vstack([v, v[:1]]))
+            continue
+        m = len(v)
+        for e in np.nonzero(is_cap)[0].tolist():
+            d = (w[e] - v[e]) / length[e]
+            for t in np.arange(0.0, length[e], dash).tolist():
+                dashes.append(np.stack([v[e] + t * d, v[e] + min(t + dash / 2, length[e]) * d]))
+        if is_cap.all():
+            continue
+        start = next(e for e in range(m) if is_cap[e - 1] and not is_cap[e])
+        run: list[int] = []
+        for e in [(start + i) % m for i in range(m)]:
+            if not is_cap[e]:
+                run.append(e)
+            elif run:
+                material.append(np.vstack([v[run], w[run[-1]][None]]))
+                run = []
+        if run:
+            material.append(np.vstack([v[run], w[run[-1]][None]]))
+    return material, dashes
 
 
 def loops_centroid(loops: tuple[np.ndarray, ...]) -> np.ndarray:

@@ -18,10 +18,9 @@ from typing import Any
 import numpy as np
 
 from .errors import InputError
-from .shape import to_frame
 from .triples import unique_rows
 
-__all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult", "index_dtype"]
+__all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult", "index_dtype", "to_frame"]
 
 
 def _frozen(a: Any, dtype: Any, name: str, shape_tail: tuple[int, ...]) -> np.ndarray:
@@ -330,6 +329,17 @@ class Grasps:
         )
         kw.update(changes)
         return Grasps(**kw)
+
+
+def to_frame(frame: np.ndarray, points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Plane points (m, 2) and unit normals (m, 2) in the 3-D frame of ``frame`` (4x4, see
+    ``Shape.frame``): points (m, 3) and unit normals (m, 3)."""
+    frame = np.asarray(frame, dtype=np.float64)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    n = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
+    p3 = p @ frame[:3, :2].T + frame[:3, 3]
+    n3 = n @ frame[:3, :2].T
+    return p3, n3 / np.linalg.norm(n3, axis=1, keepdims=True)
 
 
 @dataclass(frozen=True)
