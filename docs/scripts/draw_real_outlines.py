@@ -1,11 +1,12 @@
 """docs/img/real-*.png: raw input loops next to the outline fcgrasp builds from them.
 
-    .venv/bin/python docs/scripts/draw_real_outlines.py [OUTDIR]
+    .venv/bin/python docs/scripts/draw_real_outlines.py [OUTDIR [FIGURE ...]]
 
 Left: what the file gives (the section segments of every part, the projected triangles,
 the SVG subpaths), each loop or triangle in its own colour. Right: the repaired outline
 (PolygonShape loops: outer boundaries dark, holes red), as every later stage sees it.
-Inputs: the gallery's real meshes and the real SVGs in tests/data.
+Inputs: the gallery's real meshes, the real SVGs and the kuka iiwa link in tests/data
+(real-capped.png: an open mesh's section closed across its holes, the caps dashed).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import trimesh
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from fcgrasp.config import packaged_config_path  # noqa: E402
+from fcgrasp.shape import cap_pieces  # noqa: E402
 from fcgrasp_builtin.shapes.meshes import mesh_section, mesh_silhouette, plane_frame  # noqa: E402
 from fcgrasp_builtin.shapes.vectors import svg_filled_segments, vector  # noqa: E402
 
@@ -113,10 +115,41 @@ def svg_figure(outdir: Path) -> Path:
     return finish(fig, axes, outdir / "real-svg.png")
 
 
+def capped_figure(outdir: Path) -> Path:
+    """An open CAD mesh's section (kuka iiwa link 7, normal x): the open curves the cut
+    gives, and the outline closed across the holes, its caps dashed (not material)."""
+    f = str(ROOT / "tests" / "data" / "pybullet-kuka_iiwa-link_7.stl")
+    mesh = trimesh.load(f, force="mesh")
+    o, n = mesh.bounds.mean(axis=0), np.array([1.0, 0.0, 0.0])
+    frame = plane_frame(o, n, np.array([0.0, 1.0, 0.0]))
+    lines = trimesh.intersections.mesh_plane(mesh, n, o)
+    seg = (lines @ frame[:3, :3].T + frame[:3, 3])[..., :2]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6.4, 4.2))
+    for p in seg:
+        a.plot(p[:, 0], p[:, 1], color="tab:blue", lw=1.0)
+    a.set_title(f"raw: {len(seg)} section segments (open mesh)", fontsize=9)
+    shape = mesh_section(f, normal=n.tolist(), x_axis=[0, 1, 0])
+    size = float(np.hypot(*np.ptp(np.concatenate(shape.loops()), axis=0)))
+    material, dashes = cap_pieces(shape.loops(), shape.caps(), size / 60)
+    for k, v in enumerate(shape.loops()):
+        c = np.vstack([v, v[:1]])
+        b.fill(c[:, 0], c[:, 1], color="0.85" if k == 0 else "white", zorder=1 if k == 0 else 2)
+    for m in material:
+        b.plot(m[:, 0], m[:, 1], color="0.15", lw=1.2, zorder=3)
+    for d in dashes:
+        b.plot(d[:, 0], d[:, 1], color="tab:orange", lw=1.6, zorder=4)
+    frac = 1 - shape.material_length / shape.perimeter
+    b.set_title(f"outline: {len(shape.caps())} caps (dashed), {frac:.1%} of it", fontsize=9)
+    return finish(fig, (a, b), outdir / "real-capped.png")
+
+
 def main() -> int:
     outdir = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs" / "img"
-    for out in (section_figure(outdir), silhouette_figure(outdir), svg_figure(outdir)):
-        print(out)
+    figures = (section_figure, silhouette_figure, svg_figure, capped_figure)
+    only = sys.argv[2:]  # figure names (e.g. capped_figure): only those
+    for fig in figures:
+        if not only or fig.__name__ in only:
+            print(fig(outdir))
     return 0
 
 
