@@ -84,6 +84,7 @@ def test_a_capped_section_runs_end_to_end() -> None:
     result = run_pipeline(cfg)
     assert len(result.grasps) > 0
     assert any("closed across holes" in n for n in result.object_notes)
+    assert 0 < result.contacts.meta["cap_fraction"] < 0.05
 
 
 def test_consistent_winding_undoes_random_flips() -> None:

@@ -58,6 +58,8 @@ def _contacts(
             f"contacts.count: {len(pts)} contacts do not fit on object {shape.name!r} as "
             f"distinct points (only {uniq} are distinct): use a smaller count"
         )
+    if len(shape.caps()):  # the share of the outline that is cap, not material
+        meta = {**meta, "cap_fraction": 1.0 - shape.material_length / shape.perimeter}
     return Contacts(
         pts,
         nrm,
