@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Shape", "loops_centroid"]
+__all__ = ["Shape", "cap_pieces", "loops_centroid"]
 
 
 class Shape:
@@ -20,6 +20,13 @@ class Shape:
     #: lines saying how the source made the outline (bodies found and taken, repairs);
     #: the CLI prints them and the run log records them with the object stage
     notes: tuple[str, ...] = ()
+    #: for an outline cut or projected from a 3-D object (a mesh section or silhouette):
+    #: the 4x4 affine transform taking a plane point (x, y, 0, 1) to the object's frame
+    #: (a rigid motion, scaled by 1 / the source's ``scale``); None for a planar object
+    frame: np.ndarray | None = None
+    #: for a silhouette: the unit direction, in the object's frame, along which a gripper
+    #: approaches (the projection's view direction); None for sections and planar objects
+    approach: np.ndarray | None = None
 
     def loops(self) -> tuple[np.ndarray, ...]:
         """Display polylines: a tuple of (m, 2) float64 arrays, outer boundary first."""
@@ -55,6 +62,74 @@ class Shape:
     def centroid(self) -> np.ndarray:
         """Area centroid (2,) of the material, from the display loops (shoelace formula)."""
         return loops_centroid(self.loops())
+
+    def caps(self) -> np.ndarray:
+        """Arc-length intervals (c, 2) [start, end) of the boundary that is not material,
+        sorted and disjoint: the straight caps a source drew across the holes of an open
+        outline (a mesh section's open mouth). Samplers put no contact there; pictures draw
+        them dashed. Empty (the default): all of the boundary is material."""
+        return np.zeros((0, 2))
+
+    @property
+    def material_length(self) -> float:
+        """Boundary length that is material: :attr:`perimeter` less the :meth:`caps`."""
+        c = self.caps()
+        return float(self.perimeter - (c[:, 1] - c[:, 0]).sum()) if len(c) else self.perimeter
+
+    def material_arclength(self, t: np.ndarray) -> np.ndarray:
+        """Arc length s (m,) in [0, perimeter) of the material position t (m,) in
+        [0, :attr:`material_length`): the boundary walked with the caps skipped. Without
+        caps this is t itself (modulo the perimeter)."""
+        c = self.caps()
+        if len(c) == 0:
+            return np.mod(np.asarray(t, dtype=np.float64), self.perimeter)
+        t = np.mod(np.asarray(t, dtype=np.float64), self.material_length)
+        skipped = np.concatenate([[0.0], np.cumsum(c[:, 1] - c[:, 0])])
+        starts_t = c[:, 0] - skipped[:-1]  # material position where each cap begins
+        k = np.searchsorted(starts_t, t, side="right")  # caps lying before t
+        return np.minimum(t + skipped[k], np.nextafter(self.perimeter, 0.0))
+
+
+def cap_pieces(
+    loops: tuple[np.ndarray, ...], caps: np.ndarray, dash: float
+) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """For drawing an outline whose caps (``Shape.caps``: arc-length intervals over the
+    loops in order) are not material: the material as open polylines (m, 2) (a loop
+    without caps closed back to its start), and the cap edges as dashes, segments (2, 2)
+    of length ``dash / 2`` every ``dash`` along each cap edge."""
+    caps = np.asarray(caps, dtype=np.float64).reshape(-1, 2)
+    material: list[np.ndarray] = []
+    dashes: list[np.ndarray] = []
+    s0 = 0.0
+    for loop in loops:
+        v = np.asarray(loop, dtype=np.float64)
+        w = np.roll(v, -1, axis=0)
+        length = np.hypot(*(w - v).T)
+        mid = s0 + np.r_[0.0, np.cumsum(length)[:-1]] + length / 2
+        s0 += float(length.sum())
+        k = np.searchsorted(caps[:, 0], mid, side="right") - 1
+        is_cap = (k >= 0) & (mid < caps[np.maximum(k, 0), 1]) if len(caps) else mid < 0
+        if not is_cap.any():
+            material.append(np.vstack([v, v[:1]]))
+            continue
+        m = len(v)
+        for e in np.nonzero(is_cap)[0].tolist():
+            d = (w[e] - v[e]) / length[e]
+            for t in np.arange(0.0, length[e], dash).tolist():
+                dashes.append(np.stack([v[e] + t * d, v[e] + min(t + dash / 2, length[e]) * d]))
+        if is_cap.all():
+            continue
+        start = next(e for e in range(m) if is_cap[e - 1] and not is_cap[e])
+        run: list[int] = []
+        for e in [(start + i) % m for i in range(m)]:
+            if not is_cap[e]:
+                run.append(e)
+            elif run:
+                material.append(np.vstack([v[run], w[run[-1]][None]]))
+                run = []
+        if run:
+            material.append(np.vstack([v[run], w[run[-1]][None]]))
+    return material, dashes
 
 
 def loops_centroid(loops: tuple[np.ndarray, ...]) -> np.ndarray:

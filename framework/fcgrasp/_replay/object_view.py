@@ -3,6 +3,7 @@ selected grasp in strong colours on top: its contact triangle, three contacts, f
 cones and independent contact regions, with labels only where they do not collide.
 
     /object/outline, /object/contacts                  static
+    /object/caps                                       a closed outline's caps, dashed
     /object/all/{normals,cones}                        every contact's (hidden by default)
     /object/grasp/{triangle,contacts,cones,caption}    the selected grasp, on ``rank``
     /object/grasp/regions{,/contacts}                  its independent contact regions
@@ -15,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..regions import windows_of
+from ..shape import cap_pieces
 from .scene import (
     BLUE,
     GREEN,
@@ -67,14 +69,25 @@ def _log(rec: Any, scene: Scene) -> None:
     log, size = scene.log, scene.size
     c, f = log.contacts, log.fans
     arrow, radius = 0.08 * size, 0.004 * size
+    caps = log.stages.get("object", {}).get("summary", {}).get("caps")
     if scene.loops:
         closed = [np.vstack([lp, lp[:1]]) for lp in scene.loops]
+        dashes: list[np.ndarray] = []
+        if caps:  # caps are not material: the material drawn solid, the caps dashed
+            closed, dashes = cap_pieces(tuple(scene.loops), np.asarray(caps), size / 100)
         rec.log(
             "/object/outline",
             rr.LineStrips2D(closed, colors=WHITE, radii=radius / 2, draw_order=_OUTLINE),
             static=True,
         )
         scene.counts["outline_loops"] = len(scene.loops)
+        if dashes:
+            rec.log(
+                "/object/caps",
+                rr.LineStrips2D(dashes, colors=WHITE, radii=radius / 4, draw_order=_OUTLINE),
+                static=True,
+            )
+            scene.counts["cap_dashes"] = len(dashes)
     if c is not None:
         rec.log(
             "/object/contacts",
