@@ -35,6 +35,7 @@ PLUGIN_API = {
     "fcgrasp.hookspecs",
     "fcgrasp.options",
     "fcgrasp.plan",
+    "fcgrasp.planning",
     "fcgrasp.pipeline",
     "fcgrasp.plugins",
     "fcgrasp.polygon",

@@ -14,7 +14,7 @@ import pytest
 from fcgrasp import rank_grasps
 from fcgrasp._cli import main
 from fcgrasp._replay import hull_triangles
-from fcgrasp.pipeline import STAGES
+from fcgrasp.plan import STAGES
 from rerun.chunk import RrdReader
 
 RERUN = Path(sys.executable).with_name("rerun")
@@ -110,7 +110,7 @@ def test_replay_all_ranked_and_no_overwrite(small_logged, tmp_path, capsys) -> N
 
 
 def test_replay_of_failed_run_shows_what_was_logged(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_for", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_of", lambda *a, **k: 1 / 0)
     log = tmp_path / "failed.mcap"
     with pytest.raises(fcgrasp.RunFailed) as e:
         fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(log))

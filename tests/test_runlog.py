@@ -10,6 +10,7 @@ import fcgrasp
 import fcgrasp._runlog as runlog
 import fcgrasp.api
 import fcgrasp.pipeline
+import fcgrasp.plan
 import numpy as np
 import pytest
 from fcgrasp._cli import main
@@ -116,7 +117,7 @@ def test_failed_run_leaves_valid_partial_log(tmp_path, monkeypatch, capsys) -> N
     def broken(*args, **kwargs):
         raise RuntimeError("metric exploded")
 
-    monkeypatch.setattr(fcgrasp.pipeline, "rank_grasps", broken)
+    monkeypatch.setattr(fcgrasp.pipeline, "score_grasps", broken)
     out = tmp_path / "run.mcap"
     with pytest.raises(fcgrasp.RunFailed, match="exploded") as e:
         fcgrasp.run_pipeline(SMALL, out=str(out))
@@ -213,7 +214,7 @@ def test_generic_mcap_reader_decodes_every_channel_from_embedded_schemas(tmp_pat
             ijk = np.array(decoded.ijk).reshape(-1, 3)
     assert set(topics) == {"/fcgrasp/run", "/fcgrasp/stage", "/fcgrasp/status"}
     assert np.array_equal(ijk, result.grasps.triples)
-    assert [s["stage"] for s in topics["/fcgrasp/stage"]] == list(fcgrasp.pipeline.STAGES)
+    assert [s["stage"] for s in topics["/fcgrasp/stage"]] == list(fcgrasp.plan.STAGES)
 
 
 def raw_array_bytes(result: fcgrasp.RunResult) -> int:

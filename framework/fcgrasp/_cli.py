@@ -22,7 +22,8 @@ from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_config, memory_peak, run_pipeline
+from .pipeline import build_shape, check_memory_of, run_pipeline
+from .planning import build_plan
 from .plugins import (
     REGISTRIES,
     distribution_of,
@@ -177,13 +178,11 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
-    check_config(cfg, args.config)
-    for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
-        registry(kind)
-    shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = memory_peak(cfg, args.config, force=args.force)
+    plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
+    shape = build_shape(plan)  # parameters, files, polygon validity
+    peak = check_memory_of(plan, force=args.force)
     print(
-        f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
+        f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
     )
     return 0

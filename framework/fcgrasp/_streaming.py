@@ -14,18 +14,27 @@ An enumerator streams when its registered function has a ``chunks`` attribute,
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .api import call_with_options, checked_grasps, need, rank_grasps, top_k
+from .api import (
+    call_with_options,
+    checked_grasps,
+    enumerate_with,
+    need,
+    resolve_metrics,
+    score_grasps,
+    top_k,
+)
 from .config import default_config
+from .plan import Metric, Registered, Stage
 from .plugins import lookup
 from .types import Fans, Grasps
 
-__all__ = ["iter_grasps", "rank_top", "TopResult"]
+__all__ = ["iter_grasps", "rank_top", "stage_chunks", "top_of", "TopResult"]
 
 
 def iter_grasps(
@@ -43,15 +52,36 @@ def iter_grasps(
     if chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk}")
     reg = lookup("enumerators", method, "closure.enumerator")
-    stream = getattr(reg.impl, "chunks", None)
-    if stream is None:
+    if getattr(reg.impl, "chunks", None) is None:
         whole = checked_grasps(
             reg, fans, call_with_options(reg.impl, "closure", method, fans, **options)
         )
-        for s in range(0, len(whole), chunk):
-            yield whole.replace(triples=whole.triples[s : s + chunk], scores=None)
+        yield from _slices(whole, chunk)
         return
-    for part in call_with_options(stream, "closure", method, fans, chunk=chunk, **options):
+    yield from _stream(reg, fans, chunk, options)
+
+
+def stage_chunks(stage: Stage, fans: Fans, chunk: int) -> Iterator[Grasps]:
+    """:func:`iter_grasps` of a run plan's closure stage (its options checked)."""
+    if getattr(stage.impl.impl, "chunks", None) is None:
+        yield from _slices(enumerate_with(stage.impl, fans, stage.options), chunk)
+        return
+    yield from _stream(stage.impl, fans, chunk, stage.options)
+
+
+def _slices(whole: Grasps, chunk: int) -> Iterator[Grasps]:
+    """A whole grasp set as chunks of ``chunk`` rows."""
+    for s in range(0, len(whole), chunk):
+        yield whole.replace(triples=whole.triples[s : s + chunk], scores=None)
+
+
+def _stream(
+    reg: Registered, fans: Fans, chunk: int, options: Mapping[str, Any]
+) -> Iterator[Grasps]:
+    """The chunks of an enumerator's ``chunks`` function (its options checked against its
+    own signature), each checked against ``fans``."""
+    stream = reg.impl.chunks  # type: ignore[attr-defined]
+    for part in call_with_options(stream, "closure", reg.name, fans, chunk=chunk, **options):
         yield checked_grasps(reg, fans, part)
 
 
@@ -71,19 +101,16 @@ class TopResult:
     rank_seconds: float
 
 
-def _bound(
-    metric: str | Mapping[str, float], options: Mapping[str, Mapping[str, Any]] | None
-) -> tuple[Any, float, dict[str, Any]] | None:
+def _bound(metrics: Sequence[Metric]) -> tuple[Any, float, dict[str, Any]] | None:
     """The single metric's ``upper_bound`` (an attribute of its registered function, a
     proven bound of its score per triple), its weight and options; None if there is none."""
-    weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
-    if len(weights) != 1:
+    if len(metrics) != 1:
         return None
-    ((name, weight),) = weights.items()
-    fn = getattr(lookup("metrics", name, "rank.metric").impl, "upper_bound", None)
-    if fn is None or not float(weight) > 0:
+    (m,) = metrics
+    fn = getattr(m.impl.impl, "upper_bound", None)
+    if fn is None or not m.weight > 0:
         return None
-    return fn, float(weight), dict((options or {}).get(name, {}))
+    return fn, m.weight, dict(m.options)
 
 
 def rank_top(
@@ -103,8 +130,15 @@ def rank_top(
     whose proven bound exceeds the lowest kept score are scored (``stats["scored"]``).
     """
     need(fans, Fans, "fans", "rank_top")
+    return top_of(fans, chunks, resolve_metrics(metric, options), top)
+
+
+def top_of(
+    fans: Fans, chunks: Iterator[Grasps], metrics: Sequence[Metric], top: int = 10
+) -> TopResult:
+    """:func:`rank_top` with the ranking's metrics resolved (a run plan's)."""
     top = max(0, int(top))
-    bound = _bound(metric, options)
+    bound = _bound(metrics)
     kept_t = np.zeros((0, 3), dtype=np.int64)
     kept_s = np.zeros(0)
     last: Grasps | None = None
@@ -130,7 +164,7 @@ def rank_top(
             ub = weight * fn(fans, part.triples, hint=kept_t, proven=part.proven, **opts)
             part = part.replace(triples=part.triples[ub > kept_s.min()], pairs=None)
         scored += len(part)
-        scores = rank_grasps(fans, part, metric, options).scores
+        scores = score_grasps(fans, part, metrics)
         t_all = np.concatenate([kept_t, part.triples.astype(kept_t.dtype)])
         s_all = np.concatenate([kept_s, scores])
         pick = np.sort(top_k(s_all, top))

@@ -1,9 +1,14 @@
-"""The public Python API: each function looks its implementation up by registered name."""
+"""The public Python API: each function looks its implementation up by registered name.
+
+The pipeline calls the same code with the implementations its :class:`~fcgrasp.plan.RunPlan`
+resolved (:func:`enumerate_with`, :func:`score_grasps`), so a run and these functions give
+the same grasps and scores.
+"""
 
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -12,6 +17,8 @@ from pydantic import TypeAdapter, ValidationError
 from .config import default_config
 from .errors import ConfigError, InputError
 from .options import Weights, format_validation_error, validate_options
+from .plan import Metric, Registered
+from .planning import METRIC_CONTEXT, metric_of
 from .plugins import bad_result, lookup
 from .types import Contacts, Fans, Friction, Grasps, check_indices
 
@@ -22,6 +29,9 @@ __all__ = [
     "rank_grasps",
     "top_k",
     "call_with_options",
+    "enumerate_with",
+    "resolve_metrics",
+    "score_grasps",
     "metric_context",
     "METRIC_CONTEXT",
 ]
@@ -95,9 +105,13 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
     need(fans, Fans, "fans", "enumerate_grasps")
     method = method or default_config()["closure"]["enumerator"]
     reg = lookup("enumerators", method, "closure.enumerator")
-    return checked_grasps(
-        reg, fans, call_with_options(reg.impl, "closure", method, fans, **options)
-    )
+    return enumerate_with(reg, fans, validate_options(reg.impl, 1, options, "closure", method))
+
+
+def enumerate_with(reg: Registered, fans: Fans, options: Mapping[str, Any]) -> Grasps:
+    """The grasps of enumerator ``reg`` with its checked ``options`` (a run plan's closure
+    stage), checked against ``fans`` (:func:`checked_grasps`)."""
+    return checked_grasps(reg, fans, reg.impl(fans, **options))
 
 
 def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
@@ -161,26 +175,41 @@ def rank_grasps(
     if metric is None:
         rank = default_config()["rank"]
         metric = rank.get("metric") or rank["metrics"]
+    return grasps.replace(scores=score_grasps(fans, grasps, resolve_metrics(metric, options)))
+
+
+def resolve_metrics(
+    metric: str | Mapping[str, float], options: Mapping[str, Mapping[str, Any]] | None = None
+) -> tuple[Metric, ...]:
+    """A metric name or ``{name: weight}`` with per-metric options, as the ranking's
+    :class:`~fcgrasp.plan.Metric` list (what a run plan holds): weights and options checked."""
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     try:
         weights = _WEIGHTS.validate_python(weights)
     except ValidationError as exc:
         msg = format_validation_error(exc, weights, source="", prefix="rank.metrics")
         raise ConfigError(msg.removeprefix(": ")) from None
+    return tuple(
+        metric_of(name, weight, dict((options or {}).get(name, {})))
+        for name, weight in weights.items()
+    )
+
+
+def score_grasps(fans: Fans, grasps: Grasps, metrics: Sequence[Metric]) -> np.ndarray:
+    """(K,) float64: the weighted sum of ``metrics`` (checked options) over ``grasps``.
+
+    A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
+    carry the ``proven`` mark; one declaring :data:`METRIC_CONTEXT` keywords gets them.
+    """
     total = np.zeros(len(grasps))
-    for name, weight in weights.items():
-        reg = lookup("metrics", name, "rank.metric")
-        opts = dict((options or {}).get(name, {}))
-        if "proven" in opts:
-            raise ConfigError(
-                f"rank.options.{name}.proven: not an option (the enumerator's proof sets it)"
-            )
-        if grasps.proven and "proven" in inspect.signature(reg.impl).parameters:
+    for m in metrics:
+        opts = dict(m.options)
+        if grasps.proven and "proven" in inspect.signature(m.impl.impl).parameters:
             opts["proven"] = True
-        opts.update(metric_context(reg.impl, name, fans, grasps, opts))
-        s = call_with_options(reg.impl, f"rank.options.{name}", name, fans, grasps.triples, **opts)
-        total += float(weight) * checked_array(reg, s, np.float64, len(grasps))
-    return grasps.replace(scores=total)
+        opts.update(metric_context(m.impl.impl, m.name, fans, grasps, opts))
+        s = m.impl.impl(fans, grasps.triples, **opts)
+        total += m.weight * checked_array(m.impl, s, np.float64, len(grasps))
+    return total
 
 
 def checked_array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
@@ -196,11 +225,6 @@ def checked_array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
     if out.shape != (k,):
         raise bad_result(reg, f"returned shape {out.shape}, expected ({k},)")
     return out
-
-
-# Keyword parameters a metric may declare to receive more than (fans, triples): the whole
-# grasp set being ranked, and the contacts (``fans.contacts``). Not config options.
-METRIC_CONTEXT = ("grasps", "contacts")
 
 
 def metric_context(

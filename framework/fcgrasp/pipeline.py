@@ -1,4 +1,9 @@
-"""``run_pipeline``: object -> contacts -> fans -> closure -> rank, with run events."""
+"""``run_pipeline``: object -> contacts -> fans -> closure -> rank, with run events.
+
+A run builds its :class:`~fcgrasp.plan.RunPlan` once, at the start
+(:func:`fcgrasp.planning.build_plan`), and every stage reads only the plan: the
+implementations it resolved, their checked options, the parsed friction.
+"""
 
 from __future__ import annotations
 
@@ -9,12 +14,11 @@ import time
 from collections.abc import Iterator, Mapping
 from typing import Any
 
-from ._budget import check_memory, estimate_peak
-from ._streaming import iter_grasps, rank_top
-from .api import build_fans_for, enumerate_grasps, rank_grasps, top_k
+from ._budget import check_memory
+from ._streaming import stage_chunks, top_of
+from .api import enumerate_with, score_grasps, top_k
 from .config import resolve_config
 from .errors import (
-    ConfigError,
     FcgraspError,
     InputError,
     PluginError,
@@ -22,87 +26,24 @@ from .errors import (
     run_failed,
 )
 from .events import Run, running
-from .options import PipelineConfig, validate_options
-from .plan import STAGES
+from .plan import RunPlan, Stage
+from .planning import build_plan, stage_of
 from .plugins import (
-    REGISTRIES,
-    Registered,
     RegistrationFailed,
     bad_result,
     call_each,
-    load_plugin_modules,
-    lookup,
     problems,
-    registry,
 )
 from .shape import Shape
-from .types import Contacts, RunResult
+from .types import Contacts, Fans, RunResult
 
 __all__ = [
-    "Run",
     "run_pipeline",
-    "check_config",
-    "implementation",
+    "check_memory_of",
     "build_shape",
     "sample_contacts",
-    "STAGES",
+    "build_fans_of",
 ]
-
-# section -> (registry, the key naming the implementation, positional args the host passes)
-_IMPLS = {
-    "object": ("shapes", "type", 0),
-    "contacts": ("samplers", "sampler", 3),
-    "fans": ("fan_builders", "builder", 2),
-    "closure": ("enumerators", "enumerator", 1),
-}
-_METRIC_ARGS = 2  # fans, triples
-
-
-def implementation(
-    config: Mapping[str, Any], section: str, source: str | None = None
-) -> tuple[Registered, dict[str, Any]]:
-    """The implementation a section names and its options, checked against the option
-    model of its signature (ConfigError / PluginError naming ``source`` and the field)."""
-    kind, key, skip = _IMPLS[section]
-    values = config[section]
-    reg = lookup(kind, values[key], f"{section}.{key}", source)
-    declared = PipelineConfig.model_fields[section].annotation.model_fields  # type: ignore[union-attr]
-    extra = {k: v for k, v in values.items() if k not in declared}
-    return reg, validate_options(reg.impl, skip, extra, section, reg.name, source=source)
-
-
-def metrics(
-    config: Mapping[str, Any], source: str | None = None
-) -> dict[str, tuple[float, Registered, dict[str, Any]]]:
-    """``rank``'s metrics: name -> (weight, implementation, checked options)."""
-    rank = config["rank"]
-    weights = {rank["metric"]: 1.0} if rank.get("metric") else dict(rank["metrics"])
-    options = rank["options"]
-    for name in options:
-        if name not in weights:
-            where = f"{source}: " if source else ""
-            raise ConfigError(
-                f"{where}rank.options.{name}: options of a metric that rank does not use "
-                f"(uses: {', '.join(weights)})"
-            )
-    out = {}
-    for name, weight in weights.items():
-        reg = lookup("metrics", name, "rank.metric", source)
-        if "proven" in options.get(name, {}):
-            raise ConfigError(
-                f"{source or 'config'}: rank.options.{name}.proven: not an option "
-                "(the enumerator's proof sets it)"
-            )
-        opts = validate_options(
-            reg.impl,
-            _METRIC_ARGS,
-            options.get(name, {}),
-            f"rank.options.{name}",
-            name,
-            source=source,
-        )
-        out[name] = (float(weight), reg, opts)
-    return out
 
 
 @contextlib.contextmanager
@@ -116,49 +57,55 @@ def _named(source: str | None) -> Iterator[None]:
         raise InputError(f"{source}: {exc}") from exc
 
 
-def check_config(config: Mapping[str, Any], source: str | None = None) -> None:
-    """Load the config's plugins; check every named implementation and its options.
-
-    Every registry is built first, so that each broken plugin is known (a problem) before
-    a run starts, whether or not the config uses it.
-    """
-    load_plugin_modules(config["plugins"])
-    for kind in REGISTRIES:
-        registry(kind)
-    for section in _IMPLS:
-        implementation(config, section, source)
-    metrics(config, source)
+def check_memory_of(plan: RunPlan, force: bool = False) -> int:
+    """The plan's estimated peak memory in bytes (:mod:`fcgrasp._budget`); ConfigError
+    naming the config's ``contacts.count`` when it exceeds the machine's memory, unless
+    ``force``."""
+    return check_memory(plan.config["contacts"]["count"], plan.memory, plan.source, force)
 
 
-def memory_peak(config: Mapping[str, Any], source: str | None = None, force: bool = False) -> int:
-    """The run's estimated peak memory in bytes (:mod:`fcgrasp._budget`); ConfigError when
-    it exceeds the machine's memory, unless ``force``."""
-    reg, options = implementation(config, "closure", source)
-    count = config["contacts"]["count"]
-    return check_memory(count, estimate_peak(count, reg.name, reg.impl, options), source, force)
+def _stage(config: Mapping[str, Any] | RunPlan, section: str, source: str | None) -> Stage:
+    if isinstance(config, RunPlan):
+        return getattr(config, section)  # type: ignore[no-any-return]
+    return stage_of(config, section, source)
 
 
-def build_shape(config: Mapping[str, Any], source: str | None = None) -> Shape:
-    """The object stage: the registered shape ``object.type`` built from its parameters."""
-    reg, params = implementation(config, "object", source)
+def build_shape(config: Mapping[str, Any] | RunPlan, source: str | None = None) -> Shape:
+    """The object stage: the registered shape ``object.type`` built from its parameters
+    (``config``: a resolved config, or its plan)."""
+    stage = _stage(config, "object", source)
+    source = config.source if isinstance(config, RunPlan) else source
     with _named(source):
-        shape = reg.impl(**params)
+        shape = stage.impl.impl(**stage.options)
     if not isinstance(shape, Shape):
-        raise bad_result(reg, f"returned {type(shape).__name__}, not a Shape")
+        raise bad_result(stage.impl, f"returned {type(shape).__name__}, not a Shape")
     return shape
 
 
 def sample_contacts(
-    config: Mapping[str, Any], shape: Shape, count: int | None = None, source: str | None = None
+    config: Mapping[str, Any] | RunPlan,
+    shape: Shape,
+    count: int | None = None,
+    source: str | None = None,
 ) -> Contacts:
-    """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the config's)."""
-    reg, options = implementation(config, "contacts", source)
-    sec = config["contacts"]
+    """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the
+    config's; ``config``: a resolved config, or its plan)."""
+    stage = _stage(config, "contacts", source)
+    sec = config.config["contacts"] if isinstance(config, RunPlan) else config["contacts"]
     n = int(count if count is not None else sec["count"])
-    contacts = reg.impl(shape, n, sec["seed"], **options)
+    contacts = stage.impl.impl(shape, n, sec["seed"], **stage.options)
     if not isinstance(contacts, Contacts):
-        raise bad_result(reg, f"returned {type(contacts).__name__}, not Contacts")
+        raise bad_result(stage.impl, f"returned {type(contacts).__name__}, not Contacts")
     return contacts
+
+
+def build_fans_of(plan: RunPlan, contacts: Contacts) -> Fans:
+    """The fans stage: ``fans.builder`` on the contacts with the plan's parsed friction."""
+    stage = plan.fans
+    fans = stage.impl.impl(contacts, plan.friction, **stage.options)
+    if not isinstance(fans, Fans):
+        raise bad_result(stage.impl, f"returned {type(fans).__name__}, not Fans")
+    return fans
 
 
 @contextlib.contextmanager
@@ -204,15 +151,16 @@ def run_pipeline(
             f"got {type(config).__name__}"
         )
     cfg = resolve_config(dict(config or {}), source=source)
+    plan: RunPlan | None = None
     broken: RegistrationFailed | None = None
     try:
-        check_config(cfg, source)
+        plan = build_plan(cfg, source)
     except RegistrationFailed as exc:  # a plugin's failure, not bad input: logged below
         broken = exc
     log = cfg["log"]
     force = force or bool(log["force"])
-    if broken is None:
-        memory_peak(cfg, source, force=force)
+    if plan is not None:
+        check_memory_of(plan, force=force)
     run = Run(cfg, cfg["name"], out or log["output"], force)
     run.deliver = lambda level, message: call_each(
         run, "fcgrasp_log", run=run, level=level, message=message
@@ -250,27 +198,27 @@ def run_pipeline(
             run.log("warning", line)
         if broken is not None:
             raise broken
-        shape = stage("object", lambda: build_shape(cfg, source))
-        contacts = stage("contacts", lambda: sample_contacts(cfg, shape, source=source))
-        freg, fopts = implementation(cfg, "fans", source)
-        friction = cfg["fans"]["friction"]
-        fans = stage("fans", lambda: build_fans_for(contacts, friction, freg.name, **fopts))
-        ereg, eopts = implementation(cfg, "closure", source)
-        ename = ereg.name
+        assert plan is not None  # built, or broken
+        p = plan  # every stage reads only the plan
+        shape = stage("object", lambda: build_shape(p))
+        contacts = stage("contacts", lambda: sample_contacts(p, shape))
+        fans = stage("fans", lambda: build_fans_of(p, contacts))
         rank = cfg["rank"]
-        spec, ropts, k = rank.get("metric") or rank["metrics"], rank["options"], rank["top"]
+        k = rank["top"]
         if rank["keep"] == "top":  # chunk by chunk: only the top k are held
             at[0] = "closure"
-            chunks = iter_grasps(fans, ename, rank["chunk"], **eopts)
+            chunks = stage_chunks(p.closure, fans, rank["chunk"])
             with running(run), _named(source):
-                kept = rank_top(fans, chunks, spec, ropts, k)
+                kept = top_of(fans, chunks, p.metrics, k)
             ranked, top = kept.grasps, kept.top
             finished("closure", ranked.replace(scores=None), kept.closure_seconds)
             at[0] = "rank"
             finished("rank", ranked.scores, kept.rank_seconds)
         else:
-            grasps = stage("closure", lambda: enumerate_grasps(fans, ename, **eopts))
-            scores = stage("rank", lambda: rank_grasps(fans, grasps, spec, ropts).scores)
+            grasps = stage(
+                "closure", lambda: enumerate_with(p.closure.impl, fans, p.closure.options)
+            )
+            scores = stage("rank", lambda: score_grasps(fans, grasps, p.metrics))
             ranked = grasps.replace(scores=scores)
             top = top_k(scores, k)
         at[0] = "finish"

@@ -18,7 +18,6 @@ import inspect
 import os
 import sys
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +26,7 @@ import pluggy
 from . import hookspecs
 from .errors import PluginError
 from .events import Run
+from .plan import Registered, describe
 
 __all__ = [
     "Registered",
@@ -58,26 +58,6 @@ _HOOKS = {
     for name, fn in vars(hookspecs).items()
     if callable(fn) and getattr(fn, "fcgrasp_spec", None) is not None
 }
-
-
-@dataclass(frozen=True)
-class Registered:
-    """One named implementation: what provides it and where it comes from."""
-
-    name: str
-    impl: Callable[..., Any]
-    plugin: str
-    distribution: str | None
-    description: str = ""
-
-    @property
-    def where(self) -> str:
-        """``plugin 'NAME' (DIST VERSION)``, for messages about this implementation."""
-        return describe(self.plugin, self.distribution)
-
-
-def describe(plugin: str, distribution: str | None) -> str:
-    return f"plugin {plugin!r}" + (f" ({distribution})" if distribution else "")
 
 
 _pm: pluggy.PluginManager | None = None

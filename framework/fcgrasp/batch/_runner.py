@@ -21,7 +21,7 @@ from ..api import call_with_options
 from ..config import load_config, resolve_config
 from ..errors import ConfigError, FcgraspError
 from ..options import validate_batch
-from ..pipeline import check_config
+from ..planning import build_plan
 from ..plugins import load_plugin_modules, lookup
 from ..progress import progress
 from ._job import failed_row, run_object
@@ -137,11 +137,8 @@ def run_batch(
                 "plugin_folder": folder,
             }
         )
-    check_config(tasks[0]["config"])  # unknown implementation names fail before any work
-    for t in tasks[1:]:
-        if t["config"]["object"]["type"] != tasks[0]["config"]["object"]["type"]:
-            check_config(t["config"])
-            break
+    for t in tasks:  # one plan per object: a bad name or option fails before any work
+        build_plan(t["config"])
 
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = Summary(out_dir / "summary.parquet")
