@@ -26,6 +26,7 @@ from .pipeline import build_shape, check_memory_of, run_pipeline
 from .planning import build_plan
 from .plugins import (
     REGISTRIES,
+    call_contained,
     distribution_of,
     get_plugin_manager,
     problems,
@@ -267,12 +268,14 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     """
     PLUGIN_COMMANDS.clear()
     pm = get_plugin_manager()
-    for impl in pm.hook.register_commands.get_hookimpls():
-        cli = PluginCommands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
-        try:
-            impl.function(cli=cli)
-        except Exception as exc:
-            report_problem(impl.plugin_name, "register_commands", exc)
+
+    def cli_for(plugin: str) -> dict[str, PluginCommands]:
+        dist = distribution_of(pm.get_plugin(plugin))
+        return {"cli": PluginCommands(sub, PLUGIN_COMMANDS, plugin, dist)}
+
+    for outcome in call_contained("register_commands", cli_for, order="registration"):
+        if outcome.error is not None:
+            report_problem(outcome.plugin, "register_commands", outcome.error)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

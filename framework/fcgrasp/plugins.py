@@ -17,7 +17,8 @@ import importlib.metadata
 import inspect
 import os
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Container, Iterable, Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +31,8 @@ from .plan import Registered, describe
 
 __all__ = [
     "Registered",
+    "Outcome",
+    "call_contained",
     "call_each",
     "distribution_of",
     "get_plugin_manager",
@@ -243,41 +246,36 @@ def registry(kind: str) -> dict[str, Registered]:
     """
     if kind in _cache:
         return _cache[kind]
-    pm = get_plugin_manager()
-    hook = getattr(pm.hook, REGISTRIES[kind])
     found: dict[str, Registered] = {}
     clashes: dict[str, str] = {}
     second: dict[str, str] = {}  # clashing name -> a later plugin registering it
-    for impl in hook.get_hookimpls():  # registration order
-        dist = _dists.get(id(impl.plugin))
-        mine: dict[str, Registered] = {}
+    mine: dict[str, dict[str, Registered]] = {}  # plugin -> what it registered
 
-        def register(
-            name: str,
-            fn: Callable[..., Any],
-            description: str = "",
-            _plugin: str = impl.plugin_name,
-            _dist: str | None = dist,
-            _mine: dict[str, Registered] = mine,
-        ) -> None:
-            who = describe(_plugin, _dist)
+    def register_for(plugin: str) -> dict[str, Any]:
+        """The ``register`` callback one plugin's hook receives (it fills ``mine[plugin]``)."""
+        dist = distribution_of(get_plugin_manager().get_plugin(plugin))
+        own = mine.setdefault(plugin, {})
+
+        def register(name: str, fn: Callable[..., Any], description: str = "") -> None:
+            who = describe(plugin, dist)
             if not isinstance(name, str) or not name:
                 raise PluginError(f"{who}: {REGISTRIES[kind]}: invalid name {name!r}")
             if not callable(fn):
                 raise PluginError(
                     f"{who}: {REGISTRIES[kind]}: {name!r} is a {type(fn).__name__}, not a callable"
                 )
-            if name in _mine:
+            if name in own:
                 raise PluginError(f"{who}: {REGISTRIES[kind]}: {name!r} registered twice")
             doc = description or " ".join((fn.__doc__ or "").strip().split("\n\n")[0].split())
-            _mine[name] = Registered(name, fn, _plugin, _dist, str(doc))
+            own[name] = Registered(name, fn, plugin, dist, str(doc))
 
-        try:
-            impl.function(register=register)
-        except Exception as exc:
-            report_problem(impl.plugin_name, REGISTRIES[kind], exc)
+        return {"register": register}
+
+    for outcome in call_contained(REGISTRIES[kind], register_for, order="registration"):
+        if outcome.error is not None:
+            report_problem(outcome.plugin, REGISTRIES[kind], outcome.error)
             continue
-        for name, reg in mine.items():
+        for name, reg in mine.get(outcome.plugin, {}).items():
             if name in clashes:
                 clashes[name] += f" and plugin {reg.plugin!r}"
                 second[name] = reg.plugin
@@ -295,6 +293,55 @@ def registry(kind: str) -> dict[str, Registered]:
     _cache[kind] = found
     _clashes[kind] = clashes
     return found
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one plugin's implementation of a hook gave: its value, or the exception it
+    raised (``who`` names the plugin and its distribution, for the message)."""
+
+    plugin: str
+    who: str
+    value: Any = None
+    error: Exception | None = None
+
+
+def call_contained(
+    hook: str,
+    kwargs: Mapping[str, Any] | Callable[[str], Mapping[str, Any]],
+    *,
+    skip: Container[str] = (),
+    order: str = "call",
+) -> Iterator[Outcome]:
+    """The one way the host calls a hook: every plugin implementing ``hook``, one at a time,
+    each through pluggy's own caller for that plugin alone
+    (:meth:`pluggy.PluginManager.subset_hook_caller`), so that one that raises is an
+    :class:`Outcome` naming it and never keeps the others from being called. The outcomes
+    come one by one, each before the next plugin is called (a ``trylast`` logger sees the
+    failures recorded before it).
+
+    ``kwargs``: the hook's arguments, or a function of the plugin's name giving them (a
+    ``register`` callback of its own); pluggy passes each implementation the ones it takes.
+    ``skip``: plugin names not to call. ``order``: ``"call"`` (pluggy's: the last
+    registered first, ``tryfirst``/``trylast`` respected) or ``"registration"``.
+    """
+    pm = get_plugin_manager()
+    impls = getattr(pm.hook, hook).get_hookimpls()  # registration order, trylast first
+    if order == "call":
+        impls = impls[::-1]
+    plugins = pm.get_plugins()
+    for impl in impls:
+        if impl.plugin_name in skip:
+            continue
+        who = describe(impl.plugin_name, distribution_of(impl.plugin))
+        alone = pm.subset_hook_caller(hook, [p for p in plugins if p is not impl.plugin])
+        args = kwargs(impl.plugin_name) if callable(kwargs) else kwargs
+        try:
+            values = alone(**args)
+        except Exception as exc:
+            yield Outcome(impl.plugin_name, who, error=exc)
+            continue
+        yield Outcome(impl.plugin_name, who, values[0] if values else None)
 
 
 class RegistrationFailed(PluginError):
@@ -356,21 +403,20 @@ def _files(value: Any) -> list[str]:
 def call_each(
     run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
 ) -> list[str]:
-    """Call every implementation of run-event hook ``name`` in pluggy's order, one at a time:
-    one that raises is recorded in ``run.failures`` (naming its plugin and distribution;
-    the exception in ``errors``), is not called again for this hook in this run, and the
+    """Call every implementation of run-event hook ``name`` (:func:`call_contained`): one
+    that raises is recorded in ``run.failures`` (naming its plugin and distribution; the
+    exception in ``errors``) and is not called again for this hook in this run, and the
     others are still called. Returns the files they wrote."""
     failed = run.state.setdefault("events.failed", set())
+    skip = {plugin for hook, plugin in failed if hook == name}
     files: list[str] = []
-    for impl in reversed(getattr(get_plugin_manager().hook, name).get_hookimpls()):
-        if (name, id(impl)) in failed:
+    for outcome in call_contained(name, kwargs, skip=skip):
+        if outcome.error is None:
+            files += _files(outcome.value)
             continue
-        try:
-            files += _files(impl.function(*[kwargs[a] for a in impl.argnames]))
-        except Exception as exc:
-            failed.add((name, id(impl)))
-            who = describe(impl.plugin_name, distribution_of(impl.plugin))
-            run.failures.append(f"{who}: {name} raised {type(exc).__name__}: {exc}")
-            if errors is not None:
-                errors.append(exc)
+        exc = outcome.error
+        failed.add((name, outcome.plugin))
+        run.failures.append(f"{outcome.who}: {name} raised {type(exc).__name__}: {exc}")
+        if errors is not None:
+            errors.append(exc)
     return files
