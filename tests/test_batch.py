@@ -416,3 +416,20 @@ def test_template_type_follows_the_file_where_it_must():
         "file": "/d/a.ply",
         "normal": [0, 1, 0],
     }
+
+
+def test_a_plugin_source_declares_its_extension_and_batch_asks_it(tmp_path):
+    """A third-party source that reads ``.step`` (tests/plugins/step_source.py declares it)
+    gets the ``.step`` files of a folder in a batch, with no change to the host; a file no
+    source reads is not part of the data set."""
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "square.step").write_text("ISO-10303-21;\n0 0\n2 0\n2 2\n0 2\n")
+    (data / "notes.txt").write_text("not an object")
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text("object: {type: polygon}\ncontacts: {count: 12}\nplugins: [step_source]\n")
+    res = fcgrasp.run_batch(cfg, [str(data)], tmp_path / "out", workers=1, show_progress=False)
+    assert [Path(r["object"]).name for r in res.rows] == ["square.step"]
+    (row,) = res.rows
+    assert row["status"] == "ok" and row["n"] == 12 and row["K"] > 0
+    assert fcgrasp.read_run(row["log"]).config["object"]["type"] == "step"

@@ -2,8 +2,9 @@
 
 A run's peak is estimated from the contact count alone, before anything is computed: the
 contact and fan arrays with the samplers' temporaries, plus what the enumerator declares
-through an optional ``memory_estimate(n, **options) -> bytes`` attribute of its function
-(``findfg``: its triple bitmap and Case (b) sign table). The grasps a run finds are not
+through the ``memory_estimate(n, **options) -> bytes`` attribute of its function
+(:class:`fcgrasp.hookspecs.EstimatesMemory`; ``findfg``: its triple bitmap and Case (b)
+sign table). The grasps a run finds are not
 counted (their number is known only after the closure stage), so the estimate is a lower
 bound of the peak: a run it refuses cannot fit.
 """
@@ -15,6 +16,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from .errors import ConfigError
+from .hookspecs import EstimatesMemory
 
 __all__ = ["BYTES_PER_CONTACT", "estimate_peak", "machine_memory", "check_memory", "format_bytes"]
 
@@ -41,9 +43,8 @@ def estimate_peak(
     its checked ``options``."""
     n = int(count)
     parts = {"contacts and fans": BYTES_PER_CONTACT * n}
-    model = getattr(impl, "memory_estimate", None)
-    if callable(model):
-        parts[f"enumerator {enumerator}"] = int(model(n, **options))
+    if isinstance(impl, EstimatesMemory) and callable(impl.memory_estimate):
+        parts[f"enumerator {enumerator}"] = int(impl.memory_estimate(n, **options))
     return parts
 
 

@@ -6,9 +6,11 @@ grasp set as lexicographic chunks, and :func:`rank_top` scores chunk by chunk an
 only the ``top`` best, so memory is one chunk plus what the enumerator needs for itself
 (for ``findfg`` its deduplication bitmap), never all K triples and scores.
 
-An enumerator streams when its registered function has a ``chunks`` attribute,
-``chunks(fans, chunk=..., **options) -> Iterator[Grasps]`` (the built-in ``findfg`` and
-``findfg-no-case-b`` do); any other is enumerated whole, then sliced.
+An enumerator streams when its registered function has a ``chunks`` attribute
+(:class:`fcgrasp.hookspecs.ChunkedEnumerator`; the built-in ``findfg`` and
+``findfg-no-case-b`` do); any other is enumerated whole, then sliced. A single metric with
+an ``upper_bound`` (:class:`fcgrasp.hookspecs.BoundedMetric`; ``epsilon``) lets ``keep:
+top`` score only the triples that can still enter.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from .api import (
     top_k,
 )
 from .config import default_config
+from .hookspecs import BoundedMetric, ChunkedEnumerator
 from .plan import Metric, Registered, Stage
 from .plugins import lookup
 from .types import Fans, Grasps
@@ -52,7 +55,7 @@ def iter_grasps(
     if chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk}")
     reg = lookup("enumerators", method, "closure.enumerator")
-    if getattr(reg.impl, "chunks", None) is None:
+    if not isinstance(reg.impl, ChunkedEnumerator):
         whole = checked_grasps(
             reg, fans, call_with_options(reg.impl, "closure", method, fans, **options)
         )
@@ -63,7 +66,7 @@ def iter_grasps(
 
 def stage_chunks(stage: Stage, fans: Fans, chunk: int) -> Iterator[Grasps]:
     """:func:`iter_grasps` of a run plan's closure stage (its options checked)."""
-    if getattr(stage.impl.impl, "chunks", None) is None:
+    if not isinstance(stage.impl.impl, ChunkedEnumerator):
         yield from _slices(enumerate_with(stage.impl, fans, stage.options), chunk)
         return
     yield from _stream(stage.impl, fans, chunk, stage.options)
@@ -80,7 +83,8 @@ def _stream(
 ) -> Iterator[Grasps]:
     """The chunks of an enumerator's ``chunks`` function (its options checked against its
     own signature), each checked against ``fans``."""
-    stream = reg.impl.chunks  # type: ignore[attr-defined]
+    assert isinstance(reg.impl, ChunkedEnumerator)
+    stream = reg.impl.chunks
     for part in call_with_options(stream, "closure", reg.name, fans, chunk=chunk, **options):
         yield checked_grasps(reg, fans, part)
 
@@ -107,10 +111,9 @@ def _bound(metrics: Sequence[Metric]) -> tuple[Any, float, dict[str, Any]] | Non
     if len(metrics) != 1:
         return None
     (m,) = metrics
-    fn = getattr(m.impl.impl, "upper_bound", None)
-    if fn is None or not m.weight > 0:
+    if not isinstance(m.impl.impl, BoundedMetric) or not m.weight > 0:
         return None
-    return fn, m.weight, dict(m.options)
+    return m.impl.impl.upper_bound, m.weight, dict(m.options)
 
 
 def rank_top(

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from pydantic import TypeAdapter, ValidationError
 
+from ._version import __version__
 from .config import default_config
 from .errors import ConfigError, InputError
 from .options import Weights, format_validation_error, validate_options
@@ -80,8 +81,9 @@ def build_fans_for(
     return fans
 
 
-# The distribution whose enumerators may hand over a ``proven`` grasp set.
-_OWN_DISTRIBUTION = "fcgrasp "
+# The distribution whose enumerators may hand over a ``proven`` grasp set: this host's own
+# (the entry points of the built-ins), by its exact name and version.
+_OWN_DISTRIBUTION = f"fcgrasp {__version__}"
 
 
 def need(value: Any, kind: type, name: str, where: str) -> None:
@@ -123,7 +125,7 @@ def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
         len(grasps) and int(grasps.triples.max()) >= len(fans)
     ):
         raise bad_result(reg, f"returned triples of other than the {len(fans)} contacts given")
-    if grasps.proven and not (reg.distribution or "").startswith(_OWN_DISTRIBUTION):
+    if grasps.proven and reg.distribution != _OWN_DISTRIBUTION:
         grasps = grasps.replace(proven=False)
     return grasps
 

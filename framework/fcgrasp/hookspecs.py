@@ -1,5 +1,14 @@
 """Hook specifications: the plugin author's reference.
 
+Everything a plugin provides or receives is specified here: the hooks below, the
+:class:`Register` callback of the ``register_*`` hooks, the :class:`Commands` of
+``register_commands``, and a Protocol for every kind of object a plugin registers
+(:class:`ShapeSource`, :class:`FileSource`, :class:`Sampler`, :class:`FanBuilder`,
+:class:`Enumerator` with its optional :class:`ChunkedEnumerator` and
+:class:`EstimatesMemory` parts, :class:`Tester`, :class:`Metric` with its optional
+:class:`BoundedMetric` part, :class:`Executor`). The host reads an optional part only
+through its Protocol (``isinstance(impl, ChunkedEnumerator)``).
+
 A plugin is a module (or object) with functions marked ``@fcgrasp.hookimpl`` whose names
 are the hooks below. It is found through the ``fcgrasp`` entry-point group of an installed
 distribution, or named under ``plugins:`` in a pipeline YAML file. A hook implementation
@@ -22,7 +31,7 @@ a tqdm bar on stderr shown only when stderr is a terminal and not ``--quiet``.
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import pluggy
@@ -32,9 +41,25 @@ if TYPE_CHECKING:
 
     from .events import Run
     from .shape import Shape
-    from .types import Contacts, Fans, Grasps, RunResult
+    from .types import Contacts, Fans, Friction, Grasps, RunResult
 
-__all__ = ["Commands", "Register", "hookimpl", "hookspec"]
+__all__ = [
+    "BoundedMetric",
+    "ChunkedEnumerator",
+    "Commands",
+    "Enumerator",
+    "EstimatesMemory",
+    "Executor",
+    "FanBuilder",
+    "FileSource",
+    "Metric",
+    "Register",
+    "Sampler",
+    "ShapeSource",
+    "Tester",
+    "hookimpl",
+    "hookspec",
+]
 
 hookspec = pluggy.HookspecMarker("fcgrasp")
 hookimpl = pluggy.HookimplMarker("fcgrasp")
@@ -50,6 +75,127 @@ class Register(Protocol):
     """
 
     def __call__(self, name: str, impl: Callable[..., Any], description: str = "") -> None: ...
+
+
+# ------------------------------------------------------- what the register_* hooks register
+class ShapeSource(Protocol):
+    """``register_shapes``: ``factory(**params) -> Shape`` builds the object from the
+    ``object:`` mapping of a config (every key but ``type``); on bad input it raises
+    :class:`fcgrasp.InputError` naming the parameter or file."""
+
+    def __call__(self, **params: Any) -> Shape: ...
+
+
+@runtime_checkable
+class FileSource(Protocol):
+    """A :class:`ShapeSource` that reads files: it takes a ``file`` parameter and declares
+    the extensions it reads as attributes of the registered function, e.g.
+    ``mesh_section.extensions = (".stl", ".obj")``. ``fcgrasp batch`` asks the sources:
+    a folder pattern matches the files some source reads, and a file whose extension the
+    template's source does not read goes to the first source (in registration order)
+    whose ``batch_default`` is true for it.
+
+    extensions:    lower-case suffixes with their dot, the files this source reads
+    batch_default: whether a batch gives this source such files when the template's own
+                   source cannot read them (a second reader of the same files, such as
+                   ``mesh-silhouette`` beside ``mesh-section``, says False)
+    """
+
+    extensions: tuple[str, ...]
+    batch_default: bool
+
+    def __call__(self, *, file: str, **params: Any) -> Shape: ...
+
+
+class Sampler(Protocol):
+    """``register_samplers``: ``sampler(shape, count, seed, **options) -> Contacts``."""
+
+    def __call__(self, shape: Shape, count: int, seed: int | None, **options: Any) -> Contacts: ...
+
+
+class FanBuilder(Protocol):
+    """``register_fan_builders``: ``builder(contacts, friction, **options) -> Fans``."""
+
+    def __call__(self, contacts: Contacts, friction: Friction, **options: Any) -> Fans: ...
+
+
+class Enumerator(Protocol):
+    """``register_enumerators``: ``enumerator(fans, **options) -> Grasps``."""
+
+    def __call__(self, fans: Fans, **options: Any) -> Grasps: ...
+
+
+@runtime_checkable
+class ChunkedEnumerator(Protocol):
+    """An :class:`Enumerator` that can stream: its registered function has a ``chunks``
+    attribute, ``chunks(fans, chunk=..., **options) -> Iterator[Grasps]``, taking the
+    enumerator's options. Chained, the chunks are the whole result in lexicographic order,
+    each at most ``chunk`` rows (about: a chunk may end early), and every chunk carries the
+    whole run's ``stats`` (``stats["unique"]`` is the total count K). ``keep: top`` and
+    :func:`fcgrasp.iter_grasps` use it; an enumerator without it is run whole, then sliced.
+    """
+
+    def __call__(self, fans: Fans, **options: Any) -> Grasps: ...
+
+    chunks: Callable[..., Iterator[Grasps]]
+
+
+@runtime_checkable
+class EstimatesMemory(Protocol):
+    """An :class:`Enumerator` whose needs are known before it runs: its registered function
+    has a ``memory_estimate`` attribute, ``memory_estimate(n, **options) -> int``, the
+    bytes it needs for ``n`` contacts whatever it finds (the options are the enumerator's
+    own). A run refuses to start when the estimate exceeds the machine's memory (unless
+    forced); ``fcgrasp validate`` prints it."""
+
+    def __call__(self, fans: Fans, **options: Any) -> Grasps: ...
+
+    memory_estimate: Callable[..., int]
+
+
+class Tester(Protocol):
+    """``register_testers``: ``tester(fans, triples) -> np.ndarray`` of (K,) bool."""
+
+    def __call__(self, fans: Fans, triples: np.ndarray) -> np.ndarray: ...
+
+
+class Metric(Protocol):
+    """``register_metrics``: ``metric(fans, triples, **options) -> np.ndarray`` of (K,)
+    float64 scores, higher is better. Keyword parameters the ranking fills in, never config
+    options: ``proven`` (True when every triple is exactly known force closure, so an
+    oracle-gated metric need not decide closure again), ``grasps`` and ``contacts`` (see
+    ``register_metrics``)."""
+
+    def __call__(self, fans: Fans, triples: np.ndarray, **options: Any) -> np.ndarray: ...
+
+
+@runtime_checkable
+class BoundedMetric(Protocol):
+    """A :class:`Metric` with a proven bound: its registered function has an
+    ``upper_bound`` attribute, ``upper_bound(fans, triples, *, hint, proven, **options)
+    -> np.ndarray``, (K,) values never below the metric's scores with the same options
+    (``hint``: triples already kept, whose scores the bound may use; ``proven``: as for
+    the metric). ``keep: top`` with that single metric scores exactly only the triples
+    whose bound exceeds the lowest kept score."""
+
+    def __call__(self, fans: Fans, triples: np.ndarray, **options: Any) -> np.ndarray: ...
+
+    upper_bound: Callable[..., np.ndarray]
+
+
+class Executor(Protocol):
+    """``register_executors``: ``executor(job, tasks, *, workers, timeout, **options)``
+    yields ``(task, outcome)`` as the jobs complete (see ``register_executors``)."""
+
+    def __call__(
+        self,
+        job: Callable[[Mapping[str, Any]], Any],
+        tasks: Iterable[Mapping[str, Any]],
+        *,
+        workers: int | None,
+        timeout: float | None,
+        **options: Any,
+    ) -> Iterator[tuple[Mapping[str, Any], Any]]: ...
 
 
 @runtime_checkable
@@ -79,9 +225,11 @@ def register_shapes(register: Register) -> None:
     """Register object sources.
 
     :param register: call ``register(name, factory)``. ``factory(**params) -> Shape``
-        (:class:`fcgrasp.Shape`) builds the object from the ``object:`` mapping of a config:
-        every key but ``type``, which is the name. On bad input it raises
-        :class:`fcgrasp.InputError` naming the parameter or file.
+        (:class:`fcgrasp.Shape`, :class:`ShapeSource`) builds the object from the
+        ``object:`` mapping of a config: every key but ``type``, which is the name. On bad
+        input it raises :class:`fcgrasp.InputError` naming the parameter or file. A source
+        that reads files declares their extensions (:class:`FileSource`), which is how
+        ``fcgrasp batch`` finds and routes a data set's files.
     """
 
 
@@ -117,7 +265,9 @@ def register_enumerators(register: Register) -> None:
         ``enumerator(fans, **options) -> Grasps`` returns every force-closure triple of
         ``fans`` (a :class:`fcgrasp.Fans`) as (K, 3) int64 rows i < j < k, unique and
         sorted, with per-run ``stats`` and, if the method finds them, the two-finger
-        ``pairs``. Options are the ``closure:`` keys other than ``enumerator``.
+        ``pairs``. Options are the ``closure:`` keys other than ``enumerator``. Optional
+        parts: :class:`ChunkedEnumerator` (streaming), :class:`EstimatesMemory` (its
+        memory needs, known before it runs).
     """
 
 
@@ -154,7 +304,8 @@ def register_metrics(register: Register) -> None:
 
         Metrics without these parameters get only ``fans`` and ``triples``. A metric called
         directly (not through the ranking) gets its defaults, so give them a fallback
-        (``icr`` enumerates the set itself when ``grasps`` is None).
+        (``icr`` enumerates the set itself when ``grasps`` is None). Optional part:
+        :class:`BoundedMetric` (a proven upper bound, for ``keep: top``).
     """
 
 

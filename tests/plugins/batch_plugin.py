@@ -14,14 +14,14 @@ import time
 from pathlib import Path
 
 import fcgrasp
-from fcgrasp.batch import FILE_TYPES
+from fcgrasp.batch import file_types
 from fcgrasp.plugins import lookup
 
 
 def scripted(file: str, **options):
     p = Path(file)
     if p.suffix != ".job":
-        return lookup("shapes", FILE_TYPES[p.suffix.lower()], "object.type").impl(file, **options)
+        return lookup("shapes", file_types()[p.suffix.lower()], "object.type").impl(file, **options)
     word, *arg = p.read_text().split()
     if word == "sleep":
         time.sleep(float(arg[0]))

@@ -10,7 +10,7 @@ date. See docs/batch.md.
 from __future__ import annotations
 
 from ._job import run_object
-from ._objects import FILE_TYPES, match_objects, object_config
+from ._objects import file_types, match_objects, object_config, reads
 from ._plot import plot_summary
 from ._runner import BatchResult, run_batch
 from ._summary import COLUMNS, SCHEMA, Summary, read_summary
@@ -21,7 +21,8 @@ __all__ = [
     "run_object",
     "match_objects",
     "object_config",
-    "FILE_TYPES",
+    "file_types",
+    "reads",
     "read_summary",
     "Summary",
     "COLUMNS",

@@ -1,11 +1,14 @@
 """The objects of a batch: file patterns matched, and one pipeline config per file.
 
 The config's ``object:`` section is a template: its ``file`` is replaced by each matched
-file. When the template's type is one of the built-in file sources and does not read the
-file's extension, the type follows the extension (a mesh goes to ``mesh-section``, SVG/DXF
-to ``vector``, CSV to ``polygon``) and the template's other options carry over where that
-type accepts them; a ``mesh-silhouette`` template keeps its type for every mesh. Any
-other type (a plugin's) keeps the template as it is, with only ``file`` replaced.
+file. The batch asks the shape sources which files they read: each file source declares
+its extensions (:class:`fcgrasp.hookspecs.FileSource`). When the template's type is a file
+source that does not read the file's extension, the type follows the extension (with the
+built-ins a mesh goes to ``mesh-section``, SVG/DXF to ``vector``, CSV to ``polygon``; a
+plugin's source claims its own, ``.step`` say) and the template's other options carry over
+where that type accepts them; a ``mesh-silhouette`` template keeps its type for every
+mesh. A source that declares no extensions keeps the template as it is, with only
+``file`` replaced.
 """
 
 from __future__ import annotations
@@ -21,35 +24,41 @@ from typing import Any
 
 from ..config import resolve_config
 from ..errors import ConfigError
-from ..plugins import lookup
+from ..hookspecs import FileSource
+from ..plugins import lookup, registry
 
-__all__ = ["FILE_TYPES", "READS", "match_objects", "object_config", "log_name"]
+__all__ = ["file_types", "reads", "match_objects", "object_config", "log_name"]
 
-MESH_EXTENSIONS = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
-# file extension -> the built-in shape source a batch gives it by default
-FILE_TYPES: dict[str, str] = {
-    **dict.fromkeys(MESH_EXTENSIONS, "mesh-section"),
-    ".svg": "vector",
-    ".dxf": "vector",
-    ".csv": "polygon",
-}
-# built-in file sources -> the extensions each reads (a template of one keeps its type for them)
-READS: dict[str, frozenset[str]] = {
-    "mesh-section": frozenset(MESH_EXTENSIONS),
-    "mesh-silhouette": frozenset(MESH_EXTENSIONS),
-    "vector": frozenset((".svg", ".dxf")),
-    "polygon": frozenset((".csv",)),
-}
+
+def reads() -> dict[str, frozenset[str]]:
+    """Every registered file source -> the extensions it reads (lower case, with the dot)."""
+    return {
+        name: frozenset(str(e).lower() for e in reg.impl.extensions)
+        for name, reg in registry("shapes").items()
+        if isinstance(reg.impl, FileSource)
+    }
+
+
+def file_types() -> dict[str, str]:
+    """File extension -> the shape source a batch gives such a file by default: the first
+    registered source reading it whose ``batch_default`` is true."""
+    out: dict[str, str] = {}
+    for name, reg in registry("shapes").items():
+        if isinstance(reg.impl, FileSource) and reg.impl.batch_default:
+            for ext in reg.impl.extensions:
+                out.setdefault(str(ext).lower(), name)
+    return out
 
 
 def match_objects(patterns: Iterable[str], field: str = "--objects") -> list[str]:
     """The files that ``patterns`` name, as absolute paths, sorted and without repeats.
 
     A pattern is a glob (``**`` recurses), a file, or a directory (every file in it, at any
-    depth, whose extension a built-in source reads). A pattern that matches nothing is an
+    depth, whose extension a registered source reads). A pattern that matches nothing is an
     error naming it: a typo should not quietly shrink a data set.
     """
     found: dict[str, None] = {}
+    known = file_types()
     for pattern in patterns:
         expanded = os.path.expanduser(pattern)
         hits: list[str] = []
@@ -57,7 +66,7 @@ def match_objects(patterns: Iterable[str], field: str = "--objects") -> list[str
             hits = [
                 str(p)
                 for p in Path(expanded).rglob("*")
-                if p.is_file() and p.suffix.lower() in FILE_TYPES
+                if p.is_file() and p.suffix.lower() in known
             ]
         else:
             hits = [h for h in glob.glob(expanded, recursive=True) if not os.path.isdir(h)]
@@ -79,17 +88,17 @@ def _accepted(shape_type: str) -> set[str] | None:
 def object_section(template: Mapping[str, Any], file: str, source: str) -> dict[str, Any]:
     """The ``object:`` section for ``file`` from the template (see the module docstring)."""
     ttype = template.get("type")
-    builtin = set(READS)
+    sources = reads()
     ext = Path(file).suffix.lower()
-    if ttype in builtin:
-        otype = ttype if ext in READS[ttype] else FILE_TYPES.get(ext, ttype)
+    if ttype in sources:
+        otype = ttype if ext in sources[ttype] else file_types().get(ext, ttype)
     else:
         otype = ttype
         accepted = _accepted(ttype)
         if accepted is not None and "file" not in accepted:
             raise ConfigError(
                 f"{source}: object.type: {ttype!r} reads no file, so it cannot be a batch "
-                f"template (use one of {', '.join(sorted(builtin))}, or a source with 'file')"
+                f"template (use one of {', '.join(sorted(sources))}, or a source with 'file')"
             )
     section = {k: copy.deepcopy(v) for k, v in template.items() if k not in ("type", "file")}
     if otype != ttype:

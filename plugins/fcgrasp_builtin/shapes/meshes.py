@@ -198,6 +198,15 @@ def silhouette_outline(
     return choose_bodies(region, body, where, name)
 
 
+# the files both sources read (fcgrasp.hookspecs.FileSource); a batch gives a mesh file to
+# mesh-section unless the template is a mesh-silhouette
+MESH_EXTENSIONS = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf")
+mesh_section.extensions = MESH_EXTENSIONS  # type: ignore[attr-defined]
+mesh_section.batch_default = True  # type: ignore[attr-defined]
+mesh_silhouette.extensions = MESH_EXTENSIONS  # type: ignore[attr-defined]
+mesh_silhouette.batch_default = False  # type: ignore[attr-defined]
+
+
 @hookimpl
 def register_shapes(register):
     register("mesh-section", mesh_section, "planar cross-section of a 3-D mesh (trimesh)")

@@ -93,6 +93,10 @@ def regular_polygon(
     return PolygonShape([v], name="regular-polygon", source="object regular-polygon")
 
 
+polygon.extensions = (".csv",)  # type: ignore[attr-defined]  (hookspecs.FileSource)
+polygon.batch_default = True  # type: ignore[attr-defined]
+
+
 @hookimpl
 def register_shapes(register):
     register("polygon", polygon, "vertex list or CSV file, convex or not, optional holes")

@@ -241,6 +241,10 @@ def vector(
         return choose_bodies(region, body, source, p.stem)
 
 
+vector.extensions = (".svg", ".dxf")  # type: ignore[attr-defined]  (hookspecs.FileSource)
+vector.batch_default = True  # type: ignore[attr-defined]
+
+
 @hookimpl
 def register_shapes(register):
     register("vector", vector, "filled outline of an SVG or DXF file (fill rules, unions)")
