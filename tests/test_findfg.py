@@ -19,7 +19,7 @@ from fcgrasp.testing import (
 from fcgrasp.triples import TripleIndex
 from fcgrasp_builtin.findfg import enumerators as E
 from fcgrasp_builtin.samplers import uniform
-from fcgrasp_builtin.shapes.objects import ellipse
+from fcgrasp_builtin.shapes.curves import ellipse
 
 LATTICE_FRICTIONS = ["1120/6351", "11/60", "1/2", "1/1"]
 

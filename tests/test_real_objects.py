@@ -1,5 +1,5 @@
 """Outlines real inputs have: unions of overlapping parts, several bodies, open meshes,
-near-duplicate vertices, mesh silhouettes (fcgrasp_builtin.shapes.regions and meshes).
+near-duplicate vertices, mesh silhouettes (fcgrasp_builtin.shapes.outlines and meshes).
 
 The real meshes are two of pybullet_data's random_urdfs objects, packaged with the gallery
 (blob807.obj as shipped; blob099-top.obj keeps only the upward faces of 099.obj, an open
@@ -22,7 +22,7 @@ from fcgrasp.config import packaged_config_path
 from fcgrasp.plugins import lookup
 from fcgrasp.polygon import PolygonShape
 from fcgrasp_builtin.samplers import uniform
-from fcgrasp_builtin.shapes import regions
+from fcgrasp_builtin.shapes import outlines
 from shape_checks import assert_inward
 
 
@@ -142,21 +142,21 @@ def test_section_repairs_unwelded_seams_and_closes_small_gaps(tmp_path: Path) ->
 def test_fill_rules_and_tolerances_on_segments() -> None:
     square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
     inner = square * 0.5 + 0.25
-    twice = regions.segments_of_loops([square, inner])  # both counter-clockwise
-    nonzero = regions.fill(twice, "nonzero", "t")
-    evenodd = regions.fill(twice, "evenodd", "t")
+    twice = outlines.segments_of_loops([square, inner])  # both counter-clockwise
+    nonzero = outlines.fill(twice, "nonzero", "t")
+    evenodd = outlines.fill(twice, "evenodd", "t")
     assert nonzero.bodies[0].area == pytest.approx(1.0)
     assert evenodd.bodies[0].area == pytest.approx(0.75)
     # a loop of area below AREA_TOL * size**2 is dropped
     speck = square * 1e-5 + 3
-    tiny = regions.fill(regions.segments_of_loops([square, speck]), "nonzero", "t")
+    tiny = outlines.fill(outlines.segments_of_loops([square, speck]), "nonzero", "t")
     assert len(tiny.bodies) == 1 and tiny.repairs["tiny or sliver loops dropped"] == 1
     with pytest.raises(InputError, match="no closed area"):
-        regions.fill(regions.segments_of_loops([square[::-1], square]), "nonzero", "t")
+        outlines.fill(outlines.segments_of_loops([square[::-1], square]), "nonzero", "t")
     # an open chain with a gap wider than GAP_TOL is an error naming the loose ends
-    chain = regions.segments_of_loops([square], closed=False)
+    chain = outlines.segments_of_loops([square], closed=False)
     with pytest.raises(InputError, match="open boundary: 1 loose end"):
-        regions.fill(chain, "nonzero", "t")
+        outlines.fill(chain, "nonzero", "t")
 
 
 def test_a_hole_that_collapses_in_the_vertex_repair_is_dropped() -> None:
@@ -166,8 +166,8 @@ def test_a_hole_that_collapses_in_the_vertex_repair_is_dropped() -> None:
     speck = [(0.5, 0.5), (0.5 + 1e-9, 0.5), (0.5, 0.5 + 1e-9)]
     poly = shapely.Polygon(square, [speck])
     with pytest.raises(shapely.errors.GEOSException):
-        shapely.remove_repeated_points(poly, regions.VERTEX_TOL)
-    region = regions.region_of(poly, 1.0, {"vertices merged": 0}, 0.0, "t")
+        shapely.remove_repeated_points(poly, outlines.VERTEX_TOL)
+    region = outlines.region_of(poly, 1.0, {"vertices merged": 0}, 0.0, "t")
     assert len(region.bodies) == 1 and len(region.bodies[0].interiors) == 0
     assert region.bodies[0].area == pytest.approx(1.0)
 
@@ -178,7 +178,7 @@ def test_winding_numbers_match_shapely_containment() -> None:
     r = 1 + 0.4 * rng.uniform(size=40)
     loop = np.stack([r * np.cos(t), r * np.sin(t)], 1)
     pts = rng.uniform(-1.5, 1.5, (500, 2))
-    w = regions.winding_numbers(pts, regions.segments_of_loops([loop]))
+    w = outlines.winding_numbers(pts, outlines.segments_of_loops([loop]))
     inside = shapely.contains_xy(shapely.Polygon(loop), pts[:, 0], pts[:, 1])
     assert np.array_equal(w == 1, inside) and set(np.unique(w)) <= {0, 1}
 

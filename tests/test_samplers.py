@@ -11,7 +11,7 @@ from fcgrasp import ConfigError, InputError
 from fcgrasp.polygon import PolygonShape
 from fcgrasp.testing import lattice_polygon_contacts, random_lattice_polygon
 from fcgrasp_builtin.samplers import lattice, random, uniform
-from fcgrasp_builtin.shapes.objects import circle, ellipse, star
+from fcgrasp_builtin.shapes.curves import circle, ellipse, star
 from shape_checks import assert_inward
 
 SQUARE = [[0, 0], [6, 0], [6, 6], [0, 6]]

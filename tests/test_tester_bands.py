@@ -20,7 +20,7 @@ from fcgrasp.testing import (
     friction_boundary_cases,
     star_contacts,
 )
-from fcgrasp_builtin.baselines import _common
+from fcgrasp_builtin.testers import _common
 
 BASELINES = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
 
@@ -67,7 +67,7 @@ def test_settled_decides_unsure_rows_on_the_raw_wrenches() -> None:
 
 
 def test_bm_settles_a_set_qhull_cannot_hull() -> None:
-    from fcgrasp_builtin.baselines import bm
+    from fcgrasp_builtin.testers import bm
 
     flat = np.array([[[1, 0, 0], [0, 1, 0]], [[-1, -1, 0], [1, 1, 0]], [[2, -1, 0], [-1, 2, 0]]])
     decision = bm.bm_decision(flat.reshape(1, 6, 3).astype(float))

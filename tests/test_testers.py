@@ -81,7 +81,7 @@ def one_lp_per_triple(w: np.ndarray, tester: str) -> np.ndarray:
 
 @pytest.mark.parametrize("tester", ["liu", "lp"])
 def test_stacked_lps_give_each_triples_own_optimum(tester: str, generic_cases) -> None:
-    from fcgrasp_builtin.baselines import _common, _lp, liu, lp
+    from fcgrasp_builtin.testers import _common, _lp, liu, lp
 
     optimum = {"liu": liu.liu_exit, "lp": lp.lp_margin}[tester]
     fans, tri, _ = generic_cases["star a=0.3 k=5"]
@@ -104,7 +104,7 @@ def test_stacked_lps_give_each_triples_own_optimum(tester: str, generic_cases) -
 
 
 def test_stacked_solve_reports_each_lps_own_status() -> None:
-    from fcgrasp_builtin.baselines import _lp
+    from fcgrasp_builtin.testers import _lp
 
     # 50 LPs "min -x s.t. x <= k, x >= 0" (optimum -k); LP 10 infeasible, LP 30 unbounded.
     a_ub, b_ub = np.ones((50, 1, 1)), np.arange(50.0).reshape(50, 1)
@@ -229,7 +229,7 @@ def test_nsc_refuses_zero_force_edges_it_used_to_answer_wrongly() -> None:
 
 @pytest.mark.parametrize("tester", ["nsc", "llc"])
 def test_band_leaves_generic_rows_to_the_float_method(tester: str, generic_cases) -> None:
-    from fcgrasp_builtin.baselines import _common, llc, nsc
+    from fcgrasp_builtin.testers import _common, llc, nsc
 
     kernel = {"nsc": nsc.nsc_decision, "llc": llc.llc_decision}[tester]
     unsure = total = 0
@@ -242,7 +242,7 @@ def test_band_leaves_generic_rows_to_the_float_method(tester: str, generic_cases
 
 def test_nsc_band_flags_near_antiparallel_forces_and_resolves_exact_ones() -> None:
     from fcgrasp.closure import positively_spans
-    from fcgrasp_builtin.baselines import _common, nsc
+    from fcgrasp_builtin.testers import _common, nsc
 
     fans = lattice_fans()["square 8"]  # opposite sides: exactly antiparallel edge forces
     w = _common.triple_wrenches(fans, np.concatenate(list(triples_in_chunks(len(fans)))))
@@ -264,7 +264,7 @@ def test_nsc_band_flags_near_antiparallel_forces_and_resolves_exact_ones() -> No
 
 def test_llc_band_flags_a_cone_edge_through_another_contact() -> None:
     from fcgrasp.closure import positively_spans
-    from fcgrasp_builtin.baselines import _common, llc
+    from fcgrasp_builtin.testers import _common, llc
 
     normals = np.array([[0.0, 1.0], [-2.0, -2.0], [-2.0, 2.0]])
     for delta, unsure in ((0.0, True), (1e-9, True), (1e-2, False)):
@@ -280,7 +280,7 @@ def test_llc_band_flags_a_cone_edge_through_another_contact() -> None:
 def test_gjk_distance_equals_the_enumerated_distance() -> None:
     """The shared GJK (gjk, zw) gives the hull distance that enumerating every simplex of
     one to four points gives, for queries inside and outside, on random and integer sets."""
-    from fcgrasp_builtin.baselines import _gjk
+    from fcgrasp_builtin.testers import _gjk
 
     rng = np.random.default_rng(5)
     pts = np.concatenate([rng.normal(size=(2000, 6, 3)), rng.integers(-2, 3, (2000, 6, 3))])
@@ -290,7 +290,7 @@ def test_gjk_distance_equals_the_enumerated_distance() -> None:
     assert np.abs(got.dist - want.dist).max() < 1e-9
     assert 0.1 < (want.dist < 1e-10).mean() < 0.9  # queries inside and outside
     # The reported simplex: ``size`` point indices, and a tetrahedron holding the query.
-    from fcgrasp_builtin.baselines.gjk import tetrahedron_depth
+    from fcgrasp_builtin.testers.gjk import tetrahedron_depth
 
     for res in (got, want):
         assert ((res.simplex >= 0).sum(axis=1) == res.size).all()
@@ -306,7 +306,7 @@ def test_gjk_band_in_a_tetrahedron_is_a_distance_not_a_weight() -> None:
     within it (a weight is that distance over a height). gjk's band is the distance to the
     tetrahedron's faces, so such rows go to the exact sign."""
     from fcgrasp.testing import closure_triples, friction_boundary_cases
-    from fcgrasp_builtin.baselines import _common, gjk
+    from fcgrasp_builtin.testers import _common, gjk
 
     p, n = star_contacts(40, 0.3, 5, seed=3)
     fc = closure_triples(p, n, 24, 2)
@@ -326,7 +326,7 @@ def test_gjk_and_zw_answer_as_exact_when_gjk_hits_its_iteration_cap(
     """With the GJK iteration capped low, most rows stop unfinished; those are answered by
     the enumeration fallback, never by the last iterate, and gjk and zw still equal exact
     (or zw refuses) on generic, lattice and raw integer fans."""
-    from fcgrasp_builtin.baselines import _gjk
+    from fcgrasp_builtin.testers import _gjk
 
     fallback = [0]
     enumerate_rows = _gjk.nearest_by_enumeration
@@ -360,7 +360,7 @@ def test_gjk_and_zw_answer_as_exact_when_gjk_hits_its_iteration_cap(
 def test_gjk_finishes_generic_rows_without_the_fallback(monkeypatch, generic_cases) -> None:
     """GJK's own stopping test (the support point already on the closest face) ends every
     row of the generic samples within the cap: the fallback is for cycling, not routine."""
-    from fcgrasp_builtin.baselines import _gjk
+    from fcgrasp_builtin.testers import _gjk
 
     def refuse(points: np.ndarray, query: np.ndarray) -> None:
         raise AssertionError(f"{len(points)} rows hit the GJK iteration cap")

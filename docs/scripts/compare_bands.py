@@ -24,7 +24,7 @@ from fcgrasp.testing import star_contacts
 from fcgrasp.triples import all_triples
 
 OLD = "176b1c9"
-BASELINES = "plugins/fcgrasp_builtin/baselines"
+BASELINES = "plugins/fcgrasp_builtin/baselines"  # the package at OLD, before testers/
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
 SLOW = {"bm": 5, "liu": 5, "lp": 5}  # fewer triples for the per-triple and LP testers
 
@@ -48,7 +48,7 @@ def main() -> None:
         old_pkg = package_at(OLD, BASELINES, Path(tmp), "old_baselines")
         for name in TESTERS:
             old = getattr(importlib.import_module(f"{old_pkg}.{name}"), name)
-            new = getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{name}"), name)
+            new = getattr(importlib.import_module(f"fcgrasp_builtin.testers.{name}"), name)
             t = tri[: a.triples // SLOW.get(name, 1)]
             times: dict[str, list[float]] = {"old": [], "new": []}
             same = True

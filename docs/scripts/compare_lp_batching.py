@@ -25,7 +25,7 @@ OLD = "bc91b57"
 def old_tester(name: str, tmp: Path):
     """The tester ``name`` as committed in OLD (its whole baselines package, so that it
     imports OLD's ``_common``)."""
-    pkg = package_at(OLD, "plugins/fcgrasp_builtin/baselines", tmp, "old_baselines")
+    pkg = package_at(OLD, "plugins/fcgrasp_builtin/baselines", tmp, "old_baselines")  # at OLD
     return getattr(importlib.import_module(f"{pkg}.{name}"), name)
 
 

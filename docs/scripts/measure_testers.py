@@ -19,7 +19,7 @@ import fcgrasp
 import numpy as np
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, random_lattice_polygon
 from fcgrasp.triples import all_triples
-from fcgrasp_builtin.baselines import _lp
+from fcgrasp_builtin.testers import _lp
 
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
 SLOW = ("bm",)  # the per-triple scipy tester
@@ -152,10 +152,10 @@ def band() -> None:
     printed as WRONG."""
     import importlib
 
-    from fcgrasp_builtin.baselines import _common
+    from fcgrasp_builtin.testers import _common
 
     kernels = {  # each float tester's kernel: raw (K, 6, 3) wrenches -> FloatDecision
-        t: getattr(importlib.import_module(f"fcgrasp_builtin.baselines.{t}"), f"{t}_decision")
+        t: getattr(importlib.import_module(f"fcgrasp_builtin.testers.{t}"), f"{t}_decision")
         for t in TESTERS
     }
     total = {t: [0, 0, 0, 0] for t in TESTERS}
@@ -235,10 +235,10 @@ def batch_sizes() -> None:
 def paths() -> None:
     """How gjk decides: by a GJK tetrahedron, or by the penetration-depth fallback; and how
     many rows the band of gjk and of zw leaves to the exact sign."""
-    from fcgrasp_builtin.baselines import _common
-    from fcgrasp_builtin.baselines._gjk import gjk_distance
-    from fcgrasp_builtin.baselines.gjk import TOL, WEIGHT_TOL, gjk_decision
-    from fcgrasp_builtin.baselines.zw import zw_decision
+    from fcgrasp_builtin.testers import _common
+    from fcgrasp_builtin.testers._gjk import gjk_distance
+    from fcgrasp_builtin.testers.gjk import TOL, WEIGHT_TOL, gjk_decision
+    from fcgrasp_builtin.testers.zw import zw_decision
 
     p, n = fcgrasp.testing.star_contacts(200, 0.3, 5, seed=3)
     star = fcgrasp.build_fans(p, n, "1120/6351")
@@ -265,7 +265,7 @@ def paths() -> None:
 def gjk_cap() -> None:
     """How many GJK distance rows (of gjk and of zw) reach the iteration cap and go to the
     enumeration fallback, at the shipped cap and at lower ones, and the answers' agreement."""
-    from fcgrasp_builtin.baselines import _gjk
+    from fcgrasp_builtin.testers import _gjk
 
     shipped, enumerate_rows, count = _gjk.MAX_ITER, _gjk.nearest_by_enumeration, [0]
 

@@ -457,9 +457,6 @@ def validate_options(
     return out
 
 
-_VAR_KEYWORD = inspect.Parameter.VAR_KEYWORD
-
-
 def checked(section: str, skip: int = 0) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Decorate an implementation so that direct Python calls check its options too, against
     the same model the pipeline uses (``section`` names them in messages; the first

@@ -16,7 +16,7 @@ face's normal, and the region is where the winding number is not zero), so overl
 parts merge and a hole stays where material surrounds it. ``mesh-silhouette`` is the
 outline of the mesh projected along ``normal`` (the footprint a top-down gripper sees): the
 union of the projected triangles, which needs no closed surface and keeps through-holes.
-Both are repaired as ``regions`` documents (near-duplicate vertices, short edges, tiny
+Both are repaired as ``outlines`` documents (near-duplicate vertices, short edges, tiny
 loops; small gaps of open meshes for sections) and then validated exactly by PolygonShape.
 
 The 2-D frame has its origin at ``origin`` (default: the centre of the mesh's bounding
@@ -36,7 +36,7 @@ from fcgrasp.options import NonNegativeInt, Positive, Vec3, checked
 from fcgrasp.polygon import PolygonShape
 from pydantic import AfterValidator
 
-from .regions import choose_bodies, fill, geometry_errors, region_of
+from .outlines import choose_bodies, fill, geometry_errors, region_of
 from .silhouettes import triangle_union
 
 ORIGINS = ("center", "centroid")
@@ -186,7 +186,7 @@ def silhouette_outline(
 ) -> PolygonShape:
     """The silhouette of a loaded trimesh.Trimesh along the unit ``normal``: the union of
     its projected triangles (``silhouettes.triangle_union``: exact orientations, unfolded
-    patches, hidden patches skipped), repaired and split into bodies as ``regions``
+    patches, hidden patches skipped), repaired and split into bodies as ``outlines``
     documents. The frame's origin is the bounding-box centre."""
     frame = plane_frame(mesh.bounds.mean(axis=0), normal, x_axis)
     v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)

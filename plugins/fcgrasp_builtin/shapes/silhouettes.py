@@ -16,7 +16,7 @@ others. :func:`triangle_union` uses both:
    (GEOS ``build_area``, all of them in one call; a patch of one triangle is that
    triangle). A patch whose area is not the sum of its triangles' overlaps itself: one of
    at most ``FOLDED_AS_TRIANGLES`` triangles is replaced by its triangles, a larger one by
-   the region where its boundary's winding number is positive (``regions.fill_geometry``:
+   the region where its boundary's winding number is positive (``outlines.fill_geometry``:
    covered by at least one of its triangles).
 3. **Union, largest first, hidden pieces skipped.** Patches are taken by decreasing area:
    the ``FIRST`` largest are built and united, then each next batch (three times as many
@@ -25,7 +25,7 @@ others. :func:`triangle_union` uses both:
    the rest are built and united with it.
 
 The result is the union of the projected triangles up to the vertex repair of the folded
-patches' fill (``regions.VERTEX_TOL``).
+patches' fill (``outlines.VERTEX_TOL``).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 from fcgrasp.polygon import orient_points
 
-from .regions import fill_geometry
+from .outlines import fill_geometry
 
 FOLDED_AS_TRIANGLES = 32
 FIRST = 64

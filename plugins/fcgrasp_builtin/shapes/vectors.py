@@ -17,7 +17,7 @@ DXF (read by ``trimesh.load_path``): the entities' polylines, filled by the even
 (``fill_rule`` may say ``nonzero``), which is how CAD hatching alternates between nested
 loops; ends of open chains within the gap tolerance are joined.
 
-Both then go through the repairs and the ``body`` policy of ``regions`` (largest, all,
+Both then go through the repairs and the ``body`` policy of ``outlines`` (largest, all,
 or an index by decreasing area).
 """
 
@@ -34,7 +34,7 @@ from fcgrasp.errors import read_input_file
 from fcgrasp.options import NonNegativeInt, Positive, checked
 from fcgrasp.polygon import PolygonShape
 
-from .regions import (
+from .outlines import (
     choose_bodies,
     fill_geometry,
     geometry_errors,

@@ -1,4 +1,4 @@
-"""The baseline single-query force-closure testers of the seed's Table 5.1, and the LP.
+"""The single-query force-closure testers of the benchmark tables (docs/benchmarks.md), and the LP.
 
 One module per tester; each takes ``(fans, triples (K, 3) int64) -> (K,) bool`` and decides
 by its own float method and tolerance (none calls another tester or ``exact``). What each

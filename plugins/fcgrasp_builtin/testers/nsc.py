@@ -1,7 +1,7 @@
 """``nsc``: force/torque decomposition test (docs/algorithm.md section 2), vectorised, in float.
 
-The seed's Table 5.1 has a column NSC; this tester is the force/torque decomposition of
-docs/algorithm.md section 2, under that name. Six wrenches
+Table 5.1 of the benchmarks (docs/benchmarks.md) has a column NSC; this tester is the
+force/torque decomposition of docs/algorithm.md section 2, under that name. Six wrenches
 ``(f, tau)`` positively span R^3 iff
 
 (i)  the six forces f positively span R^2 (their directions leave no angular gap >= pi), and

@@ -1,6 +1,7 @@
 """``bm``: convex-hull test with Qhull (scipy.spatial.ConvexHull), one triple at a time.
 
-Substitution: the seed's Table 5.1 column BM names a method the chapter does not describe.
+Substitution: Table 5.1's column BM (docs/benchmarks.md) names a method the source chapter does
+not describe.
 Under this name fcgrasp supplies the test used by GraspIt!-style planners: build the convex
 hull of the six primitive wrenches with Qhull (C. B. Barber, D. P. Dobkin, H. Huhdanpaa,
 "The Quickhull algorithm for convex hulls", ACM Trans. Math. Software 22(4), 1996) and
