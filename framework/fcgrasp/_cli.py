@@ -22,10 +22,12 @@ from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_config, memory_peak, run_pipeline
+from .pipeline import build_shape, check_memory_of, run_pipeline
+from .planning import build_plan
 from .plot import check_plot_target, plot_run
 from .plugins import (
     REGISTRIES,
+    call_contained,
     distribution_of,
     get_plugin_manager,
     problems,
@@ -183,13 +185,11 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
-    check_config(cfg, args.config)
-    for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
-        registry(kind)
-    shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = memory_peak(cfg, args.config, force=args.force)
+    plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
+    shape = build_shape(plan)  # parameters, files, polygon validity
+    peak = check_memory_of(plan, force=args.force)
     print(
-        f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
+        f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
     )
     return 0
@@ -284,12 +284,14 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     """
     PLUGIN_COMMANDS.clear()
     pm = get_plugin_manager()
-    for impl in pm.hook.register_commands.get_hookimpls():
-        cli = PluginCommands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
-        try:
-            impl.function(cli=cli)
-        except Exception as exc:
-            report_problem(impl.plugin_name, "register_commands", exc)
+
+    def cli_for(plugin: str) -> dict[str, PluginCommands]:
+        dist = distribution_of(pm.get_plugin(plugin))
+        return {"cli": PluginCommands(sub, PLUGIN_COMMANDS, plugin, dist)}
+
+    for outcome in call_contained("register_commands", cli_for, order="registration"):
+        if outcome.error is not None:
+            report_problem(outcome.plugin, "register_commands", outcome.error)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
