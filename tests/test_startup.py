@@ -86,7 +86,8 @@ def test_a_run_does_import_numba_when_it_needs_a_kernel():
         "c = np.array([[0.0, 0.0, 1.0]])  # det = 2**-53 - 2**-105: past the float filter\n"
         "print(int(orient3d(a, b, c)[0]), 'numba' in sys.modules)\n"
     )
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    env = dict(os.environ, FCGRASP_NO_AOT="1")  # numba's JIT (no ahead-of-time module)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.split() == ["1", "True"]
 
@@ -122,7 +123,7 @@ def test_a_compile_prints_one_line_first_and_a_cache_hit_prints_nothing(tmp_path
     stderr before it does; the next one loads the kernel and prints nothing."""
     from fcgrasp.jit import NOTICE
 
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), FCGRASP_NO_AOT="1")
     first = subprocess.run(
         [sys.executable, "-c", COMPILE_ONE], capture_output=True, text=True, env=env
     )
@@ -153,3 +154,86 @@ def test_bench_startup_writes_its_table_between_markers(tmp_path):
     assert "| 2 |" in again and "| 1 |" not in again
     assert again.count("## Start-up") == 1 and again.startswith("# Benchmarks\n\nkept\n")
     assert not list(tmp_path.glob("*.tmp"))
+
+
+# A small ahead-of-time module (one kernel): built with numba.pycc as `fcgrasp compile` does.
+BUILD_ONE = """
+import numpy as np
+from fcgrasp import jit
+from fcgrasp.triples import TripleIndex, _pair_ranks
+TripleIndex(9).with_pair(np.array([[1, 4], [7, 2]]))  # numba meets the argument types
+path, count = jit.build_aot([_pair_ranks])
+print(count, path.name)
+"""
+
+USE_ONE = """
+import sys, numpy as np
+from fcgrasp.triples import TripleIndex
+index = TripleIndex(9)
+print(index.with_pair(np.array([[1, 4], [7, 2], [0, 8]])).tolist())
+print(index.with_pair(np.array([[1, 4]], dtype=np.int32)).tolist())  # cast inside: same types
+print("numba" in sys.modules)
+"""
+
+
+@pytest.fixture(scope="module")
+def aot_dir(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("kernels")
+    env = dict(os.environ, FCGRASP_KERNEL_DIR=str(folder), FCGRASP_NO_AOT="")
+    proc = subprocess.run(
+        [sys.executable, "-c", BUILD_ONE], capture_output=True, text=True, env=env, timeout=900
+    )
+    assert proc.returncode == 0, proc.stderr
+    count, name = proc.stdout.split()
+    assert int(count) == 1 and name.startswith("_fcgrasp_kernels-")
+    assert "compiling" not in proc.stderr  # the build is the announced step itself
+    return folder
+
+
+def use_one(folder, **extra):
+    env = dict(os.environ, FCGRASP_KERNEL_DIR=str(folder))
+    env.update({"FCGRASP_NO_AOT": ""}, **extra)
+    proc = subprocess.run(
+        [sys.executable, "-c", USE_ONE], capture_output=True, text=True, env=env, timeout=600
+    )
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout.splitlines()
+
+
+def test_the_ahead_of_time_kernel_gives_the_jit_result_without_numba(aot_dir):
+    aot = use_one(aot_dir)
+    jit = use_one(aot_dir, FCGRASP_NO_AOT="1")
+    assert aot[:2] == jit[:2]  # the same ranks, from the extension module and from numba
+    assert aot[2] == "False" and jit[2] == "True"
+
+
+def test_a_stale_ahead_of_time_module_is_not_used(aot_dir, tmp_path):
+    stale = tmp_path / "stale"
+    stale.mkdir()
+    manifest = json.loads((aot_dir / "_fcgrasp_kernels.json").read_text())
+    (stale / manifest["file"]).write_bytes((aot_dir / manifest["file"]).read_bytes())
+    first = next(iter(manifest["sources"]))
+    manifest["sources"][first] = "0" * 64  # as if that source had changed since the build
+    (stale / "_fcgrasp_kernels.json").write_text(json.dumps(manifest))
+    out = use_one(stale)
+    assert out[:2] == use_one(aot_dir)[:2]
+    assert out[2] == "True"  # numba's JIT, not the stale module
+
+
+def test_arguments_of_other_types_go_to_numba_not_to_the_extension(aot_dir):
+    from fcgrasp.jit import _matches, _np_spec
+
+    manifest = json.loads((aot_dir / "_fcgrasp_kernels.json").read_text())
+    [[_, spec]] = manifest["kernels"]["fcgrasp.triples:_pair_ranks"]
+    spec = [_np_spec(s) for s in spec]
+    index_pairs = np.zeros((2, 2), dtype=np.int64)
+    u8 = np.zeros(0, dtype=np.uint8)
+    out = np.zeros(14, dtype=np.int32)
+    f, s = np.zeros(9, dtype=np.int64), np.zeros(9, dtype=np.int64)
+    assert _matches((index_pairs, 9, f, s, u8, 0, out), spec)
+    assert not _matches((index_pairs.astype(np.int32), 9, f, s, u8, 0, out), spec)
+    assert not _matches((np.asfortranarray(np.zeros((2, 3)))[:, :2], 9, f, s, u8, 0, out), spec)
+    assert not _matches((index_pairs, 9.0, f, s, u8, 0, out), spec)
+    assert not _matches((index_pairs, True, f, s, u8, 0, out), spec)
+    assert not _matches((index_pairs, 9, f, s, u8, 0, out.astype(np.int64)), spec)
+    assert not _matches((index_pairs, 9, f, s, u8, 0), spec)

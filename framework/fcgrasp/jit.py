@@ -20,15 +20,28 @@ Compiled callers reach a kernel as its numba dispatcher (:meth:`Kernel.dispatche
 from __future__ import annotations
 
 import functools
+import hashlib
+import json
+import os
 import sys
 import threading
 import types
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 from .progress import is_quiet
 
-__all__ = ["Kernel", "kernel", "registered", "NOTICE", "compiles_seen"]
+__all__ = [
+    "Kernel",
+    "kernel",
+    "registered",
+    "NOTICE",
+    "compiles_seen",
+    "AOT_MODULE",
+    "aot_dir",
+    "build_aot",
+]
 
 NOTICE = (
     "fcgrasp: compiling the exact kernels once (about 10 s, longer on a busy machine); "
@@ -72,8 +85,22 @@ class Kernel:
     def _load(self) -> Callable[..., Any]:
         with _LOCK:
             if self._impl is None:
-                self._impl = self.dispatcher()
+                aot = _aot_entries(self)
+                self._impl = self._call_aot(aot) if aot else self.dispatcher()
             return self._impl
+
+    def _call_aot(self, entries: list[tuple[Callable[..., Any], list[Any]]]) -> Callable[..., Any]:
+        """A caller of the ahead-of-time functions: the first whose argument types the
+        arguments have exactly (an extension function does not check them itself), else
+        numba's dispatcher (a type the build did not meet: loaded or compiled then)."""
+
+        def call(*args: Any) -> Any:
+            for fn, spec in entries:
+                if _matches(args, spec):
+                    return fn(*args)
+            return self.dispatcher()(*args)
+
+        return call
 
     def dispatcher(self) -> Any:
         """The numba dispatcher of this kernel (JIT, cached on disk), its callees first."""
@@ -144,6 +171,207 @@ def kernel(
 def registered() -> list[Kernel]:
     """Every kernel decorated so far (in the modules imported so far), in order."""
     return list(_REGISTRY)
+
+
+# ---------------------------------------------------------------- ahead-of-time module
+#
+# ``fcgrasp compile`` builds one extension module (numba.pycc) holding every kernel that
+# was called from Python during its runs, for each argument type it met, and writes next
+# to it a manifest: the digest of every kernel module's source it was built from, and the
+# argument types of each function. A process then loads the kernels from that module
+# without importing numba, unless a source changed since (the manifest is then stale and
+# numba's JIT is used, as without the module).
+
+AOT_MODULE = "_fcgrasp_kernels"
+
+
+def aot_dir() -> Path:
+    """Where the ahead-of-time module and its manifest live: ``$FCGRASP_KERNEL_DIR``, else
+    the ``__pycache__`` folder of the fcgrasp package."""
+    env = os.environ.get("FCGRASP_KERNEL_DIR")
+    return Path(env) if env else Path(__file__).resolve().parent / "__pycache__"
+
+
+def _platform_tag() -> str:
+    import importlib.machinery
+
+    return f"{sys.implementation.cache_tag}{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+
+
+def _digest(path: str | os.PathLike[str]) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+_aot_state: dict[str, Any] = {}
+
+
+def _aot_module() -> tuple[Any, dict[str, Any]]:
+    """The ahead-of-time module and its manifest, if they match the current sources."""
+    if "module" not in _aot_state:
+        module, manifest = None, {}
+        if not os.environ.get("FCGRASP_NO_AOT"):
+            folder = aot_dir()
+            try:
+                manifest = json.loads((folder / f"{AOT_MODULE}.json").read_text())
+                fresh = manifest["tag"] == _platform_tag() and all(
+                    _digest(p) == d for p, d in manifest["sources"].items()
+                )
+                if fresh:
+                    import importlib.util
+
+                    spec = importlib.util.spec_from_file_location(
+                        AOT_MODULE, folder / manifest["file"]
+                    )
+                    if spec is not None and spec.loader is not None:
+                        module = importlib.util.module_from_spec(spec)
+                        spec.loader.exec_module(module)
+            except (OSError, ValueError, KeyError, TypeError, ImportError):
+                module = None
+        _aot_state.update(module=module, manifest=manifest if module is not None else {})
+    return _aot_state["module"], _aot_state["manifest"]
+
+
+def _aot_entries(k: Kernel) -> list[tuple[Callable[..., Any], list[Any]]]:
+    """``k``'s ahead-of-time functions and their argument types (empty: none built)."""
+    module, manifest = _aot_module()
+    if module is None:
+        return []
+    out = []
+    for name, spec in manifest.get("kernels", {}).get(k.name, []):
+        fn = getattr(module, name, None)
+        if fn is None:
+            return []
+        out.append((fn, [_np_spec(s) for s in spec]))
+    return out
+
+
+def _np_spec(s: list[Any]) -> tuple[Any, ...]:
+    """A manifest argument type with its numpy dtype resolved once."""
+    if s[0] == "array":
+        import numpy as np
+
+        return ("array", np.dtype(s[1]), s[2], s[3], s[4])
+    return tuple(s)
+
+
+def _matches(args: tuple[Any, ...], spec: list[Any]) -> bool:
+    """Whether ``args`` have exactly the argument types ``spec`` (numba's typeof of them)."""
+    import numpy as np
+
+    if len(args) != len(spec):
+        return False
+    for a, s in zip(args, spec, strict=True):
+        kind = s[0]
+        if kind == "array":
+            if type(a) is not np.ndarray or a.dtype != s[1] or a.ndim != s[2]:
+                return False
+            flags = a.flags
+            if not flags.aligned or (s[4] and not flags.writeable):
+                return False
+            if (s[3] == "C" and not flags.c_contiguous) or (s[3] == "F" and not flags.f_contiguous):
+                return False
+        elif kind == "int":
+            if isinstance(a, (bool, np.bool_)) or not (
+                (isinstance(a, int) and s[1] == "int64")
+                or (isinstance(a, np.integer) and a.dtype.name == s[1])
+            ):
+                return False
+        elif kind == "float":
+            if not (
+                (isinstance(a, float) and s[1] == "float64")
+                or (isinstance(a, np.floating) and a.dtype.name == s[1])
+            ):
+                return False
+        elif kind == "bool":
+            if not isinstance(a, (bool, np.bool_)):
+                return False
+        else:
+            return False
+    return True
+
+
+def _spec_of(t: Any) -> list[Any] | None:
+    """The manifest form of a numba argument type (None: not one the guard can check)."""
+    from numba.core import types as nt
+
+    if isinstance(t, nt.Array) and t.aligned and t.layout in ("C", "F", "A"):
+        return ["array", str(t.dtype), t.ndim, t.layout, bool(t.mutable)]
+    if isinstance(t, nt.Boolean):
+        return ["bool"]
+    if isinstance(t, nt.Integer):
+        return ["int", str(t)]
+    if isinstance(t, nt.Float):
+        return ["float", str(t)]
+    return None
+
+
+def build_aot(kernels: Sequence[Kernel], folder: Path | None = None) -> tuple[Path, int]:
+    """Build the ahead-of-time module of ``kernels`` (each for every argument type numba
+    compiled or loaded it for in this process) into ``folder`` (:func:`aot_dir`), with its
+    manifest; both written through temporary names. Returns (module path, functions)."""
+    import shutil
+    import tempfile
+    import warnings
+
+    folder = aot_dir() if folder is None else folder
+    folder.mkdir(parents=True, exist_ok=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # pycc is "pending deprecation" in numba
+        from numba.pycc import CC
+
+    _compiles["noticed"] = True  # the build is the announced step: no NOTICE for it
+    cc = CC(AOT_MODULE)
+    cc.verbose = False
+    kernels_out: dict[str, list[Any]] = {}
+    sources: dict[str, str] = {}
+    count = 0
+    for k in registered():  # every kernel module's source: a change makes the build stale
+        src = k.py_func.__code__.co_filename
+        sources.setdefault(src, _digest(src))
+    for k in kernels:
+        disp = k._jit
+        if disp is None:
+            continue
+        entries = []
+        for i, args in enumerate(disp.signatures):
+            spec = [_spec_of(t) for t in args]
+            if any(s is None for s in spec):
+                continue
+            full = disp.overloads[args].signature
+            name = f"{k.name.replace('.', '_').replace(':', '__')}__{i}"
+            cc.export(name, full)(_with_dispatchers(k.py_func))
+            entries.append([name, spec])
+            count += 1
+        if entries:
+            kernels_out[k.name] = entries
+    with tempfile.TemporaryDirectory(prefix="fcgrasp-aot-") as tmp:
+        cc.output_dir = tmp
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            cc.compile()
+        built = next(Path(tmp).glob(f"{AOT_MODULE}*"))
+        digest = _digest(built)[:16]
+        target = folder / f"{AOT_MODULE}-{digest}{built.suffix}"
+        shutil.copyfile(built, folder / (target.name + ".tmp"))
+        os.replace(folder / (target.name + ".tmp"), target)
+    manifest = {
+        "tag": _platform_tag(),
+        "file": target.name,
+        "sources": sources,
+        "kernels": kernels_out,
+    }
+    man = folder / f"{AOT_MODULE}.json"
+    tmp_man = folder / f"{AOT_MODULE}.json.tmp"
+    try:
+        tmp_man.write_text(json.dumps(manifest, indent=1))
+        os.replace(tmp_man, man)
+    finally:
+        tmp_man.unlink(missing_ok=True)
+    for old in folder.glob(f"{AOT_MODULE}-*"):  # earlier builds
+        if old != target and not old.name.endswith(".tmp"):
+            old.unlink(missing_ok=True)
+    _aot_state.clear()
+    return target, count
 
 
 # ---------------------------------------------------------------- the compile notice

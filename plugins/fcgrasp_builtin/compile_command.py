@@ -3,9 +3,12 @@
 The kernels (``fcgrasp.jit``) are numba functions cached on disk. This command runs the
 embedded default pipeline and every gallery config (``configs/gallery``), in both keep
 modes, each into a throw-away log, so that numba compiles every kernel specialisation
-those runs use and writes it to its cache; ``fcgrasp run`` and the workers of
-``fcgrasp batch`` (the same pipeline, one object per job) then only load them. The README's
-``make run`` calls it first. A second call compiles nothing and says so.
+those runs use and writes it to its cache. Then it builds one ahead-of-time extension
+module of every kernel those runs called, for the argument types they met
+(:func:`fcgrasp.jit.build_aot`): ``fcgrasp run`` and the workers of ``fcgrasp batch``
+(the same pipeline, one object per job) load the kernels from it without importing
+numba; a type it lacks, or a changed source, falls back to numba's cache. The README's
+``make run`` calls it first. Without a C compiler only numba's cache is filled (one line).
 """
 
 from __future__ import annotations
@@ -35,10 +38,13 @@ def workloads() -> list[tuple[str, dict]]:
 
 
 def _compile(args: argparse.Namespace) -> int:
+    import os
+
     from fcgrasp import jit, run_pipeline
     from fcgrasp.progress import set_quiet
 
     set_quiet(args.quiet)
+    os.environ["FCGRASP_NO_AOT"] = "1"  # these runs go through numba, to see every type
     runs = workloads()
     print(
         f"fcgrasp compile: numba compiles the exact kernels for {len(runs)} runs "
@@ -64,6 +70,26 @@ def _compile(args: argparse.Namespace) -> int:
         f"compile: {total} kernels compiled in {time.perf_counter() - start:.1f} s"
         + (" (all were in numba's cache already)" if total == 0 else "")
     )
+    if args.no_aot:
+        return 0
+    used = [k for k in jit.registered() if k._impl is not None and k._jit is not None]
+    print(
+        f"fcgrasp compile: building the ahead-of-time module of {len(used)} kernels "
+        "(numba.pycc, a C compiler): later processes load them without numba",
+        file=sys.stderr,
+        flush=True,
+    )
+    t0 = time.perf_counter()
+    try:
+        path, count = jit.build_aot(used)
+    except Exception as exc:  # no C compiler, no setuptools, ...: numba's cache stays
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        print(
+            f"compile: no ahead-of-time module ({type(exc).__name__}: {first}); "
+            "the kernels load from numba's cache",
+        )
+        return 0
+    print(f"compile: {count} functions ahead of time in {time.perf_counter() - t0:.1f} s: {path}")
     return 0
 
 
@@ -74,4 +100,7 @@ def register_commands(cli):
         _compile,
         help="compile the exact kernels now (numba, cached): later runs start at once",
     )
-    p.add_argument("--quiet", action="store_true", help="only the first and the last line")
+    p.add_argument("--quiet", action="store_true", help="no line per run")
+    p.add_argument(
+        "--no-aot", action="store_true", help="only numba's cache, no ahead-of-time module"
+    )
