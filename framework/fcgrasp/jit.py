@@ -41,6 +41,7 @@ __all__ = [
     "AOT_MODULE",
     "aot_dir",
     "build_aot",
+    "preload",
 ]
 
 NOTICE = (
@@ -372,6 +373,22 @@ def build_aot(kernels: Sequence[Kernel], folder: Path | None = None) -> tuple[Pa
             old.unlink(missing_ok=True)
     _aot_state.clear()
     return target, count
+
+
+def preload() -> bool:
+    """Pay the kernels' per-process start-up now, in a process that others fork from (the
+    ``local`` executor's forkserver): load the ahead-of-time module if there is a current
+    one (True), else import numba and initialise its compiler (False); the forked workers
+    inherit either, so a batch pays it once, not per worker or per object."""
+    module, _ = _aot_module()
+    if module is not None:
+        return True
+    import numba  # noqa: F401
+    from numba.core.registry import cpu_target
+
+    cpu_target.typing_context.refresh()  # numba's registries, loaded by its first compile
+    cpu_target.target_context.refresh()
+    return False
 
 
 # ---------------------------------------------------------------- the compile notice

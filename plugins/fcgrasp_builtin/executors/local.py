@@ -82,7 +82,9 @@ def _context() -> Any:
     # (``_ignore_sigint``), so its workers ignore it from their start
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload([f"{__package__}._ignore_sigint", "fcgrasp.batch"])
+        ctx.set_forkserver_preload(
+            [f"{__package__}._ignore_sigint", "fcgrasp.batch", f"{__package__}._preload_kernels"]
+        )
         return ctx
     return mp.get_context("spawn")
 
