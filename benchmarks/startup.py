@@ -142,6 +142,20 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
         write_doc_section(doc, table.markdown(), rep)
 
 
+def _aot_in_use() -> bool:
+    """Whether the runs measured load the kernels from a current ahead-of-time module."""
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from fcgrasp.jit import _aot_module; print(_aot_module()[0] is not None)",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    return res.stdout.strip() == "True"
+
+
 _BEGIN = "<!-- bench startup: begin -->"
 _END = "<!-- bench startup: end -->"
 
@@ -150,7 +164,13 @@ def write_doc_section(doc: Path, table_md: str, rep: Report) -> None:
     """Replace the text between the start-up markers of ``doc`` by the table (the markers
     are added at the end of the file the first time); written through a temp file."""
     text = doc.read_text()
-    block = f"{_BEGIN}\n`{rep.command}`\n\n{table_md}\n{_END}"
+    m = rep.machine
+    where = (
+        f"at {m.get('git', '?')}, {m.get('date_utc', '?')} UTC, {m.get('logical_cores', '?')} "
+        f"cores, load average {m.get('load_average_1_5_15', '?')} at the start; ahead-of-time "
+        "module: " + ("used" if _aot_in_use() else "none (numba's cache)")
+    )
+    block = f"{_BEGIN}\n`{rep.command}` ({where})\n\n{table_md}\n{_END}"
     if _BEGIN in text and _END in text:
         head, rest = text.split(_BEGIN, 1)
         text = head + block + rest.split(_END, 1)[1]
