@@ -8,7 +8,9 @@ a cold numba cache (its own empty ``NUMBA_CACHE_DIR``: the first run after an in
 without ``fcgrasp compile``), the per-process load cost of the kernels (the first
 closure in a new process less a warm one in the same process), and the per-object
 overhead of a batch worker (a pipeline run's wall time in a warm process less its
-stages' own time). ``--doc FILE`` writes the table into FILE's "Start-up" section.
+stages' own time). The cold run ignores the ahead-of-time module (``FCGRASP_NO_AOT``): it
+is what a pip install meets before ``fcgrasp compile``. ``--doc FILE`` writes the table
+into FILE's "Start-up" section.
 """
 
 from __future__ import annotations
@@ -93,11 +95,13 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
         say(f"startup: first fcgrasp run with a cold numba cache, {cold_repeats} runs")
         cold = []
         for i in range(cold_repeats):
-            env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / f"numba-{i}"))
+            env = dict(
+                os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / f"numba-{i}"), FCGRASP_NO_AOT="1"
+            )
             cold.append(_wall(run, env))
         rows.append(
             (
-                "first `fcgrasp run` with a cold numba cache (compiles)",
+                "first `fcgrasp run` without `fcgrasp compile` (numba compiles)",
                 statistics.median(cold),
                 f"median of {cold_repeats}",
             )
