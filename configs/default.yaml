@@ -24,7 +24,7 @@ rank:
 log:
   output: null
   force: false
-  picture: true    # the log's /foxglove/picture (matplotlib, about 0.2 s; docs/log-format.md)
+  picture: true    # the log's /foxglove/picture (Pillow, about 0.1 s; docs/log-format.md)
 batch:             # fcgrasp batch (docs/batch.md): its flags and run_batch's arguments win
   objects: []      # object files: globs, files or folders
   out: null        # the output folder

@@ -185,7 +185,7 @@ class LogSection(_Closed):
     output: Annotated[str, Strict()] | None = Field(description="MCAP log path, or null")
     force: Annotated[bool, Strict()] = Field(description="overwrite an existing log file")
     picture: Annotated[bool, Strict()] = Field(
-        description="render the /foxglove/picture PNG at the run's end (matplotlib)"
+        description="draw the /foxglove/picture PNG at the run's end"
     )
 
 

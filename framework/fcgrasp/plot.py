@@ -1,6 +1,6 @@
 """A picture of a run without a viewer: the object, its contacts and the top grasps, drawn
 with matplotlib (``fcgrasp run ... --plot run.png``, :func:`plot_run`; the run log's
-``/foxglove/picture`` is the same drawing as a PNG, :func:`render_png`).
+``/foxglove/picture`` is the same drawing, made cheaply with Pillow by ``fcgrasp._preview``).
 
 What is drawn: the outline loops (outer boundary and holes) over thin grey contact marks;
 the top grasps' contact triangles, ranked 2 and below thin and pale, rank 1 in strong red
@@ -32,6 +32,7 @@ __all__ = [
     "plot_run",
     "render_png",
     "check_plot_target",
+    "score_text",
     "PLOT_TOP",
 ]
 
@@ -103,7 +104,8 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
     )
 
 
-def _score(s: float) -> str:
+def score_text(s: float) -> str:
+    """A score as the pictures print it."""
     return f"{s:.4f}" if 1e-3 <= abs(s) < 1e4 else f"{s:.4g}"
 
 
@@ -131,7 +133,7 @@ def draw_run(ax: Any, pic: Picture) -> None:
     for r in range(len(pic.triples) - 1, -1, -1):  # rank 1 drawn last, on top
         p = pic.points[pic.triples[r]]
         closed = np.vstack([p, p[:1]])
-        score = "" if pic.scores is None else f", {pic.metric} {_score(pic.scores[r])}"
+        score = "" if pic.scores is None else f", {pic.metric} {score_text(pic.scores[r])}"
         label = f"rank {r + 1}: ({', '.join(map(str, pic.triples[r].tolist()))}){score}"
         if r == 0:
             ax.fill(closed[:, 0], closed[:, 1], color=_BEST, alpha=0.12, zorder=4)

@@ -22,8 +22,9 @@ import numpy as np
 from mcap.writer import CompressionType, Writer
 
 from .._atomic import discard, publish, temp_beside
+from .._preview import render_preview
 from ..errors import FcgraspError
-from ..plot import picture_of, render_png
+from ..plot import picture_of
 from ..types import Contacts, Fans, Grasps
 from . import foxglove as fg
 from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
@@ -86,7 +87,7 @@ def check_log_target(path: str | Path, force: bool = False, probe: bool = False)
 
 
 def _render_picture(writer: RunLogWriter, rows: np.ndarray) -> bytes:
-    """The PNG of ``/foxglove/picture``: :func:`fcgrasp.plot.render_png` of what was logged."""
+    """The PNG of ``/foxglove/picture``: the picture of what was logged (``_preview``)."""
     g = writer._grasps
     if g is not None and writer._scores is not None and len(writer._scores) == len(g):
         g = g.replace(scores=writer._scores)
@@ -98,7 +99,7 @@ def _render_picture(writer: RunLogWriter, rows: np.ndarray) -> bytes:
         top=rows,
         config=writer._config,
     )
-    return render_png(picture_of(run))
+    return render_preview(picture_of(run))
 
 
 class RunLogWriter:
