@@ -39,11 +39,14 @@ from pydantic import (
 )
 from pydantic.fields import FieldInfo
 
-from .errors import ConfigError
+from .errors import ConfigError, InputError
+from .plugins import registry
+from .types import Friction
 
 __all__ = [
     "Finite",
     "Positive",
+    "NonNegative",
     "PositiveInt",
     "NonNegativeInt",
     "Vec2",
@@ -77,6 +80,8 @@ Finite = Annotated[float, _Plain, Strict(), Field(allow_inf_nan=False)]
 """A finite number (an integer is accepted, a string is not)."""
 Positive = Annotated[float, _Plain, Strict(), Field(gt=0, allow_inf_nan=False)]
 """A finite number > 0."""
+NonNegative = Annotated[float, _Plain, Strict(), Field(ge=0, allow_inf_nan=False)]
+"""A finite number >= 0."""
 PositiveInt = Annotated[int, _Plain, Strict(), Field(gt=0)]
 NonNegativeInt = Annotated[int, _Plain, Strict(), Field(ge=0)]
 Vec2 = Annotated[tuple[Finite, Finite], _Plain]
@@ -87,8 +92,6 @@ Vec3 = Annotated[tuple[Finite, Finite, Finite], _Plain]
 
 def _registered(kind: str, what: str) -> Callable[[str], str]:
     def check(name: str) -> str:
-        from .plugins import registry  # the registries need the plugin manager
-
         reg = registry(kind)
         if name not in reg:
             raise ValueError(f"unknown {what} {name!r} (available: {', '.join(sorted(reg))})")
@@ -108,9 +111,6 @@ _Count = Annotated[int, _Plain, Strict(), Field(ge=3)]
 
 
 def _friction(v: Any) -> Any:
-    from .errors import InputError
-    from .types import Friction
-
     try:
         Friction.parse(v)
     except InputError as exc:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..pipeline import STAGES
+from ..plan import STAGES
 from .scene import Scene, View, send_ranked
 
 __all__ = ["SCORES", "TIMINGS", "stage_order"]

@@ -18,6 +18,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import FcgraspError, InputError
+from ..pipeline import run_pipeline
+from ..plugins import REGISTRIES, get_plugin_manager, load_plugin_modules, registry
+from ..progress import set_quiet
 
 __all__ = ["run_object", "failed_row", "setup"]
 
@@ -35,6 +38,7 @@ def failed_row(task: Mapping[str, Any], error: str, seconds: float = 0.0) -> dic
         "best_score": None,
         "top": None,
         "log": task["log"] if os.path.exists(task["log"]) else None,
+        "top_3d": None,
     }
 
 
@@ -47,9 +51,6 @@ def setup() -> None:
     import trimesh
     import trimesh.path  # noqa: F401  (SVG/DXF and mesh sections)
     from tqdm import tqdm
-
-    from ..plugins import REGISTRIES, get_plugin_manager, registry
-    from ..progress import set_quiet
 
     set_quiet(True)  # the batch shows one bar over objects, not one per run
     # tqdm's default lock is a multiprocessing RLock (a named semaphore); a worker killed on
@@ -67,10 +68,6 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
     (the MCAP path), ``max_file_mb`` (None: no limit), ``plugin_folder`` (the config
     file's folder, searched first for its ``plugins:`` modules, or None).
     """
-    from ..pipeline import run_pipeline
-    from ..plugins import load_plugin_modules
-    from ..progress import set_quiet
-
     set_quiet(True)
     t0 = time.perf_counter()
     path = task["object"]
@@ -108,6 +105,9 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
         "best_score": float(scores.max()) if scores is not None and len(scores) else None,
         "top": top.astype(np.int64).tolist(),
         "log": str(result.log_path) if result.log_path else None,
+        "top_3d": None
+        if result.frame is None
+        else [[c["point"] + c["normal"] for c in g] for g in result.top_3d()],
     }
 
 
