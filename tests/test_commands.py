@@ -43,7 +43,7 @@ def test_bench_is_a_plugin_command(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["bench", "--help"])
     assert exc.value.code == 0
-    assert "{table,scaling,findfg,rank,keep,all}" in capsys.readouterr().out
+    assert "{table,scaling,findfg,rank,keep,all,startup}" in capsys.readouterr().out
 
 
 def test_the_hook_receives_the_public_commands_type(extra_plugin, capsys):

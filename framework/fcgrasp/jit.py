@@ -331,7 +331,9 @@ def build_aot(kernels: Sequence[Kernel], folder: Path | None = None) -> tuple[Pa
         sources.setdefault(src, _digest(src))
     for k in kernels:
         disp = k._jit
-        if disp is None:
+        # pycc compiles with its own flags: a kernel with other options (error_model,
+        # nogil, ...) would not be the same function; it stays with numba's JIT
+        if disp is None or set(k.options) - {"cache", "inline"}:
             continue
         entries = []
         for i, args in enumerate(disp.signatures):
