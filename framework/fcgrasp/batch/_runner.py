@@ -23,7 +23,7 @@ from ..api import call_with_options
 from ..config import load_config, resolve_config
 from ..errors import ConfigError, FcgraspError
 from ..options import validate_batch
-from ..pipeline import check_config
+from ..planning import build_plan
 from ..plugins import load_plugin_modules, lookup
 from ._job import failed_row, run_object
 from ._objects import log_name, match_objects, object_config
@@ -150,8 +150,10 @@ def run_batch(
                 "plugin_folder": folder,
             }
         )
-    for config in configs.checked():  # unknown implementation names fail before any work
-        check_config(config)
+    # one plan per object type met: the configs of one type differ only in object.file, name
+    # and log.output, so a bad name or option of any object fails before any work
+    for config in configs.checked():
+        build_plan(config)
     prepared = time.perf_counter()
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -238,6 +240,6 @@ class _ObjectConfigs:
         }
 
     def checked(self) -> list[dict[str, Any]]:
-        """One config per object type met (for ``check_config``)."""
+        """One config per object type met (for ``build_plan``)."""
         by_type = {c["object"]["type"]: c for c in reversed(list(self.first.values()))}
         return list(by_type.values())

@@ -49,12 +49,17 @@ SCHEMA = pa.schema(
         ("best_score", pa.float64()),
         ("top", pa.list_(pa.list_(pa.int64(), 3))),
         ("log", pa.string()),
+        # a mesh object's top grasps in the mesh frame: per grasp, per contact
+        # [x, y, z, nx, ny, nz] (RunResult.top_3d); null for a planar object
+        ("top_3d", pa.list_(pa.list_(pa.list_(pa.float64(), 6), 3))),
     ]
 )
 COLUMNS = tuple(SCHEMA.names)
 #: ``summary.parquet`` is rewritten once the time since its last rewrite is this many times
 #: that rewrite's duration (so rewriting takes at most 1/40 of a batch's time)
 REWRITE_RATIO = 39.0
+#: columns a summary written before they existed may lack (read back as null)
+OPTIONAL = ("top_3d",)
 
 
 def journal_path(summary: str | os.PathLike[str]) -> Path:
@@ -64,21 +69,23 @@ def journal_path(summary: str | os.PathLike[str]) -> Path:
 
 
 def _journal_rows(path: Path) -> list[dict[str, Any]]:
-    """The complete rows of a journal, oldest first (a torn last line is left out)."""
+    """The complete rows of a journal, oldest first (a torn last line is left out; an
+    :data:`OPTIONAL` column a line lacks is null)."""
     try:
         data = path.read_bytes()
     except FileNotFoundError:
         return []
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read the batch journal: {exc.strerror or exc}") from None
+    required = set(COLUMNS) - set(OPTIONAL)
     rows = []
     for line in data.split(b"\n")[:-1]:  # the piece after the last newline is torn
         try:
             row = json.loads(line)
         except ValueError:
             continue  # a line torn by a crash, with another written after it
-        if isinstance(row, dict) and set(row) == set(COLUMNS):
-            rows.append(row)
+        if isinstance(row, dict) and required <= set(row) <= set(COLUMNS):
+            rows.append({c: row.get(c) for c in COLUMNS})
     return rows
 
 
@@ -93,12 +100,13 @@ def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
             table = pq.read_table(p)
         except (OSError, pa.ArrowException) as exc:
             raise ConfigError(f"{p}: cannot read the batch summary: {exc}") from None
-        missing = [c for c in COLUMNS if c not in table.column_names]
+        missing = [c for c in COLUMNS if c not in table.column_names and c not in OPTIONAL]
         if missing:
             raise ConfigError(f"{p}: not a batch summary (no column {', '.join(missing)})")
-        rows = {r["object"]: r for r in table.select(list(COLUMNS)).to_pylist()}
+        have = [c for c in COLUMNS if c in table.column_names]
+        rows = {r["object"]: {c: r.get(c) for c in COLUMNS} for r in table.select(have).to_pylist()}
     for row in _journal_rows(journal):
-        rows[row["object"]] = {c: row[c] for c in COLUMNS}
+        rows[row["object"]] = row
     return [rows[k] for k in sorted(rows)]
 
 

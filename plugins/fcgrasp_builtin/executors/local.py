@@ -103,7 +103,9 @@ def _context() -> Any:
     # before that (``_ignore_signals``), so its workers ignore them from their start
     if sys.platform.startswith("linux"):
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload([f"{__package__}._ignore_signals", "fcgrasp.batch"])
+        ctx.set_forkserver_preload(
+            [f"{__package__}._ignore_signals", "fcgrasp.batch", f"{__package__}._preload_kernels"]
+        )
         _start_server()
         return ctx
     return mp.get_context("spawn")

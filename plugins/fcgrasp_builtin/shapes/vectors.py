@@ -17,7 +17,7 @@ DXF (read by ``trimesh.load_path``): the entities' polylines, filled by the even
 (``fill_rule`` may say ``nonzero``), which is how CAD hatching alternates between nested
 loops; ends of open chains within the gap tolerance are joined.
 
-Both then go through the repairs and the ``body`` policy of ``regions`` (largest, all,
+Both then go through the repairs and the ``body`` policy of ``outlines`` (largest, all,
 or an index by decreasing area).
 """
 
@@ -34,11 +34,12 @@ from fcgrasp.errors import read_input_file
 from fcgrasp.options import NonNegativeInt, Positive, checked
 from fcgrasp.polygon import PolygonShape
 
-from .regions import (
+from .outlines import (
     choose_bodies,
     fill_geometry,
     geometry_errors,
     region_of,
+    segments_of_loops,
     size_of,
 )
 
@@ -146,8 +147,6 @@ def svg_filled_segments(data: bytes, source: str) -> list[tuple[np.ndarray, str]
     from lxml import etree
     from trimesh.path.exchange.svg_io import element_transform
 
-    from .regions import segments_of_loops
-
     try:
         tree = etree.fromstring(data, parser=etree.XMLParser(huge_tree=True))
     except etree.XMLSyntaxError as exc:
@@ -181,8 +180,6 @@ def svg_filled_segments(data: bytes, source: str) -> list[tuple[np.ndarray, str]
 def dxf_segments(data: bytes, source: str) -> np.ndarray:
     """The directed segments of every entity polyline of a DXF file (trimesh.load_path)."""
     import trimesh
-
-    from .regions import segments_of_loops
 
     try:
         path = trimesh.load_path(io.BytesIO(data), file_type="dxf")
@@ -242,6 +239,10 @@ def vector(
         geom = pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
         region = region_of(geom, size, repairs, gap, source)
         return choose_bodies(region, body, source, p.stem)
+
+
+vector.extensions = (".svg", ".dxf")  # type: ignore[attr-defined]  (hookspecs.FileSource)
+vector.batch_default = True  # type: ignore[attr-defined]
 
 
 @hookimpl

@@ -1,6 +1,7 @@
 """``bm``: convex-hull test with Qhull (scipy.spatial.ConvexHull), one triple at a time.
 
-Substitution: the seed's Table 5.1 column BM names a method the chapter does not describe.
+Substitution: Table 5.1's column BM (docs/benchmarks.md) names a method the source chapter does
+not describe.
 Under this name fcgrasp supplies the test used by GraspIt!-style planners: build the convex
 hull of the six primitive wrenches with Qhull (C. B. Barber, D. P. Dobkin, H. Huhdanpaa,
 "The Quickhull algorithm for convex hulls", ACM Trans. Math. Software 22(4), 1996) and
@@ -27,7 +28,6 @@ from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Fans
-from scipy.spatial import ConvexHull, QhullError
 
 from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
 
@@ -38,6 +38,8 @@ BAND = 1e-6
 def hull_margin(w: np.ndarray) -> float:
     """(6, 3) wrenches -> ``-max b / s`` over the Qhull facets ``n . x + b <= 0``: positive
     iff the origin is strictly inside every facet; NaN when Qhull cannot build a 3-D hull."""
+    from scipy.spatial import ConvexHull, QhullError  # when a test runs, not on registering
+
     try:
         hull = ConvexHull(w)
     except QhullError:
