@@ -379,6 +379,8 @@ def ray_session():
     saved = os.environ.get("RAY_memory_monitor_refresh_ms")
     os.environ["RAY_memory_monitor_refresh_ms"] = "0"
     ray.init(
+        address="local",  # its own instance, never another test's cluster on this machine
+        _node_ip_address="127.0.0.1",
         num_cpus=2,
         include_dashboard=False,
         log_to_driver=False,

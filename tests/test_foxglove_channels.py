@@ -173,7 +173,7 @@ def test_a_picture_that_cannot_be_drawn_costs_only_the_picture(tmp_path, monkeyp
 
 
 def test_a_failed_run_says_so_on_the_foxglove_log(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_for", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_of", lambda *a, **k: 1 / 0)
     out = tmp_path / "failed.mcap"
     with pytest.raises(fcgrasp.RunFailed):
         fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(out))

@@ -61,7 +61,7 @@ def test_cli_run_plot_and_its_bad_input(tmp_path, monkeypatch, capsys) -> None:
 
 
 def test_a_failed_runs_log_plots_what_it_holds(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_for", lambda *a, **k: 1 / 0)
+    monkeypatch.setattr(fcgrasp.pipeline, "build_fans_of", lambda *a, **k: 1 / 0)
     log = tmp_path / "failed.mcap"
     with pytest.raises(fcgrasp.RunFailed):
         fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(log))

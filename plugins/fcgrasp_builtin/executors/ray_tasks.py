@@ -74,7 +74,11 @@ def ray_executor(
         if address:
             ray.init(address=address, log_to_driver=False, logging_level="WARNING")
         else:
+            # a new local instance of its own ("local": never a cluster some other process
+            # started on this machine), reachable from this machine only
             ray.init(
+                address="local",
+                _node_ip_address="127.0.0.1",
                 num_cpus=workers,
                 include_dashboard=False,
                 log_to_driver=False,
