@@ -12,6 +12,19 @@ from .._atomic import replacing
 __all__ = ["plot_summary"]
 
 
+def _span(values: list[float]) -> tuple[float, float]:
+    """The histogram's range: the values' own, widened when they (nearly) coincide.
+
+    numpy cannot cut a range of a few ulps (objects whose best scores differ in the last bit)
+    into finite-sized bins; such values are one bar, centred in a range 1e-6 of their size.
+    """
+    lo, hi = float(min(values)), float(max(values))
+    pad = 1e-6 * max(abs(lo), abs(hi), 1e-300)
+    if hi - lo > pad:
+        return lo, hi
+    return lo - pad, hi + pad
+
+
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
     """Histograms of K and best score over the ok rows, written (atomically) to ``path``."""
     import matplotlib
@@ -27,7 +40,8 @@ def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]
     fig, (ax_k, ax_s) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
     for ax, values, label in ((ax_k, ks, "K (force-closure grasps)"), (ax_s, best, "best score")):
         if values:
-            ax.hist(values, bins=min(30, max(5, len(values) // 4)), color="tab:blue")
+            bins = min(30, max(5, len(values) // 4))
+            ax.hist(values, bins=bins, range=_span(values), color="tab:blue")
         else:
             ax.text(0.5, 0.5, "no values", ha="center", va="center", transform=ax.transAxes)
         ax.set_xlabel(label)
