@@ -69,7 +69,7 @@ def check_memory(config: Mapping[str, Any], source: str | None = None, force: bo
         raise ConfigError(
             f"{where}contacts.count: {config['contacts']['count']} contacts need an estimated "
             f"{format_bytes(total)} at peak ({detail}), more than this machine's "
-            f"{format_bytes(have)} of memory: use a smaller count, or --force to run anyway"
+            f"{format_bytes(have)} of memory: use a smaller count, or --ignore-memory to run anyway"
         )
     return total
 

@@ -104,6 +104,7 @@ class Commands:
                 f"and plugin {self._plugin!r}"
             )
         parser = self._sub.add_parser(name, help=help, description=description or help)
+        debug_flag(parser)
         self._added[name] = PluginCommand(name, handler, self._plugin, self._distribution, help)
         return parser
 
@@ -154,7 +155,9 @@ def _run(args: argparse.Namespace) -> int:
     except FcgraspError as exc:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
-    result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
+    result = run_pipeline(
+        cfg, out=str(out), force=args.force, ignore_memory=args.ignore_memory, source=source
+    )
     print(summary(result))
     for line in result.failures:  # an observer failed after the result existed
         where = f"log {result.log_path}: status finished, the failure recorded"
@@ -187,7 +190,7 @@ def _validate(args: argparse.Namespace) -> int:
     for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
         registry(kind)
     shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = check_memory(cfg, args.config, force=args.force)
+    peak = check_memory(cfg, args.config, force=args.ignore_memory)
     print(
         f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
@@ -227,6 +230,14 @@ def _plugins(args: argparse.Namespace) -> int:
     return 0
 
 
+def debug_flag(parser: argparse.ArgumentParser) -> None:
+    """``--debug`` after the subcommand too (``fcgrasp run x.yaml --debug``); its default is
+    left to the top-level flag, so that ``fcgrasp --debug run`` keeps working."""
+    parser.add_argument(
+        "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors"
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="fcgrasp", description="Exact enumeration of planar force-closure grasps."
@@ -239,10 +250,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--out", help="MCAP log file to write (default: runs/<name>-<UTC timestamp>.mcap)"
     )
+    r.add_argument("--force", action="store_true", help="overwrite an existing log file")
     r.add_argument(
-        "--force",
+        "--ignore-memory",
         action="store_true",
-        help="overwrite an existing log file; run even if the memory estimate exceeds memory",
+        help="run even if the memory estimate exceeds the machine's memory",
     )
     r.add_argument("--quiet", action="store_true", help="no progress display")
     rp = sub.add_parser("replay", help="replay a run log (MCAP) in the rerun viewer")
@@ -258,10 +270,16 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
     v.add_argument(
-        "--force", action="store_true", help="accept a memory estimate above the machine's memory"
+        "--ignore-memory",
+        "--force",  # its earlier name, still accepted: validate writes nothing
+        dest="ignore_memory",
+        action="store_true",
+        help="accept a memory estimate above the machine's memory",
     )
     pl = sub.add_parser("plugins", help="list registered implementations by stage")
     pl.add_argument("config", nargs="?", help="also load the plugins a config names")
+    for command_parser in (r, rp, v, pl):
+        debug_flag(command_parser)
     _add_plugin_commands(sub)
     return p
 

@@ -199,13 +199,15 @@ def run_pipeline(
     *,
     out: str | None = None,
     force: bool = False,
+    ignore_memory: bool = False,
     source: str = "config",
 ) -> RunResult:
     """Run a pipeline config (a mapping, checked and completed from the default).
 
     out: MCAP log path (overrides ``log.output``); logging plugins write it.
-    force: overwrite an existing log file, and run even when the memory estimate exceeds
-    the machine's memory. source: names the config in messages (its file).
+    force: overwrite an existing log file (as ``log.force``). ignore_memory: run even when
+    the memory estimate exceeds the machine's memory. source: names the config in messages
+    (its file).
 
     Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
     or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
@@ -224,7 +226,7 @@ def run_pipeline(
     log = cfg["log"]
     force = force or bool(log["force"])
     if broken is None:
-        check_memory(cfg, source, force=force)
+        check_memory(cfg, source, force=ignore_memory)
     run = Run(cfg, cfg["name"], out or log["output"], force)
     timings: dict[str, float] = {}
     files: list[str] = []
