@@ -52,7 +52,7 @@ def test_default_config_is_packaged_and_mirrors_the_repository_copy() -> None:
             r"rank: give exactly one of 'metric' or 'metrics'",
         ),
         ("[1, 2]", r"a config must be a mapping"),
-        ("a: [1,", r"not valid YAML"),
+        ("a: [1,", r"cfg.yaml:1:7: expected the node content"),
     ],
 )
 def test_bad_configs_name_the_file_and_field(tmp_path: Path, data, match: str) -> None:

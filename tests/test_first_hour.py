@@ -76,3 +76,41 @@ def test_validate_ignore_memory(tmp_path, capsys, little_memory) -> None:
     assert main(["validate", str(cfg)]) == 2
     assert "--ignore-memory" in capsys.readouterr().err
     assert main(["validate", str(cfg), "--ignore-memory"]) == 0
+
+
+def test_a_broken_yaml_file_is_file_line_col(tmp_path, capsys) -> None:
+    bad = write(tmp_path, "name: x\nobject: {type: ellipse,\n  a: 1 b: 2}\n", "bad.yaml")
+    assert main(["run", str(bad)]) == 2
+    err = capsys.readouterr().err
+    want = f"{bad}:3:9: expected ',' or '}}' (in the mapping opened at 2:9)"
+    assert err == f"fcgrasp: error: {want}\n"
+    assert "<unicode string>" not in err
+
+
+@pytest.mark.parametrize(
+    "text,want",
+    [
+        ('a: "abc\n', ":2:1: found unexpected end of stream (in the string opened at 1:4)"),
+        ("object:\n  type: ellipse\n a: 1\n", ":3:2: this line's indentation does not match"),
+        ("a: b: c\n", ":1:5: mapping values are not allowed here"),
+    ],
+)
+def test_yaml_errors_point_at_the_place(tmp_path, text, want) -> None:
+    from fcgrasp.config import load_config
+
+    bad = write(tmp_path, text, "bad.yaml")
+    with pytest.raises(ConfigError) as e:
+        load_config(bad)
+    assert str(e.value).startswith(f"{bad}{want}"), str(e.value)
+    assert "\n" not in str(e.value)
+
+
+@pytest.mark.parametrize("name,kind", [("can.stl", "a mesh"), ("key.svg", "a drawing")])
+def test_a_mesh_given_as_config_says_so(tmp_path, capsys, name, kind) -> None:
+    mesh = tmp_path / name
+    mesh.write_bytes(b"\x00\x01binary\xff" * 10)
+    for command in ("run", "validate"):
+        assert main([command, str(mesh)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"fcgrasp: error: {mesh} is {kind}, not a YAML config: use it as ")
+        assert "object.file" in err and "decode" not in err and err.count("\n") == 1

@@ -65,7 +65,48 @@ def _duplicate_keys(node: yaml.Node, path: str, source: str) -> None:
             _duplicate_keys(item, f"{path}[{i}]", source)
 
 
+# object files a user may pass where a config is expected: what each is, for the message
+_OBJECT_FILES = {
+    **dict.fromkeys((".stl", ".obj", ".ply", ".off", ".glb", ".gltf", ".3mf"), "a mesh"),
+    ".svg": "a drawing",
+    ".dxf": "a drawing",
+    ".csv": "a polygon file",
+}
+# PyYAML's contexts, as a user reads them
+_CONTEXTS = {
+    "while parsing a flow mapping": "in the mapping opened at",
+    "while parsing a flow sequence": "in the list opened at",
+    "while parsing a block mapping": "in the mapping that starts at",
+    "while parsing a block collection": "in the list that starts at",
+    "while scanning a quoted scalar": "in the string opened at",
+    "while scanning a simple key": "in the key that starts at",
+}
+
+
+def yaml_error_line(path: str | Path, exc: yaml.YAMLError) -> str:
+    """``PATH:LINE:COL: problem (in the mapping opened at LINE:COL)``: PyYAML's error as one
+    line that editors and terminals link to, without its ``"<unicode string>"`` marks."""
+    if not isinstance(exc, yaml.MarkedYAMLError) or exc.problem_mark is None:
+        return f"{path}: not valid YAML: {exc}".replace("\n", " ")
+    mark, problem = exc.problem_mark, str(exc.problem or "")
+    if problem.startswith("expected <block end>"):
+        problem = "this line's indentation does not match the lines above it"
+    else:
+        problem = problem.split(", but got ")[0].split(", but found ")[0]
+    line = f"{path}:{mark.line + 1}:{mark.column + 1}: {problem}"
+    if exc.context and exc.context_mark is not None:
+        where = _CONTEXTS.get(exc.context, f"{exc.context} at")
+        line += f" ({where} {exc.context_mark.line + 1}:{exc.context_mark.column + 1})"
+    return line.replace("\n", " ")
+
+
 def _read_yaml(path: Path) -> Any:
+    kind = _OBJECT_FILES.get(path.suffix.lower())
+    if kind is not None:
+        raise ConfigError(
+            f"{path} is {kind}, not a YAML config: use it as object.file in a config "
+            f"(examples/ has one per kind), or give it to fcgrasp batch --objects"
+        )
     text = read_input_file(path, "config file", error=ConfigError)
     loader = yaml.SafeLoader(text)
     try:
@@ -78,7 +119,7 @@ def _read_yaml(path: Path) -> Any:
         _duplicate_keys(node, "", str(path))
         return loader.construct_document(node)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}".replace("\n", " ")) from None
+        raise ConfigError(yaml_error_line(path, exc)) from None
     finally:
         loader.dispose()
 
