@@ -224,10 +224,12 @@ def test_cli_exit_codes_and_one_line_errors(dataset, tmp_path, capsys):
     assert "1 ok, 1 failed (1 run, 1 already ok)" in text and "empty.stl" in text
     ellipse = tmp_path / "ellipse.yaml"
     ellipse.write_text("object: {type: ellipse, a: 1, b: 0.5}\n")
+    odd = tmp_path / "points.xyz"
+    odd.write_text("0 0 0\n")
     bad = [
         ([str(cfg), "--objects", str(tmp_path / "nothing*.stl"), "--out", out], "no file matches"),
         ([str(cfg), "--objects", *reals, "--out", out, "--executor", "nope"], "unknown executor"),
-        ([str(ellipse), "--objects", *reals, "--out", out], "'ellipse' reads no file"),
+        ([str(ellipse), "--objects", str(odd), "--out", out], "no built-in source reads '.xyz'"),
         ([str(cfg), "--objects", *reals], "no output folder"),
         ([str(cfg), "--out", out], "no objects"),
         ([str(cfg), "--objects", *reals, "--out", out, "--address", "x"], "batch.address"),

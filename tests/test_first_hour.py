@@ -114,3 +114,37 @@ def test_a_mesh_given_as_config_says_so(tmp_path, capsys, name, kind) -> None:
         err = capsys.readouterr().err
         assert err.startswith(f"fcgrasp: error: {mesh} is {kind}, not a YAML config: use it as ")
         assert "object.file" in err and "decode" not in err and err.count("\n") == 1
+
+
+def test_a_batch_with_a_shape_that_reads_no_file_uses_the_source_for_each_extension() -> None:
+    """The README's batch line with a copy of the default config (object.type: ellipse)."""
+    from fcgrasp.batch import object_config
+    from fcgrasp.config import default_config
+
+    template = default_config()
+    template["contacts"]["count"] = 40
+    for file, otype in [("can.stl", "mesh-section"), ("k.svg", "vector"), ("p.csv", "polygon")]:
+        cfg = object_config(template, f"/data/{file}", "log.mcap", source="my.yaml")
+        assert cfg["object"] == {"type": otype, "file": f"/data/{file}"}  # no a, b
+        assert cfg["contacts"]["count"] == 40 and cfg["name"] == f"default-{file[:-4]}"
+    with pytest.raises(ConfigError, match=r"my.yaml: /data/x.xyz: no built-in source reads"):
+        object_config(template, "/data/x.xyz", "log.mcap", source="my.yaml")
+
+
+def test_the_readme_batch_line_with_the_default_config(tmp_path, capsys) -> None:
+    import shutil
+
+    from fcgrasp.config import packaged_config_path
+
+    my = tmp_path / "my.yaml"
+    my.write_text(packaged_config_path().read_text().replace("count: 200", "count: 30"))
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    here = Path(__file__).parents[1] / "examples" / "meshes"
+    shutil.copy(here / "bread.stl", meshes)
+    shutil.copy(here / "milk.stl", meshes)
+    out = tmp_path / "runs" / "meshes"
+    pattern = str(meshes / "*.stl")
+    argv = ["batch", str(my), "--objects", pattern, "--out", str(out), "--quiet", "--workers", "1"]
+    assert main(argv) == 0, capsys.readouterr().err
+    assert "2 objects: 2 ok, 0 failed" in capsys.readouterr().out

@@ -4,8 +4,10 @@ The config's ``object:`` section is a template: its ``file`` is replaced by each
 file. When the template's type is one of the built-in file sources and does not read the
 file's extension, the type follows the extension (a mesh goes to ``mesh-section``, SVG/DXF
 to ``vector``, CSV to ``polygon``) and the template's other options carry over where that
-type accepts them; a ``mesh-silhouette`` template keeps its type for every mesh. Any
-other type (a plugin's) keeps the template as it is, with only ``file`` replaced.
+type accepts them; a ``mesh-silhouette`` template keeps its type for every mesh. So does a
+template whose type reads no file (the default config's ellipse): every file goes to the
+source for its extension, and the rest of the config applies. Any other type (a plugin's
+that reads a file) keeps the template as it is, with only ``file`` replaced.
 """
 
 from __future__ import annotations
@@ -76,6 +78,20 @@ def _accepted(shape_type: str) -> set[str] | None:
     return {n for n, p in params.items() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
 
 
+def source_for(file: str, source: str, ttype: str) -> str:
+    """The built-in source that reads ``file`` (by its extension), for a template whose type
+    ``ttype`` reads no file; ConfigError naming the file when none does."""
+    otype = FILE_TYPES.get(Path(file).suffix.lower())
+    if otype is None:
+        raise ConfigError(
+            f"{source}: {file}: no built-in source reads {Path(file).suffix or 'extensionless'!r}"
+            f" files (object.type {ttype!r} reads no file; sources: "
+            + ", ".join(f"{k} for {'/'.join(sorted(v))}" for k, v in sorted(READS.items()))
+            + ")"
+        )
+    return otype
+
+
 def object_section(template: Mapping[str, Any], file: str, source: str) -> dict[str, Any]:
     """The ``object:`` section for ``file`` from the template (see the module docstring)."""
     ttype = template.get("type")
@@ -87,10 +103,9 @@ def object_section(template: Mapping[str, Any], file: str, source: str) -> dict[
         otype = ttype
         accepted = _accepted(ttype)
         if accepted is not None and "file" not in accepted:
-            raise ConfigError(
-                f"{source}: object.type: {ttype!r} reads no file, so it cannot be a batch "
-                f"template (use one of {', '.join(sorted(builtin))}, or a source with 'file')"
-            )
+            # a shape that reads no file (the default ellipse): each file goes to the source
+            # for its extension, and the rest of the config applies
+            otype = source_for(file, source, ttype)
     section = {k: copy.deepcopy(v) for k, v in template.items() if k not in ("type", "file")}
     if otype != ttype:
         accepted = _accepted(otype)
