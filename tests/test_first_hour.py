@@ -148,3 +148,28 @@ def test_the_readme_batch_line_with_the_default_config(tmp_path, capsys) -> None
     argv = ["batch", str(my), "--objects", pattern, "--out", str(out), "--quiet", "--workers", "1"]
     assert main(argv) == 0, capsys.readouterr().err
     assert "2 objects: 2 ok, 0 failed" in capsys.readouterr().out
+
+
+def test_validate_checks_a_batch_template(tmp_path, capsys) -> None:
+    examples = Path(__file__).parents[1] / "examples"
+    assert main(["validate", str(examples / "batch.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "ok as a batch template (3 files: 3 .stl -> mesh-silhouette;" in out
+    mixed = write(
+        tmp_path,
+        {"object": {"type": "ellipse"}, "batch": {"objects": [f"{examples}/*/*.s[tv][lg]"]}},
+    )
+    assert main(["validate", str(mixed)]) == 0
+    assert "(5 files: 3 .stl -> mesh-section, 2 .svg -> vector;" in capsys.readouterr().out
+    licence = str(examples / "meshes" / "LICENSE.robosuite")
+    for otype in ("ellipse", "mesh-section"):
+        bad = write(tmp_path, {"object": {"type": otype}, "batch": {"objects": [licence]}})
+        assert main(["validate", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert f"{bad}: {licence}: " in err and "'.robosuite'" in err and err.count("\n") == 1
+    meshes = str(examples / "meshes")
+    wrong = write(
+        tmp_path, {"object": {"type": "mesh-section", "colour": 1}, "batch": {"objects": [meshes]}}
+    )
+    assert main(["validate", str(wrong)]) == 2
+    assert "object.colour" in capsys.readouterr().err

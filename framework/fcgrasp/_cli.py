@@ -186,6 +186,8 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
+    if cfg["batch"]["objects"]:
+        return _validate_template(cfg, args)
     check_config(cfg, args.config)
     for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
         registry(kind)
@@ -196,6 +198,45 @@ def _validate(args: argparse.Namespace) -> int:
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
     )
     return 0
+
+
+def _validate_template(cfg: dict, args: argparse.Namespace) -> int:
+    """``validate`` of a batch template (a config with ``batch.objects``): every matched file
+    gets its object config, checked like a run's, so a file type that no source reads, or
+    an option its source does not take, is known before the batch starts."""
+    from collections import Counter
+    from pathlib import Path
+
+    from .batch._objects import READS, match_objects, object_config  # pyarrow: templates only
+
+    files = match_objects(cfg["batch"]["objects"], field=f"{args.config}: batch.objects")
+    kinds: Counter[tuple[str, str]] = Counter()
+    for file in files:
+        one = object_config(cfg, file, "validate.mcap", source=args.config)
+        kind = (Path(file).suffix.lower() or "(none)", one["object"]["type"])
+        if kind[1] in READS and kind[0] not in READS[kind[1]]:
+            raise FcgraspError(
+                f"{args.config}: {file}: {kind[1]!r} does not read {kind[0]!r} files, and no "
+                f"built-in source does (its row would fail)"
+            )
+        if kind not in kinds:  # the sampler, builder, ... and this source's options
+            check_config(one, f"{args.config} (for {file})")
+        kinds[kind] += 1
+    for registered in REGISTRIES:  # so that every broken plugin is reported, used or not
+        registry(registered)
+    peak = check_memory(cfg, args.config, force=args.ignore_memory)
+    what = ", ".join(f"{n} {ext} -> {otype}" for (ext, otype), n in sorted(kinds.items()))
+    print(
+        f"{args.config}: ok as a batch template ({plural(len(files), 'file')}: {what}; "
+        f"{cfg['contacts']['count']} contacts, estimated peak memory {format_bytes(peak)} "
+        "per object before the grasps it finds)"
+    )
+    return 0
+
+
+def plural(n: int, word: str) -> str:
+    """``1 file``, ``2 files``."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
 @command("plugins")
