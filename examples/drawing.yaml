@@ -4,5 +4,5 @@
 name: drawing
 object:   {type: vector, file: drawings/hand.svg, scale: 0.01}
 contacts: {sampler: uniform, count: 120, seed: 0}
-fans:     {builder: coulomb, friction: "1120/6351"}
+fans:     {builder: coulomb, friction: 10deg}   # the half-angle in degrees
 rank:     {metric: epsilon, top: 5}

@@ -173,3 +173,53 @@ def test_validate_checks_a_batch_template(tmp_path, capsys) -> None:
     )
     assert main(["validate", str(wrong)]) == 2
     assert "object.colour" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("spec", ["10deg", "10 deg", {"degrees": 10}, {"degrees": 10.0}])
+def test_friction_as_an_angle_in_degrees(tmp_path, capsys, spec) -> None:
+    import math
+
+    from fcgrasp.config import load_config
+    from fcgrasp.types import Friction
+
+    cfg = write(tmp_path, {"fans": {"friction": spec}, **SMALL})
+    f = Friction.parse(load_config(cfg)["fans"]["friction"])
+    assert f.mu == math.tan(math.radians(10)) and f.ratio is None and f.text == "10deg"
+    out = tmp_path / "run.mcap"
+    assert main(["run", str(cfg), "--quiet", "--out", str(out)]) == 0
+    assert "warning" not in capsys.readouterr().err
+    import fcgrasp
+
+    assert fcgrasp.read_run(out).fans.friction.text == "10deg"
+
+
+@pytest.mark.parametrize(
+    "spec,error",
+    [
+        ("95deg", "half-angle must be > 0 and < 90 degrees"),
+        ({"degrees": 0}, "half-angle must be > 0 and < 90 degrees"),
+        ({"degree": 10}, "a mapping must be {degrees: ANGLE}"),
+        ("tendeg", "is not an angle like '10deg'"),
+    ],
+)
+def test_bad_angles_are_one_line(tmp_path, capsys, spec, error) -> None:
+    cfg = write(tmp_path, {"fans": {"friction": spec}, **SMALL})
+    assert main(["validate", str(cfg)]) == 2
+    err = capsys.readouterr().err
+    assert f"{cfg}: fans.friction: " in err and error in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("spec,angle", [(10, "84.3"), (1.6, "58.0"), ("2", "63.4")])
+def test_a_bare_mu_above_1_5_warns_naming_the_angle(tmp_path, capsys, spec, angle) -> None:
+    cfg = write(tmp_path, {"fans": {"friction": spec}, **SMALL})
+    assert main(["validate", str(cfg)]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith(f"fcgrasp: warning: {cfg}: fans.friction: mu = {spec} is a friction ")
+    assert f"half-angle of {angle} degrees" in err and f"write {spec}deg" in err
+
+
+@pytest.mark.parametrize("spec", [1.5, 0.2, "1120/6351", "3/1", "60deg"])
+def test_no_warning_for_a_small_mu_a_ratio_or_an_angle(tmp_path, capsys, spec) -> None:
+    cfg = write(tmp_path, {"fans": {"friction": spec}, **SMALL})
+    assert main(["validate", str(cfg)]) == 0
+    assert capsys.readouterr().err == ""

@@ -32,7 +32,7 @@ from .plugins import (
     report_problem,
 )
 from .progress import set_quiet
-from .types import RunResult
+from .types import Friction, RunResult
 
 Handler = Callable[[argparse.Namespace], int]
 RUN_EVENTS = (
@@ -155,6 +155,7 @@ def _run(args: argparse.Namespace) -> int:
     except FcgraspError as exc:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
+    _friction_warning(cfg, source)
     result = run_pipeline(
         cfg, out=str(out), force=args.force, ignore_memory=args.ignore_memory, source=source
     )
@@ -186,6 +187,7 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
+    _friction_warning(cfg, args.config)
     if cfg["batch"]["objects"]:
         return _validate_template(cfg, args)
     check_config(cfg, args.config)
@@ -198,6 +200,14 @@ def _validate(args: argparse.Namespace) -> int:
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
     )
     return 0
+
+
+def _friction_warning(cfg: dict, source: str) -> None:
+    """``fcgrasp: warning:`` for a bare mu above 1.5, naming its angle (see
+    :meth:`fcgrasp.Friction.large_mu_warning`)."""
+    line = Friction.parse(cfg["fans"]["friction"]).large_mu_warning()
+    if line:
+        print(f"fcgrasp: warning: {source}: fans.friction: {line}", file=sys.stderr)
 
 
 def _validate_template(cfg: dict, args: argparse.Namespace) -> int:

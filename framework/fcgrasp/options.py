@@ -150,7 +150,8 @@ class ContactsSection(_Options):
 class FansSection(_Options):
     builder: _Name = Field(description="a registered fan builder")
     friction: Annotated[Any, AfterValidator(_friction)] = Field(
-        description='mu = tan(alpha): a positive number, or an exact ratio "p/q"'
+        description='mu = tan(alpha): a positive number, an exact ratio "p/q", or the '
+        'half-angle alpha in degrees, "10deg" or {degrees: 10}'
     )
 
 

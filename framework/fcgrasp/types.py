@@ -39,6 +39,9 @@ def _check_finite(arr: np.ndarray, name: str) -> None:
         raise InputError(f"{name}[{idx}] is not finite: {arr[idx].tolist()}")
 
 
+LARGE_MU = 1.5  # above this, a bare mu is more likely an angle in degrees (a warning says so)
+
+
 @dataclass(frozen=True)
 class Friction:
     """Coulomb friction: ``mu = tan(alpha)``, exact as ``ratio = p/q`` when given as "p/q".
@@ -51,10 +54,33 @@ class Friction:
     text: str = ""
 
     @classmethod
-    def parse(cls, spec: float | int | str | Friction) -> Friction:
-        """Parse ``0.2``, ``"0.2"`` or ``"1120/6351"``; friction must be positive and finite."""
+    def parse(cls, spec: float | int | str | Mapping[str, Any] | Friction) -> Friction:
+        """Parse ``0.2``, ``"0.2"``, ``"1120/6351"`` or a cone half-angle in degrees,
+        ``"10deg"`` or ``{"degrees": 10}``; friction must be positive and finite.
+
+        An angle gives the float ``mu = tan(radians(angle))`` (no exact ratio: give "p/q"
+        for that); its ``text`` is ``"10deg"``.
+
+        >>> Friction.parse("1120/6351").ratio
+        Fraction(1120, 6351)
+        >>> round(Friction.parse("10deg").half_angle_degrees, 12)
+        10.0
+        """
         if isinstance(spec, Friction):
             return spec
+        if isinstance(spec, Mapping):
+            if set(spec) != {"degrees"}:
+                raise InputError(
+                    f"friction: a mapping must be {{degrees: ANGLE}}, got keys {sorted(spec)}"
+                )
+            return cls._degrees(spec["degrees"], spec)
+        if isinstance(spec, str) and spec.strip().lower().endswith(("deg", "°")):
+            number = spec.strip().lower().removesuffix("deg").removesuffix("°").strip()
+            try:
+                angle = float(number)
+            except ValueError:
+                raise InputError(f"friction: {spec!r} is not an angle like '10deg'") from None
+            return cls._degrees(angle, spec)
         if isinstance(spec, bool | np.bool_):
             raise InputError(f"friction: expected a number or 'p/q', got {spec!r}")
         if isinstance(spec, str):
@@ -91,6 +117,29 @@ class Friction:
         if not np.isfinite(mu) or mu <= 0:
             raise InputError(f"friction: mu must be positive and finite, got {spec!r}")
         return cls(mu=mu, ratio=None, text=str(spec))
+
+    @classmethod
+    def _degrees(cls, angle: Any, spec: Any) -> Friction:
+        """The friction of a cone half-angle ``angle`` in degrees, 0 < angle < 90."""
+        if isinstance(angle, bool) or not isinstance(angle, numbers.Real):
+            raise InputError(f"friction: degrees must be a number, got {angle!r}")
+        a = float(angle)
+        if not (0 < a < 90):
+            raise InputError(
+                f"friction: the cone half-angle must be > 0 and < 90 degrees, got {spec!r}"
+            )
+        return cls(mu=float(np.tan(np.radians(a))), ratio=None, text=f"{a:g}deg")
+
+    def large_mu_warning(self) -> str | None:
+        """The warning for a bare mu above 1.5 (a cone half-angle above 56 degrees): users of
+        this field often mean the angle in degrees. None for an angle, a ratio, or mu <= 1.5."""
+        if self.mu <= LARGE_MU or self.text.endswith("deg") or "/" in self.text:
+            return None
+        return (
+            f"mu = {self.text} is a friction cone half-angle of "
+            f"{self.half_angle_degrees:.1f} degrees; for a half-angle of {self.text} degrees "
+            f"write {self.text}deg (or {{degrees: {self.text}}})"
+        )
 
     @property
     def half_angle_degrees(self) -> float:
