@@ -4,23 +4,31 @@
 PY ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
+# .installed-run: what running needs (fcgrasp and its dependencies); .installed: that plus
+# the dev tools (pytest, ruff, ...) and the test suite's example plugin
+RUN_STAMP := $(VENV)/.installed-run
 STAMP := $(VENV)/.installed
 LOCK := constraints.txt
 # a throw-away venv with the newest releases the registry has (no constraints)
 LATEST ?= .venv-latest
 LBIN := $(LATEST)/bin
+RUN_PROJECT := -e .
 PROJECT := -e '.[dev]' -e tests/plugins/example_plugin
 
 .PHONY: run test lint format bench clean test-latest lock
 
-$(STAMP): pyproject.toml tests/plugins/example_plugin/pyproject.toml $(LOCK)
+$(RUN_STAMP): pyproject.toml $(LOCK)
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -c $(LOCK) $(RUN_PROJECT)
+	touch $(RUN_STAMP)
+
+$(STAMP): $(RUN_STAMP) tests/plugins/example_plugin/pyproject.toml
 	$(BIN)/pip install -q -c $(LOCK) $(PROJECT)
 	touch $(STAMP)
 
-## run the main job on the embedded default config
-run: $(STAMP)
+## run the main job on the embedded default config (installs only what running needs)
+run: $(RUN_STAMP)
 	$(BIN)/fcgrasp run
 
 ## lint, format check and the whole test suite

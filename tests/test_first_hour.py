@@ -223,3 +223,25 @@ def test_no_warning_for_a_small_mu_a_ratio_or_an_angle(tmp_path, capsys, spec) -
     cfg = write(tmp_path, {"fans": {"friction": spec}, **SMALL})
     assert main(["validate", str(cfg)]) == 0
     assert capsys.readouterr().err == ""
+
+
+def _make_dry_run(target: str, tmp_path: Path) -> str:
+    import subprocess
+
+    root = Path(__file__).parents[1]
+    venv = tmp_path / "venv"  # not there: make shows every install step it would take
+    r = subprocess.run(
+        ["make", "-n", "-C", str(root), target, f"VENV={venv}"], capture_output=True, text=True
+    )
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
+def test_make_run_installs_only_what_running_needs(tmp_path) -> None:
+    run = _make_dry_run("run", tmp_path)
+    installs = [line for line in run.splitlines() if "pip install" in line and "-c " in line]
+    assert installs and all("[dev]" not in i and "example_plugin" not in i for i in installs)
+    assert run.rstrip().endswith("fcgrasp run")
+    test = _make_dry_run("test", tmp_path)
+    assert "'.[dev]'" in test and "tests/plugins/example_plugin" in test
+    assert test.rstrip().endswith("pytest")
