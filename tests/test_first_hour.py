@@ -231,7 +231,7 @@ def _make_dry_run(target: str, tmp_path: Path) -> str:
     root = Path(__file__).parents[1]
     venv = tmp_path / "venv"  # not there: make shows every install step it would take
     r = subprocess.run(
-        ["make", "-n", "-C", str(root), target, f"VENV={venv}"], capture_output=True, text=True
+        ["make", "-n", "-s", target, f"VENV={venv}"], cwd=root, capture_output=True, text=True
     )
     assert r.returncode == 0, r.stderr
     return r.stdout
