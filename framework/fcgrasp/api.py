@@ -42,15 +42,34 @@ def call_with_options(
 
 
 def build_fans(
-    points: Any, normals: Any, friction: float | str | Friction, builder: str | None = None
+    points: Any,
+    normals: Any = None,
+    friction: float | str | Friction | None = None,
+    builder: str | None = None,
 ) -> Fans:
-    """Contact wrench fans of contacts ``points`` (n, 2) with inward ``normals`` (n, 2).
+    """Contact wrench fans of contacts ``points`` (n, 2) with inward ``normals`` (n, 2), or
+    of sampled :class:`Contacts` directly: ``build_fans(contacts, friction)``.
 
-    friction: a float ``mu = tan(alpha)`` or an exact string ``"p/q"`` (docs/algorithm.md
-    section 1). builder: a registered fan builder (default: the default config's).
-    Returns :class:`Fans` with wrenches (n, 2, 3).
+    friction: a float ``mu = tan(alpha)``, an exact string ``"p/q"`` or an angle ``"10deg"``
+    (docs/algorithm.md section 1). builder: a registered fan builder (default: the default
+    config's). Returns :class:`Fans` with wrenches (n, 2, 3).
+
+    >>> fans = build_fans([[1, 0], [-1, 0], [0, 1]], [[-1, 0], [1, 0], [0, -1]], "1/5")
+    >>> fans.wrenches.shape
+    (3, 2, 3)
+    >>> build_fans(fans.contacts, "1/5").wrenches.tolist() == fans.wrenches.tolist()
+    True
     """
-    contacts = points if isinstance(points, Contacts) else Contacts(points, normals)
+    if isinstance(points, Contacts):
+        if friction is None:  # build_fans(contacts, friction)
+            normals, friction = None, normals
+        if normals is not None:
+            raise TypeError("build_fans: give Contacts, or points and normals, not both")
+        contacts = points
+    else:
+        contacts = Contacts(points, normals)
+    if friction is None:
+        raise TypeError("build_fans: friction is required (a float mu, 'p/q' or '10deg')")
     return build_fans_for(contacts, friction, builder)
 
 
@@ -147,6 +166,9 @@ def rank_grasps(
     options: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> Grasps:
     """Score every grasp; returns ``grasps`` with ``scores`` (K,) set (higher is better).
+
+    The grasps keep their (lexicographic) order; the best first are
+    ``ranked.triples[fcgrasp.top_k(ranked.scores, k)]``.
 
     metric: a registered metric name, or a mapping ``{name: weight}`` for a weighted sum
     (finite weights, at least one non-zero); default: the default config's.

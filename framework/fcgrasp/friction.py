@@ -281,11 +281,19 @@ def critical_friction(contacts: Contacts | Any, triples: Any) -> np.ndarray:
     closure. For alpha > alpha* the triple is in force closure, for alpha <= alpha* not.
 
     contacts: :class:`fcgrasp.Contacts` (points and inward normals; friction plays no part).
+    triples: (K, 3) contact indices, or :class:`fcgrasp.Grasps` (its triples).
     Method: this module's docstring and docs/ranking.md.
+
+    Three contacts on a circle, normals through its centre: any friction closes them.
+
+    >>> from fcgrasp import Contacts
+    >>> c = Contacts([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]], [[-1.0, 0.0], [1.0, 0.0], [0.0, -1.0]])
+    >>> critical_friction(c, [[0, 1, 2]]).tolist()
+    [0.0]
     """
     if not isinstance(contacts, Contacts):
         raise InputError(f"critical_friction: expected Contacts, got {type(contacts).__name__}")
-    t = np.asarray(triples)
+    t = np.asarray(getattr(triples, "triples", triples))
     if t.size == 0:
         return np.zeros(0)
     if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
