@@ -1,6 +1,6 @@
 """The seed chapter's own figures (Tables 5.1-5.3, Figure 5.6), for side-by-side reports.
 
-Copied from ``shared/seed/000_ef5b4659835d4ec5.txt``, section 5.5: n = 200 contacts,
+Copied from the source chapter (docs/algorithm.md), section 5.5: n = 200 contacts,
 friction arctan(1120/6351) ~ 10.001 degrees, objects (a)-(i) of its Figure 3.4. NSC-AF is
 the seed's name for FINDFG; "modified" is its version without Case (b).
 """

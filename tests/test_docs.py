@@ -12,6 +12,9 @@ An HTML comment right before a block (invisible on the rendered page) adapts it:
     <!-- docs-test: skip "PREFIX": REASON -->         a line starting with PREFIX is not run
     <!-- docs-test: quick "PREFIX" ARGS -->           a line starting with PREFIX runs with
                                                       ARGS appended (a long command's quick form)
+    <!-- docs-test: parse "PREFIX": REASON -->        a ``fcgrasp`` line starting with PREFIX is
+                                                      only parsed by the real parser (its flags
+                                                      checked); REASON names the test that runs it
 
 Several directives go in one comment, one per line. A changed flag or default fails here.
 """
@@ -32,18 +35,13 @@ ROOT = Path(__file__).parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), ROOT / "examples" / "README.md"]
 # pages whose commands are not yet all runnable here (issue 23's list): their blocks are
 # collected (the directives checked) but not run
-NOT_YET = {
-    "docs/batch.md",
-    "docs/benchmarks.md",
-    "docs/log-format.md",
-    "docs/plugins.md",
-    "docs/ranking.md",
-    "docs/replay.md",
-}
+NOT_YET: set[str] = set()
 FENCE = re.compile(
     r"(?:<!--\s*docs-test:(?P<note>.*?)-->\s*\n)?```(?P<lang>\w*)\n(?P<body>.*?)```", re.S
 )
-DIRECTIVE = re.compile(r'^\s*(?P<verb>skip|quick)(?:\s+"(?P<prefix>[^"]+)")?\s*:?\s*(?P<rest>.*)$')
+DIRECTIVE = re.compile(
+    r'^\s*(?P<verb>skip|quick|parse)(?:\s+"(?P<prefix>[^"]+)")?\s*:?\s*(?P<rest>.*)$'
+)
 SHELL_CHARS = set("|&;<>()$`*?[]{}~'\"\\")
 
 
@@ -56,6 +54,7 @@ class Block:
     skip: str | None = None
     skip_lines: dict[str, str] = field(default_factory=dict)
     quick: dict[str, str] = field(default_factory=dict)
+    parse: dict[str, str] = field(default_factory=dict)
 
     def where(self, offset: int = 0) -> str:
         return f"{self.page.relative_to(ROOT)}:{self.line + offset}"
@@ -74,6 +73,9 @@ def blocks(page: Path) -> list[Block]:
                 b.skip = d["rest"].strip() or "no reason given"
             elif d["verb"] == "skip":
                 b.skip_lines[d["prefix"]] = d["rest"]
+            elif d["verb"] == "parse":
+                assert d["rest"].strip(), f"{b.where()}: parse needs a reason"
+                b.parse[d["prefix"]] = d["rest"]
             else:
                 b.quick[d["prefix"]] = d["rest"]
         assert b.skip is None or b.skip != "no reason given", f"{b.where()}: skip needs a reason"
@@ -92,6 +94,9 @@ def commands(block: Block) -> list[tuple[int, str]]:
         while line.rstrip().endswith("\\") and i + 1 < len(lines):
             i += 1
             line = line.rstrip()[:-1].rstrip() + " " + lines[i].strip()
+        while _open_quote(line) and i + 1 < len(lines):  # a quoted argument over lines
+            i += 1
+            line = line + "\n" + lines[i]
         here = re.search(r"<<-?\s*'?(\w+)'?", line)
         if here:
             end = here.group(1)
@@ -106,6 +111,15 @@ def commands(block: Block) -> list[tuple[int, str]]:
         if cmd.strip():
             out.append((start, cmd.strip()))
     return out
+
+
+def _open_quote(line: str) -> bool:
+    """Whether ``line`` ends inside a quoted string (it goes on on the next line)."""
+    try:
+        shlex.split(line, comments=True)
+    except ValueError:
+        return True
+    return False
 
 
 def _drop_comment(line: str) -> str:
@@ -136,9 +150,18 @@ def _folder(tmp: Path) -> Path:
 def _run_line(cmd: str, block: Block, offset: int, cwd: Path, env: dict, capsys) -> str | None:
     """Run one command; the failure's description, or None."""
     for prefix, args in block.quick.items():
-        if cmd.startswith(prefix):
+        if " ".join(cmd.split()).startswith(prefix):
             cmd = f"{cmd} {args}"
-    argv = shlex.split(cmd) if not (set(cmd) & SHELL_CHARS - {"'", '"'}) or "\n" in cmd else None
+    if any(" ".join(cmd.split()).startswith(p) for p in block.parse):
+        from fcgrasp._cli import build_parser
+
+        try:
+            build_parser().parse_args(shlex.split(cmd)[1:])
+        except SystemExit as exc:
+            return f"{block.where(offset)}: `{cmd}` does not parse (exit {exc.code})"
+        return None
+    plain = "\n" not in cmd and not (set(cmd) & (SHELL_CHARS - {"'", '"'}))
+    argv = shlex.split(cmd) if plain else None
     if argv and "\n" not in cmd and Path(argv[0]).name == "fcgrasp":
         from fcgrasp._cli import main
         from fcgrasp.plugins import reset
@@ -179,7 +202,7 @@ def test_every_command_of_the_page_runs_as_written(page, tmp_path, monkeypatch, 
         if block.lang not in ("sh", "bash") or block.skip:
             continue
         for offset, cmd in commands(block):
-            if any(cmd.startswith(p) for p in block.skip_lines):
+            if any(" ".join(cmd.split()).startswith(p) for p in block.skip_lines):
                 continue
             ran += 1
             failure = _run_line(cmd, block, offset, cwd, env, capsys)
@@ -228,3 +251,24 @@ def test_the_collector_reads_directives_and_commands(tmp_path):
         "python - <<'EOF'\nprint('# not a comment')\nEOF",
     ]
     assert second.skip == "needs a display"
+
+
+def test_the_configuration_reference_is_up_to_date():
+    """docs/config.md is what docs/scripts/config_reference.py writes from the declarations
+    (a new option, default or plugin changes it: rerun the script)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "config_reference", ROOT / "docs" / "scripts" / "config_reference.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    from fcgrasp.plugins import reset
+
+    reset()
+    want = module.render()
+    have = (ROOT / "docs" / "config.md").read_text()
+    assert have == want, "docs/config.md is stale: python docs/scripts/config_reference.py"
+    for section in ("object", "contacts", "fans", "closure", "rank", "log", "batch"):
+        assert f"### `{section}:`" in have
+    assert "- **`findfg`**:" in have and "- **`mesh-section`**:" in have
