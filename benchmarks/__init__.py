@@ -218,7 +218,10 @@ def _suite_runner(suite: str, a: argparse.Namespace) -> Callable[[Report, Settin
 
 
 def run_bench(args: argparse.Namespace, suites: Sequence[str] | None = None) -> int:
-    """Run the suite(s) of ``args``; print each report, write its files under ``--out``."""
+    """Run the suite(s) of ``args``; print each report, write its files under ``--out``.
+
+    Exit status 1 when any target of any suite is FAIL (the reports are written all the
+    same), else 0."""
     set_quiet(True)  # no progress bars inside timed code
     load_plugin_modules(args.plugins)
     settings = preset(args.quick, args)
@@ -230,6 +233,7 @@ def run_bench(args: argparse.Namespace, suites: Sequence[str] | None = None) -> 
             f"bench table --objects: no gallery config for {', '.join(map(repr, asked))}"
             f" (the gallery has {','.join(GALLERY)})"
         )
+    failed: list[str] = []
     for suite in todo:
         a = suite_args(args, suite)
         report = Report(suite, _command(a, suite), machine_info(), quick=settings.quick)
@@ -245,4 +249,8 @@ def run_bench(args: argparse.Namespace, suites: Sequence[str] | None = None) -> 
         sys.stdout.write(report.markdown())
         sys.stdout.flush()
         say(f"{suite}: wrote " + ", ".join(str(p) for p in paths))
+        failed += [f"{suite}: {t.name}" for t in report.targets if t.passed is False]
+    if failed:
+        say(f"{len(failed)} target{'s' if len(failed) > 1 else ''} FAIL: " + "; ".join(failed))
+        return 1
     return 0

@@ -141,8 +141,13 @@ def gallery(monkeypatch, tmp_path):
 
 
 def _run(argv: list[str], capsys) -> str:
-    assert main(argv) == 0
-    return capsys.readouterr().out
+    """The report a bench command prints; its exit status is 1 exactly when a target FAILs
+    (timing targets may fail on a loaded machine)."""
+    code = main(argv)
+    out = capsys.readouterr().out
+    failing = [line for line in out.splitlines() if line.startswith("- **FAIL**")]
+    assert code == (1 if failing else 0), (code, failing)
+    return out
 
 
 def test_table_falls_back_and_says_not_registered(tmp_path, capsys, monkeypatch):
@@ -300,3 +305,18 @@ def test_keep_suite(tmp_path, capsys):
     assert int(growth["all"]["held"]) == k and int(growth["top"]["held"]) == 5
     assert int(growth["top"]["peak_rss_bytes"]) > 10 * 2**20
     assert (tmp_path / "keep.png").stat().st_size > 1000 and "keep.png" in out
+
+
+def test_a_failing_target_is_a_non_zero_exit(tmp_path, capsys, monkeypatch):
+    import fcgrasp_bench.report as report
+
+    real = report.Report.target
+
+    def failing(self, name, measured, bound, passed):
+        real(self, name, measured, bound, False)  # every target FAILs
+
+    monkeypatch.setattr(report.Report, "target", failing)
+    argv = ["bench", "rank", "--grasps", "300", "--quick", "--out", str(tmp_path)]
+    assert main(argv) == 1
+    captured = capsys.readouterr()
+    assert "- **FAIL**" in captured.out and "FAIL: rank: " in captured.err
