@@ -3,6 +3,7 @@ meaning, friction as an angle, clear words for a wrong file, ``validate`` on bat
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -245,3 +246,23 @@ def test_make_run_installs_only_what_running_needs(tmp_path) -> None:
     test = _make_dry_run("test", tmp_path)
     assert "'.[dev]'" in test and "tests/plugins/example_plugin" in test
     assert test.rstrip().endswith("pytest")
+
+
+def test_counts_of_one_are_singular(tmp_path, capsys) -> None:
+    from fcgrasp._cli import plural
+
+    assert [plural(n, "grasp") for n in (0, 1, 2)] == ["0 grasps", "1 grasp", "2 grasps"]
+    cfg = write(tmp_path, {**SMALL, "rank": {"top": 1}})
+    assert main(["run", str(cfg), "--quiet", "--out", str(tmp_path / "r.mcap")]) == 0
+    out = capsys.readouterr().out
+    assert "top 1 grasp (rank, contacts i j k, score):" in out and "1 grasps" not in out
+
+
+def test_plugins_lists_descriptions_in_one_column(capsys) -> None:
+    assert main(["plugins"]) == 0
+    out = capsys.readouterr().out.split("run events:")[0]
+    starts = set()
+    for line in out.splitlines():
+        if line.startswith("  ") and "(fcgrasp " in line and not line.rstrip().endswith(")"):
+            starts.add(re.match(r"  \S+\s+\S+ \(fcgrasp \S+\)\s+", line).end())
+    assert len(starts) == 1, starts

@@ -121,7 +121,7 @@ def summary(result: RunResult) -> str:
     kept = g.stats.get("keep") == "top"  # only the top grasps are held; K is counted
     lines = [
         f"run {result.config.get('name', 'run')}: n = {n} contacts, "
-        f"K = {g.stats['unique'] if kept else len(g)} force-closure grasps of "
+        f"K = {plural(g.stats['unique'] if kept else len(g), 'force-closure grasp')} of "
         f"C(n,3) = {n * (n - 1) * (n - 2) // 6}" + (f" ({len(g)} kept: keep top)" if kept else ""),
     ]
     lines += [f"object: {note}" for note in result.object_notes]
@@ -133,7 +133,7 @@ def summary(result: RunResult) -> str:
         + f" (total {sum(result.timings.values()) * 1e3:.1f} ms)"
     )
     if len(result.top):
-        lines.append(f"top {len(result.top)} grasps (rank, contacts i j k, score):")
+        lines.append(f"top {plural(len(result.top), 'grasp')} (rank, contacts i j k, score):")
         scores = g.scores if g.scores is not None else np.zeros(len(g))
         for r, row in enumerate(result.top, 1):
             i, j, k = g.triples[row]
@@ -254,15 +254,26 @@ def _plugins(args: argparse.Namespace) -> int:
     if args.config:
         load_config(args.config)  # imports and registers the plugins it names
     get_plugin_manager()
+    rows: dict[str, list[tuple[str, str, str]]] = {}  # stage -> (name, where, description)
     for kind in REGISTRIES:
-        print(f"{kind}:")
-        for name, reg in sorted(registry(kind).items()):
-            where = reg.plugin + (f" ({reg.distribution})" if reg.distribution else "")
-            print(f"  {name:22s} {where}  {reg.description}".rstrip())
-    print("commands:")
-    for name, cmd in sorted(PLUGIN_COMMANDS.items()):
-        where = cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else "")
-        print(f"  {name:22s} {where}  {cmd.help}".rstrip())
+        rows[kind] = [
+            (
+                name,
+                reg.plugin + (f" ({reg.distribution})" if reg.distribution else ""),
+                reg.description,
+            )
+            for name, reg in sorted(registry(kind).items())
+        ]
+    rows["commands"] = [
+        (name, cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else ""), cmd.help)
+        for name, cmd in sorted(PLUGIN_COMMANDS.items())
+    ]
+    # one column width for every stage, so that the descriptions line up
+    width = max((len(w) for stage in rows.values() for _, w, _ in stage), default=0)
+    for stage, entries in rows.items():
+        print(f"{stage}:")
+        for name, where, description in entries:
+            print(f"  {name:22s} {where:{width}s}  {description}".rstrip())
     pm = get_plugin_manager()
     print("run events:")
     for name, plugin in sorted(pm.list_name_plugin(), key=lambda np_: str(np_[0])):

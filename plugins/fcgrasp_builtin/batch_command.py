@@ -42,7 +42,8 @@ def _batch(args: argparse.Namespace) -> int:
         return 130
     ok, failed = result.ok, result.failed
     line = (
-        f"batch: {len(result.rows)} objects: {ok} ok, {failed} failed "
+        f"batch: {len(result.rows)} object{'' if len(result.rows) == 1 else 's'}: "
+        f"{ok} ok, {failed} failed "
         f"({result.ran} run, {result.skipped} already ok); summary: {result.summary}"
     )
     if result.plot:
