@@ -16,13 +16,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import __version__
-from ._budget import check_memory, format_bytes
+from ._budget import format_bytes
 from ._runlog import check_log_target, default_log_path
 from ._startup import restore_interrupt
+from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_config, run_pipeline
+from .pipeline import build_shape, check_config, memory_peak, run_pipeline
+from .plot import check_plot_target, plot_run
 from .plugins import (
     REGISTRIES,
     distribution_of,
@@ -64,15 +65,9 @@ class PluginCommand:
     help: str = ""
 
 
-class Commands:
-    """What the ``register_commands`` hook receives as ``cli``: one plugin's view of the CLI.
-
-    ``cli.add_command(name, handler, help="")`` adds ``fcgrasp NAME`` and returns its
-    :class:`argparse.ArgumentParser`, to which the plugin adds its own arguments (and
-    subparsers, if it has suites). ``handler(args) -> int`` runs the command on the parsed
-    :class:`argparse.Namespace` and returns the exit code; an
-    :class:`fcgrasp.FcgraspError` it raises becomes one ``fcgrasp: error:`` line, exit 2.
-    """
+class PluginCommands:
+    """One plugin's :class:`fcgrasp.Commands` (the ``cli`` its ``register_commands`` hook
+    receives): the commands it adds go to the ``fcgrasp`` parser, named after the plugin."""
 
     def __init__(
         self,
@@ -156,10 +151,14 @@ def _run(args: argparse.Namespace) -> int:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
     _friction_warning(cfg, source)
+    if args.plot:
+        check_plot_target(args.plot, args.force)
     result = run_pipeline(
         cfg, out=str(out), force=args.force, ignore_memory=args.ignore_memory, source=source
     )
     print(summary(result))
+    if args.plot:
+        print(f"plot: {plot_run(result, args.plot)}")
     for line in result.failures:  # an observer failed after the result existed
         where = f"log {result.log_path}: status finished, the failure recorded"
         _error(f"{line} ({where if result.log_path else 'no log'})")
@@ -178,6 +177,7 @@ def _replay(args: argparse.Namespace) -> int:
         serve_web=args.serve_web,
         ranked=ranked,
         force=args.force,
+        all_fans=args.all_fans,
     )
     what = ", ".join(f"{k} {v}" for k, v in counts.items())
     print(f"replayed {args.log}" + (f" into {args.save}" if args.save else "") + f": {what}")
@@ -194,7 +194,7 @@ def _validate(args: argparse.Namespace) -> int:
     for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
         registry(kind)
     shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = check_memory(cfg, args.config, force=args.ignore_memory)
+    peak = memory_peak(cfg, args.config, force=args.ignore_memory)
     print(
         f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
@@ -234,7 +234,7 @@ def _validate_template(cfg: dict, args: argparse.Namespace) -> int:
         kinds[kind] += 1
     for registered in REGISTRIES:  # so that every broken plugin is reported, used or not
         registry(registered)
-    peak = check_memory(cfg, args.config, force=args.ignore_memory)
+    peak = memory_peak(cfg, args.config, force=args.ignore_memory)
     what = ", ".join(f"{n} {ext} -> {otype}" for (ext, otype), n in sorted(kinds.items()))
     print(
         f"{args.config}: ok as a batch template ({plural(len(files), 'file')}: {what}; "
@@ -319,6 +319,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="run even if the memory estimate exceeds the machine's memory",
     )
     r.add_argument("--quiet", action="store_true", help="no progress display")
+    r.add_argument(
+        "--plot",
+        metavar="PICTURE",
+        help="also draw the object, contacts and top grasps to PICTURE (.png, .svg or .pdf)",
+    )
     rp = sub.add_parser("replay", help="replay a run log (MCAP) in the rerun viewer")
     rp.add_argument("log", help="run log written by `fcgrasp run` (.mcap)")
     mode = rp.add_mutually_exclusive_group(required=True)
@@ -329,6 +334,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--ranked", type=int, default=100, help="grasps on the rank timeline (0: all; default 100)"
     )
     rp.add_argument("--force", action="store_true", help="overwrite an existing --save file")
+    rp.add_argument(
+        "--all-fans",
+        action="store_true",
+        help="also draw every contact's fan in the wrench space (default: the selected grasp's)",
+    )
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
     v.add_argument(
@@ -355,7 +365,7 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     PLUGIN_COMMANDS.clear()
     pm = get_plugin_manager()
     for impl in pm.hook.register_commands.get_hookimpls():
-        cli = Commands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
+        cli = PluginCommands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
         try:
             impl.function(cli=cli)
         except Exception as exc:
