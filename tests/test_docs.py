@@ -272,3 +272,13 @@ def test_the_configuration_reference_is_up_to_date():
     for section in ("object", "contacts", "fans", "closure", "rank", "log", "batch"):
         assert f"### `{section}:`" in have
     assert "- **`findfg`**:" in have and "- **`mesh-section`**:" in have
+
+
+@pytest.mark.parametrize("module", ["fcgrasp.api", "fcgrasp.friction", "fcgrasp.types"])
+def test_docstring_examples_run(module):
+    """The examples in the public functions' docstrings (``>>>``) give what they show."""
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0, result
