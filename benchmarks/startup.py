@@ -8,7 +8,9 @@ a cold numba cache (its own empty ``NUMBA_CACHE_DIR``: the first run after an in
 without ``fcgrasp compile``), the per-process load cost of the kernels (the first
 closure in a new process less a warm one in the same process), and the per-object
 overhead of a batch worker (a pipeline run's wall time in a warm process less its
-stages' own time). ``--doc FILE`` writes the table into FILE's "Start-up" section.
+stages' own time). The cold run ignores the ahead-of-time module (``FCGRASP_NO_AOT``): it
+is what a pip install meets before ``fcgrasp compile``. ``--doc FILE`` writes the table
+into FILE's "Start-up" section.
 """
 
 from __future__ import annotations
@@ -93,11 +95,13 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
         say(f"startup: first fcgrasp run with a cold numba cache, {cold_repeats} runs")
         cold = []
         for i in range(cold_repeats):
-            env = dict(os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / f"numba-{i}"))
+            env = dict(
+                os.environ, NUMBA_CACHE_DIR=str(Path(tmp) / f"numba-{i}"), FCGRASP_NO_AOT="1"
+            )
             cold.append(_wall(run, env))
         rows.append(
             (
-                "first `fcgrasp run` with a cold numba cache (compiles)",
+                "first `fcgrasp run` without `fcgrasp compile` (numba compiles)",
                 statistics.median(cold),
                 f"median of {cold_repeats}",
             )
@@ -142,6 +146,20 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
         write_doc_section(doc, table.markdown(), rep)
 
 
+def _aot_in_use() -> bool:
+    """Whether the runs measured load the kernels from a current ahead-of-time module."""
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from fcgrasp.jit import _aot_module; print(_aot_module()[0] is not None)",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    return res.stdout.strip() == "True"
+
+
 _BEGIN = "<!-- bench startup: begin -->"
 _END = "<!-- bench startup: end -->"
 
@@ -150,7 +168,13 @@ def write_doc_section(doc: Path, table_md: str, rep: Report) -> None:
     """Replace the text between the start-up markers of ``doc`` by the table (the markers
     are added at the end of the file the first time); written through a temp file."""
     text = doc.read_text()
-    block = f"{_BEGIN}\n`{rep.command}`\n\n{table_md}\n{_END}"
+    m = rep.machine
+    where = (
+        f"at {m.get('git', '?')}, {m.get('date_utc', '?')} UTC, {m.get('logical_cores', '?')} "
+        f"cores, load average {m.get('load_average_1_5_15', '?')} at the start; ahead-of-time "
+        "module: " + ("used" if _aot_in_use() else "none (numba's cache)")
+    )
+    block = f"{_BEGIN}\n`{rep.command}` ({where})\n\n{table_md}\n{_END}"
     if _BEGIN in text and _END in text:
         head, rest = text.split(_BEGIN, 1)
         text = head + block + rest.split(_END, 1)[1]

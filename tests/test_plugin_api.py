@@ -36,6 +36,7 @@ PLUGIN_API = {
     "fcgrasp.jit",
     "fcgrasp.options",
     "fcgrasp.plan",
+    "fcgrasp.planning",
     "fcgrasp.pipeline",
     "fcgrasp.plot",
     "fcgrasp.plugins",

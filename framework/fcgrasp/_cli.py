@@ -22,10 +22,12 @@ from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_config, memory_peak, run_pipeline
+from .pipeline import build_shape, check_memory_of, run_pipeline
+from .planning import build_plan
 from .plot import check_plot_target, plot_run
 from .plugins import (
     REGISTRIES,
+    call_contained,
     distribution_of,
     get_plugin_manager,
     problems,
@@ -190,13 +192,11 @@ def _validate(args: argparse.Namespace) -> int:
     _friction_warning(cfg, args.config)
     if cfg["batch"]["objects"]:
         return _validate_template(cfg, args)
-    check_config(cfg, args.config)
-    for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
-        registry(kind)
-    shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = memory_peak(cfg, args.config, force=args.ignore_memory)
+    plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
+    shape = build_shape(plan)  # parameters, files, polygon validity
+    peak = check_memory_of(plan, force=args.ignore_memory)
     print(
-        f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
+        f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
     )
     return 0
@@ -217,24 +217,25 @@ def _validate_template(cfg: dict, args: argparse.Namespace) -> int:
     from collections import Counter
     from pathlib import Path
 
-    from .batch._objects import READS, match_objects, object_config  # pyarrow: templates only
+    from .batch._objects import match_objects, object_config, reads  # pyarrow: templates only
 
     files = match_objects(cfg["batch"]["objects"], field=f"{args.config}: batch.objects")
+    sources = reads()
     kinds: Counter[tuple[str, str]] = Counter()
+    plan = None
     for file in files:
         one = object_config(cfg, file, "validate.mcap", source=args.config)
         kind = (Path(file).suffix.lower() or "(none)", one["object"]["type"])
-        if kind[1] in READS and kind[0] not in READS[kind[1]]:
+        if kind[1] in sources and kind[0] not in sources[kind[1]]:
             raise FcgraspError(
                 f"{args.config}: {file}: {kind[1]!r} does not read {kind[0]!r} files, and no "
                 f"built-in source does (its row would fail)"
             )
-        if kind not in kinds:  # the sampler, builder, ... and this source's options
-            check_config(one, f"{args.config} (for {file})")
+        if kind not in kinds:  # every registry; the sampler, builder, ...; this source's options
+            plan = build_plan(one, f"{args.config} (for {file})")
         kinds[kind] += 1
-    for registered in REGISTRIES:  # so that every broken plugin is reported, used or not
-        registry(registered)
-    peak = memory_peak(cfg, args.config, force=args.ignore_memory)
+    assert plan is not None  # match_objects matched a file at least
+    peak = check_memory_of(plan, force=args.ignore_memory)  # every object's count and closure
     what = ", ".join(f"{n} {ext} -> {otype}" for (ext, otype), n in sorted(kinds.items()))
     print(
         f"{args.config}: ok as a batch template ({plural(len(files), 'file')}: {what}; "
@@ -364,12 +365,14 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     """
     PLUGIN_COMMANDS.clear()
     pm = get_plugin_manager()
-    for impl in pm.hook.register_commands.get_hookimpls():
-        cli = PluginCommands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
-        try:
-            impl.function(cli=cli)
-        except Exception as exc:
-            report_problem(impl.plugin_name, "register_commands", exc)
+
+    def cli_for(plugin: str) -> dict[str, PluginCommands]:
+        dist = distribution_of(pm.get_plugin(plugin))
+        return {"cli": PluginCommands(sub, PLUGIN_COMMANDS, plugin, dist)}
+
+    for outcome in call_contained("register_commands", cli_for, order="registration"):
+        if outcome.error is not None:
+            report_problem(outcome.plugin, "register_commands", outcome.error)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

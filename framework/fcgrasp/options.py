@@ -46,6 +46,7 @@ from .types import Friction
 __all__ = [
     "Finite",
     "Positive",
+    "NonNegative",
     "PositiveInt",
     "NonNegativeInt",
     "Vec2",
@@ -79,6 +80,8 @@ Finite = Annotated[float, _Plain, Strict(), Field(allow_inf_nan=False)]
 """A finite number (an integer is accepted, a string is not)."""
 Positive = Annotated[float, _Plain, Strict(), Field(gt=0, allow_inf_nan=False)]
 """A finite number > 0."""
+NonNegative = Annotated[float, _Plain, Strict(), Field(ge=0, allow_inf_nan=False)]
+"""A finite number >= 0."""
 PositiveInt = Annotated[int, _Plain, Strict(), Field(gt=0)]
 NonNegativeInt = Annotated[int, _Plain, Strict(), Field(ge=0)]
 Vec2 = Annotated[tuple[Finite, Finite], _Plain]
@@ -183,7 +186,7 @@ class LogSection(_Closed):
     output: Annotated[str, Strict()] | None = Field(description="MCAP log path, or null")
     force: Annotated[bool, Strict()] = Field(description="overwrite an existing log file")
     picture: Annotated[bool, Strict()] = Field(
-        description="render the /foxglove/picture PNG at the run's end (matplotlib)"
+        description="draw the /foxglove/picture PNG at the run's end"
     )
 
 
@@ -459,9 +462,6 @@ def validate_options(
     out = {k: getattr(m, k) for k in m.model_fields_set if k in model.model_fields}
     out.update({k: options[k] for k in (m.model_extra or {})})
     return out
-
-
-_VAR_KEYWORD = inspect.Parameter.VAR_KEYWORD
 
 
 def checked(section: str, skip: int = 0) -> Callable[[Callable[..., Any]], Callable[..., Any]]:

@@ -17,7 +17,7 @@ DXF (read by ``trimesh.load_path``): the entities' polylines, filled by the even
 (``fill_rule`` may say ``nonzero``), which is how CAD hatching alternates between nested
 loops; ends of open chains within the gap tolerance are joined.
 
-Both then go through the repairs and the ``body`` policy of ``regions`` (largest, all,
+Both then go through the repairs and the ``body`` policy of ``outlines`` (largest, all,
 or an index by decreasing area).
 """
 
@@ -34,7 +34,7 @@ from fcgrasp.errors import read_input_file
 from fcgrasp.options import NonNegativeInt, Positive, checked
 from fcgrasp.polygon import PolygonShape
 
-from .regions import (
+from .outlines import (
     choose_bodies,
     fill_geometry,
     geometry_errors,
@@ -239,6 +239,10 @@ def vector(
         geom = pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
         region = region_of(geom, size, repairs, gap, source)
         return choose_bodies(region, body, source, p.stem)
+
+
+vector.extensions = (".svg", ".dxf")  # type: ignore[attr-defined]  (hookspecs.FileSource)
+vector.batch_default = True  # type: ignore[attr-defined]
 
 
 @hookimpl
