@@ -72,6 +72,6 @@ def check_memory(
         raise ConfigError(
             f"{where}contacts.count: {count} contacts need an estimated "
             f"{format_bytes(total)} at peak ({detail}), more than this machine's "
-            f"{format_bytes(have)} of memory: use a smaller count, or --force to run anyway"
+            f"{format_bytes(have)} of memory: use a smaller count, or --ignore-memory to run anyway"
         )
     return total

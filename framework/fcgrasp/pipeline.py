@@ -134,13 +134,15 @@ def run_pipeline(
     *,
     out: str | None = None,
     force: bool = False,
+    ignore_memory: bool = False,
     source: str = "config",
 ) -> RunResult:
     """Run a pipeline config (a mapping, checked and completed from the default).
 
     out: MCAP log path (overrides ``log.output``); logging plugins write it.
-    force: overwrite an existing log file, and run even when the memory estimate exceeds
-    the machine's memory. source: names the config in messages (its file).
+    force: overwrite an existing log file (as ``log.force``). ignore_memory: run even when
+    the memory estimate exceeds the machine's memory. source: names the config in messages
+    (its file).
 
     Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
     or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
@@ -160,7 +162,7 @@ def run_pipeline(
     log = cfg["log"]
     force = force or bool(log["force"])
     if plan is not None:
-        check_memory_of(plan, force=force)
+        check_memory_of(plan, force=ignore_memory)
     run = Run(cfg, cfg["name"], out or log["output"], force)
     run.deliver = lambda level, message: call_each(
         run, "fcgrasp_log", run=run, level=level, message=message

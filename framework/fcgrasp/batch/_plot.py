@@ -29,6 +29,19 @@ def integer_bins(values: list[int], most: int = 30) -> np.ndarray:
     return np.unique(np.round(np.linspace(lo, hi + 1, most + 1)))
 
 
+def _span(values: list[float]) -> tuple[float, float]:
+    """The histogram's range: the values' own, widened when they (nearly) coincide.
+
+    numpy cannot cut a range of a few ulps (objects whose best scores differ in the last bit)
+    into finite-sized bins; such values are one bar, centred in a range 1e-6 of their size.
+    """
+    lo, hi = float(min(values)), float(max(values))
+    pad = 1e-6 * max(abs(lo), abs(hi), 1e-300)
+    if hi - lo > pad:
+        return lo, hi
+    return lo - pad, hi + pad
+
+
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
     """Histograms of K and best score over the ok rows, written (atomically) to ``path``."""
     fig = summary_figure(rows)
@@ -53,8 +66,24 @@ def summary_figure(rows: Iterable[Mapping[str, Any]]) -> Any:
     thousands = FuncFormatter(lambda v, _: f"{v:,.0f}")
     for ax, values, label in ((ax_k, ks, "K (force-closure grasps)"), (ax_s, best, "best score")):
         if values:
-            bins = integer_bins(ks) if ax is ax_k else min(30, max(5, len(values) // 4))
-            ax.hist(values, bins=bins, color="tab:blue", edgecolor="white", linewidth=0.5)
+            if ax is ax_k:
+                ax.hist(
+                    values,
+                    bins=integer_bins(ks),
+                    color="tab:blue",
+                    edgecolor="white",
+                    linewidth=0.5,
+                )
+            else:
+                bins = min(30, max(5, len(values) // 4))
+                ax.hist(
+                    values,
+                    bins=bins,
+                    range=_span(values),
+                    color="tab:blue",
+                    edgecolor="white",
+                    linewidth=0.5,
+                )
         else:
             ax.text(0.5, 0.5, "no values", ha="center", va="center", transform=ax.transAxes)
         ax.set_xlabel(label)
