@@ -78,6 +78,39 @@ def test_grasps_invariants() -> None:
     assert len(Grasps(np.zeros((0, 3), dtype=np.int64))) == 0
 
 
+@pytest.mark.parametrize("dtype", [np.int16, np.int32, np.int64])
+def test_large_grasps_are_checked_in_one_compiled_pass(dtype) -> None:
+    """From 2^16 rows on one compiled pass checks the rows; a bad row still gets the
+    numpy checks' message, whatever its position."""
+    from fcgrasp.triples import all_triples
+
+    n = 80
+    rows = all_triples(n).astype(dtype)  # 82,160 rows
+    assert np.array_equal(Grasps(rows, n=n).triples, rows)
+    assert Grasps(rows).triples.dtype == np.int16  # n unknown: taken from the rows
+    wide = np.zeros((len(rows), 4), dtype=dtype)
+    wide[:, :3] = rows
+    assert np.array_equal(Grasps(wide[:, :3], n=n).triples, rows)  # not contiguous
+    ro = rows.copy()
+    ro.setflags(write=False)
+    assert len(Grasps(ro, n=n)) == len(rows)
+    with pytest.raises(InputError, match=r"has an index outside 0\.\.78"):
+        Grasps(rows, n=n - 1)
+    for at in (0, 40_000, len(rows) - 1):
+        bad = rows.copy()
+        bad[[at, at - 1]] = bad[[at - 1, at]]  # two rows swapped (at 0: the first and last)
+        with pytest.raises(InputError, match="sorted"):
+            Grasps(bad, n=n)
+        bad = rows.copy()
+        bad[at] = bad[at, ::-1]
+        with pytest.raises(InputError, match=rf"triples\[{at}\] = .* is not i < j < k"):
+            Grasps(bad, n=n)
+        bad = rows.copy()
+        bad[at, 0] = -1
+        with pytest.raises(InputError, match=rf"triples\[{at}\] = .* has an index below 0"):
+            Grasps(bad)
+
+
 def test_top_k_is_stable_and_exact() -> None:
     s = np.array([1.0, 3.0, 3.0, 2.0, 3.0, 0.0])
     assert fcgrasp.top_k(s, 2).tolist() == [1, 2]

@@ -237,7 +237,15 @@ def check_indices(t: np.ndarray, n: int | None) -> None:
         raise InputError(f"triples[{r}] = {t[r].tolist()} has an index {where}")
 
 
-def _as_triples(triples: Any, n: int | None) -> np.ndarray:
+# From this many rows on, one compiled pass checks them (the numpy checks below build
+# several (K,) temporaries: seconds and about a gigabyte at K = 1.6e8).
+_COMPILED_CHECK_ROWS = 1 << 16
+_COMPILED_DTYPES = (np.dtype(np.int16), np.dtype(np.int32), np.dtype(np.int64))
+
+
+def _as_triples(triples: Any, n: int | None) -> tuple[np.ndarray, bool]:
+    """The rows as a contiguous array of the index dtype, and whether they are already
+    known to be unique and sorted (checked by the compiled pass)."""
     t = np.asarray(triples)
     if t.size == 0:
         t = np.zeros((0, 3), dtype=np.int64)
@@ -245,6 +253,13 @@ def _as_triples(triples: Any, n: int | None) -> np.ndarray:
         raise InputError(f"triples: expected shape (K, 3), got {t.shape}")
     if not np.issubdtype(t.dtype, np.integer):
         raise InputError(f"triples: expected integers, got {t.dtype}")
+    if len(t) >= _COMPILED_CHECK_ROWS and t.dtype in _COMPILED_DTYPES:
+        from ._rows_kernel import rows_are_sorted_triples  # compiled only for large sets
+
+        c = np.ascontiguousarray(t)
+        if rows_are_sorted_triples(c, n):  # else the checks below name what is wrong
+            top = n if n is not None else int(c[:, 2].max()) + 1
+            return np.ascontiguousarray(c, dtype=index_dtype(top)), True
     check_indices(t, n)
     top = n if n is not None else (int(t[:, 2].max()) + 1 if len(t) else 1)
     t = np.ascontiguousarray(t, dtype=index_dtype(top))
@@ -252,7 +267,7 @@ def _as_triples(triples: Any, n: int | None) -> np.ndarray:
         if not (np.all(t[:, 0] < t[:, 1]) and np.all(t[:, 1] < t[:, 2])):
             k = int(np.argmax(~((t[:, 0] < t[:, 1]) & (t[:, 1] < t[:, 2]))))
             raise InputError(f"triples[{k}] = {t[k].tolist()} is not i < j < k")
-    return t
+    return t, False
 
 
 def _is_strictly_lexsorted(t: np.ndarray) -> bool:
@@ -290,8 +305,8 @@ class Grasps:
     proven: bool = False
 
     def __post_init__(self) -> None:
-        t = _as_triples(self.triples, self.n)
-        if not _is_strictly_lexsorted(t):
+        t, checked = _as_triples(self.triples, self.n)
+        if not checked and not _is_strictly_lexsorted(t):
             raise InputError("triples: rows must be unique and lexicographically sorted")
         t.setflags(write=False)
         object.__setattr__(self, "triples", t)
