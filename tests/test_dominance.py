@@ -23,10 +23,12 @@ def _exact_order(keys: np.ndarray, rng) -> tuple[np.ndarray, np.ndarray]:
     return order, tie
 
 
-@pytest.mark.parametrize("mode", ["arrays", "bytes", "bits", "resumed"])
-def test_dominance_triples_match_brute_force(mode) -> None:
+@pytest.mark.parametrize("split", [False, True])
+def test_dominance_triples_match_brute_force(split) -> None:
+    """The triples marked and the two-finger pairs returned (with their repeats) are the
+    brute-force dominance pairs; ``split``: the rows in several calls on one bitmap."""
     rng = np.random.default_rng(0)
-    for n, rows in [(3, 2), (6, 5), (25, 7), (150, 3)]:
+    for n, rows in [(3, 2), (6, 5), (25, 7), (70, 9), (150, 3)]:
         m = 2 * n
         index = TripleIndex(n)
         anchors = rng.choice(n, size=rows, replace=rows > n)
@@ -47,27 +49,26 @@ def test_dominance_triples_match_brute_force(mode) -> None:
                             want_pairs[(min(j, kb), max(j, kb))] += 1
                         else:
                             want_ranks[int(index.rank([j], [kb], [kc])[0])] += 1
-        args = (ox, tx, oy, ty, sign.reshape(-1), anchors, index)
-        got_ranks, got_pairs, reports = Counter(), Counter(), 0
-        if mode in ("bytes", "bits"):
-            bits = 1 if mode == "bytes" else 2
-            seen = np.zeros(index.total if bits == 1 else (index.total + 7) // 8, np.uint8)
-            ranks, pairs, reports, row = dominance_triples(*args, seen, bits)
-            assert len(ranks) == 0 and row == rows
-            marked = seen.astype(bool) if bits == 1 else np.unpackbits(seen, bitorder="little")
-            assert set(np.flatnonzero(marked[: index.total]).tolist()) == set(want_ranks)
-            got_ranks = want_ranks  # multiplicities are not kept by a bitmap
-        else:
-            row, limit = 0, (3 if mode == "resumed" else 1 << 62)
-            while row < rows:
-                ranks, pairs, rep, nxt = dominance_triples(*args, None, 0, row, limit)
-                assert nxt > row and rep == len(ranks)
-                got_ranks.update(ranks.tolist())
-                got_pairs.update(map(tuple, pairs.tolist()))
-                reports += rep
-                row = nxt
-            assert got_pairs == want_pairs
-        assert got_ranks == want_ranks and reports == sum(want_ranks.values())
+        seen = np.zeros((index.total + 63) // 64, np.uint64)
+        cuts = [0, rows // 2, rows] if split else [0, rows]
+        got_pairs, reports = Counter(), 0
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            part = slice(a * m, b * m)
+            pairs, rep = dominance_triples(
+                ox[part] - a * m,
+                tx[part],
+                oy[part] - a * m,
+                ty[part],
+                sign[a:b].reshape(-1),
+                anchors[a:b],
+                index,
+                seen,
+            )
+            got_pairs.update(map(tuple, pairs.tolist()))
+            reports += rep
+        marked = np.unpackbits(seen.view(np.uint8), bitorder="little")[: index.total]
+        assert set(np.flatnonzero(marked).tolist()) == set(want_ranks)
+        assert got_pairs == want_pairs and reports == sum(want_ranks.values())
 
 
 def test_overlap_runs_match_brute_force() -> None:

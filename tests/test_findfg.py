@@ -18,6 +18,7 @@ from fcgrasp.testing import (
 )
 from fcgrasp.triples import TripleIndex
 from fcgrasp_builtin.findfg import enumerators as E
+from fcgrasp_builtin.findfg.case_b import _class_triples
 from fcgrasp_builtin.samplers import uniform
 from fcgrasp_builtin.shapes.objects import ellipse
 
@@ -229,19 +230,9 @@ def test_straight_edged_polygons_with_float_coordinates(name: str, angle: float)
         assert np.array_equal(small.triples, got.triples)
 
 
-@pytest.mark.parametrize("byte_limit", [1 << 40, 0])  # a byte or a bit per triple
-def test_case_b_with_the_found_bitmap_from_the_start(monkeypatch, byte_limit) -> None:
-    """findfg stays exact when the found bitmap (bytes or bits) exists from the first
-    batch on: the dominance kernel marks it and Case (b) looks candidates up in it."""
-
-    class Dense(E.RankSet):
-        def __init__(self, total: int, byte_limit: int = byte_limit) -> None:
-            super().__init__(total, byte_limit)
-            self.seen = np.zeros((total + 7) // 8 if self.bits else total, np.uint8)
-            if not self.bits:
-                self.seen = self.seen.view(bool)
-
-    monkeypatch.setattr(E, "RankSet", Dense)
+def test_case_b_with_small_batches_on_random_lattice_polygons() -> None:
+    """findfg stays exact with a few anchors per batch: the dominance kernel marks the
+    found bitmap batch by batch and Case (b) looks candidates up in it meanwhile."""
     rng = np.random.default_rng(11)
     exclusive = polygons = 0
     while polygons < 120:
@@ -257,7 +248,7 @@ def test_case_b_with_the_found_bitmap_from_the_start(monkeypatch, byte_limit) ->
     assert exclusive > 0
 
 
-@pytest.mark.parametrize("bits", [0, 1, 2])
+@pytest.mark.parametrize("bits", [0, 1])
 def test_case_b_class_scan_matches_its_rules(bits) -> None:
     """The compiled scan of classes of equal keys against the rules written out plainly:
     pairs of one class, both contacts below the anchor, not all three sharing the edge
@@ -273,11 +264,9 @@ def test_case_b_class_scan_matches_its_rules(bits) -> None:
     sidebits = rng.choice(np.array([1, 2, 3, 3, 3], dtype=np.uint8), size=(n, n))
     cone = rng.integers(0, 4, size=n)
     found = np.sort(rng.choice(index.total, size=index.total // 3, replace=False))
-    seen = np.zeros(index.total, np.uint8)
-    seen[found] = 1
-    if bits == 2:
-        seen = np.packbits(seen, bitorder="little")
-    got = E._class_triples(
+    seen = np.zeros((index.total + 63) // 64, np.uint64)
+    np.bitwise_or.at(seen, found >> 6, np.uint64(1) << (found & 63).astype(np.uint64))
+    got = _class_triples(
         order,
         tie,
         anchors,

@@ -7,10 +7,13 @@ hold the kept grasps with K.
 
 from __future__ import annotations
 
+from math import comb
+
 import fcgrasp
 import numpy as np
 import pytest
 from fcgrasp import ConfigError, iter_grasps, read_run, run_pipeline
+from fcgrasp.triples import TripleIndex
 from fcgrasp_builtin.findfg import enumerators as E
 
 SMALL = {"contacts": {"count": 70}, "log": {"output": None}}
@@ -67,35 +70,39 @@ def test_iter_grasps_chains_to_the_whole_set(method):
     assert all(p.proven == whole.proven for p in parts)
 
 
-def test_bit_bitmap_gives_the_same_set(monkeypatch):
+def test_found_set_is_a_bit_per_triple():
     fans = _fans(60)
-    byte = E.findfg(fans)
-    monkeypatch.setattr(E.RankSet.__init__, "__defaults__", (0,))  # bits from the start
-    bits = E.findfg(fans)
-    assert bits.stats["dedup_bytes"] * 7 < byte.stats["dedup_bytes"]
-    assert np.array_equal(bits.triples, byte.triples)
-    assert [len(p) for p in E.iter_findfg(fans, chunk=5000)][0] <= 5000
+    g = E.findfg(fans)
+    assert g.stats["dedup_bytes"] == (comb(60, 3) + 63) // 64 * 8
+    assert [len(p) for p in E.iter_findfg(fans, chunk=1000)][:2] == [1000, 1000]
+    assert [len(p) for p in E.iter_findfg(fans, chunk=7)][:3] == [7, 7, 7]
 
 
-def test_rankset_modes_agree():
+@pytest.mark.parametrize("dense", [True, False])
+def test_rankset_modes_agree(dense):
     rng = np.random.default_rng(3)
     total = 10_000
+    index = TripleIndex(41)  # C(41, 3) = 10,660 >= total
     ranks = [rng.integers(0, total, size) for size in (10, 200, 3000, 500)]
-    sets = [E.RankSet(total, byte_limit=lim) for lim in (0, 1 << 40)]
+    s = E.RankSet(total, dense=dense)
     for r in ranks:
-        for s in sets:
-            s.add(r.astype(np.int32))
+        s.add(r.astype(np.int32))
     want = np.unique(np.concatenate(ranks))
     probe = np.arange(total)
-    for s in sets:
-        assert s.seen is not None and len(s) == len(want)
-        assert np.array_equal(s.sorted(), want)
-        assert np.array_equal(np.concatenate(list(s.chunks(64))), want)
-        assert np.array_equal(s.contains(probe), np.isin(probe, want))
-    few = E.RankSet(total)
+    assert s.seen is not None and len(s) == len(want)  # arrays moved to the bitmap
+    assert np.array_equal(s.sorted(), want)
+    assert np.array_equal(np.concatenate(list(s.chunks(64))), want)
+    assert all(len(c) <= 63 for c in s.chunks(63))
+    assert np.array_equal(s.contains(probe), np.isin(probe, want))
+    assert np.array_equal(s.triples(index, np.int16), index.unrank(want, np.int16))
+    parts = list(s.triple_chunks(index, np.int16, 100))
+    assert max(map(len, parts)) == 100
+    assert np.array_equal(np.concatenate(parts), index.unrank(want, np.int16))
+    few = E.RankSet(total, dense=False)
     few.add(np.array([5, 3, 5], dtype=np.int32))
     assert few.seen is None and few.sorted().tolist() == [3, 5] and len(few) == 2
     assert few.contains(np.array([3, 4, 5])).tolist() == [True, False, True]
+    assert few.triples(index, np.int16).tolist() == index.unrank(np.array([3, 5])).tolist()
 
 
 @pytest.mark.parametrize(

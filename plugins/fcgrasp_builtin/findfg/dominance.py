@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from fcgrasp.triples import TripleIndex, mark_rank
+from fcgrasp.triples import TripleIndex
+
+from .rankset import ctz
 
 __all__ = [
     "dominance_triples",
@@ -42,11 +44,91 @@ def _merge(key, tag, a0, a1, a2, tk, tt):
         tag[a0 + t] = tt[t]
 
 
+_A = numba.types.Array
+_KERNEL_SIGNATURE = numba.types.Tuple((_A(numba.int64, 2, "C"), numba.int64))(
+    _A(numba.int64, 1, "C"),  # xorder
+    _A(numba.bool_, 1, "C"),  # xtie
+    _A(numba.int64, 1, "C"),  # yorder
+    _A(numba.bool_, 1, "C"),  # ytie
+    _A(numba.int8, 1, "C"),  # sign
+    _A(numba.int64, 1, "C"),  # anchors
+    numba.int64,  # m
+    numba.int64,  # n
+    _A(numba.int64, 1, "C"),  # first
+    _A(numba.int64, 1, "C"),  # second
+    _A(numba.uint64, 1, "C"),  # seen
+    _A(numba.uint64, 1, "C"),  # pm
+    _A(numba.uint8, 1, "C"),  # used
+    _A(numba.int64, 1, "C"),  # touched
+)
+
+
+@numba.njit(cache=True, inline="always")
+def _or_shifted(seen, v, base, q):  # pragma: no cover - compiled
+    """OR the bits of v (word q of a pair-matrix row, bit t = contact 64 q + t) into the
+    triple bitmap at ranks base + contact."""
+    delta = base & 63
+    wq = (base >> 6) + q
+    if wq >= 0:
+        seen[wq] |= v << np.uint64(delta)
+    if delta:
+        up = v >> np.uint64(64 - delta)
+        if up:
+            seen[wq + 1] |= up
+
+
 @numba.njit(cache=True)
+def _flush_pairs(j, n, first, second, seen, pm, used, touched, nt):  # pragma: no cover
+    """Move anchor j's contact pairs (row k of pm: the contacts l > k with {j, k, l}
+    reported) into the triple bitmap, clearing pm. Row k splits by where j falls: for
+    k > j the triples (j, k, l) are consecutive ranks (one shifted OR per word), for k < j
+    those with l > j are too ((k, j, l)), and those with k < l < j ((k, l, j)) are one
+    bit each."""
+    w = (n + 63) >> 6
+    one = np.uint64(1)
+    for t in range(nt):
+        k = touched[t]
+        used[k] = 0
+        row = k * w
+        q0 = (k + 1) >> 6
+        if k > j:
+            base = first[j] + second[k]
+            for q in range(q0, w):
+                v = pm[row + q]
+                if v:
+                    _or_shifted(seen, v, base, q)
+                    pm[row + q] = 0
+            continue
+        base = first[k] + second[j]
+        qj = j >> 6
+        for q in range(q0, w):
+            v = pm[row + q]
+            if not v:
+                continue
+            pm[row + q] = 0
+            if q < qj:
+                low, v = v, np.uint64(0)
+            elif q == qj:
+                below = (one << np.uint64(j & 63)) - one  # contacts 64 q .. j - 1
+                low, v = v & below, v & ~below
+            else:
+                low = np.uint64(0)
+            if v:
+                _or_shifted(seen, v, base, q)
+            while low:  # k < l < j: the triple (k, l, j)
+                bit = low & (~low + one)
+                low ^= bit
+                r = first[k] + second[(q << 6) + ctz(bit)] + j
+                seen[r >> 6] |= one << np.uint64(r & 63)
+
+
+@numba.njit(_KERNEL_SIGNATURE, cache=True)
 def _dominance_kernel(
-    xorder, xtie, yorder, ytie, sign, anchors, m, first, second, seen, bits, start, limit, out
-):
+    xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second, seen, pm, used, touched
+):  # pragma: no cover - compiled
     rows = anchors.shape[0]
+    w = (n + 63) >> 6
+    one = np.uint64(1)
     ky = np.empty(m, np.int64)
     bk = np.empty(m, np.int64)  # b points: Y key and contact, X order then merged by Y
     bc = np.empty(m, np.int64)
@@ -56,12 +138,10 @@ def _dominance_kernel(
     tt = np.empty(m, np.int64)
     nb = np.empty(m + 1, np.int64)  # b points before each X position
     nc = np.empty(m + 1, np.int64)
-    pairs = np.empty((max(rows - start, 0) * (m // 2 + 1), 2), np.int64)
-    count = 0  # ranks written to out
+    pairs = np.empty((rows * (m // 2 + 1), 2), np.int64)
     npairs = 0
     reports = 0
-    r = start
-    while r < rows and count < limit:
+    for r in range(rows):
         p0 = r * m
         # Y keys 2 class + is_b: b < c exactly when Y(b) < Y(c) (no b key equals a c key).
         cls = 0
@@ -100,14 +180,17 @@ def _dominance_kernel(
         nb[g] = ib
         nc[g] = ic
         j = anchors[r]
+        nt = 0
         # Bottom-up merge sort by Y over the X positions: when the blocks [s, mid) and
         # [mid, e) merge, every b of the left block and c of the right one has
         # X(b) < X(c); the c's of larger Y are a suffix of the right block's c list.
-        w = 1
-        while w < g:
-            for s in range(0, g - w, 2 * w):
-                mid = s + w
-                e = min(s + 2 * w, g)
+        # Each reported contact pair {k, l} sets bit max of row min in the pair matrix
+        # (repeats of one pair cost one bit), flushed to the triple bitmap per anchor.
+        width = 1
+        while width < g:
+            for s in range(0, g - width, 2 * width):
+                mid = s + width
+                e = min(s + 2 * width, g)
                 b0, b1, b2 = nb[s], nb[mid], nb[e]
                 c0, c1, c2 = nc[s], nc[mid], nc[e]
                 t = c1
@@ -117,35 +200,25 @@ def _dominance_kernel(
                     if t == c2:
                         break
                     kb = bc[i]
-                    lo, hi = min(j, kb), max(j, kb)
                     for u in range(t, c2):
                         kc = cc[u]
                         if kc == kb:  # both edges of contact kb: the two-finger pair {j, kb}
-                            pairs[npairs, 0] = lo
-                            pairs[npairs, 1] = hi
+                            pairs[npairs, 0] = min(j, kb)
+                            pairs[npairs, 1] = max(j, kb)
                             npairs += 1
                             continue
-                        if kc < lo:
-                            rank = first[kc] + second[lo] + hi
-                        elif kc < hi:
-                            rank = first[lo] + second[kc] + hi
-                        else:
-                            rank = first[lo] + second[hi] + kc
+                        lo, hi = min(kb, kc), max(kb, kc)
+                        if not used[lo]:
+                            used[lo] = 1
+                            touched[nt] = lo
+                            nt += 1
+                        pm[lo * w + (hi >> 6)] |= one << np.uint64(hi & 63)
                         reports += 1
-                        if bits:
-                            mark_rank(seen, bits, rank)
-                        else:
-                            if count == out.shape[0]:
-                                grown = np.empty(2 * out.shape[0] + 1024, out.dtype)
-                                grown[:count] = out[:count]
-                                out = grown
-                            out[count] = rank
-                            count += 1
                 _merge(bk, bc, b0, b1, b2, tk, tt)
                 _merge(ck, cc, c0, c1, c2, tk, tt)
-            w *= 2
-        r += 1
-    return out[:count], pairs[:npairs], reports, r
+            width *= 2
+        _flush_pairs(j, n, first, second, seen, pm, used, touched, nt)
+    return pairs[:npairs], reports
 
 
 def dominance_triples(
@@ -156,11 +229,8 @@ def dominance_triples(
     sign: np.ndarray,
     anchors: np.ndarray,
     index: TripleIndex,
-    seen: np.ndarray | None = None,
-    bits: int = 0,
-    start: int = 0,
-    limit: int = 1 << 62,
-) -> tuple[np.ndarray, np.ndarray, int, int]:
+    seen: np.ndarray,
+) -> tuple[np.ndarray, int]:
     """Every pair (b, c) of one anchor row with X(b) < X(c) and Y(b) < Y(c), as FINDFG reports.
 
     Row r of R rows holds the points ``r * m + column`` (column = 2 * contact + edge);
@@ -168,25 +238,26 @@ def dominance_triples(
     (R * m,) point ids, each row's block ``[r m, (r + 1) m)`` sorted by the exact X (Y)
     key, and xtie, ytie: True where a point's key equals the previous one's (in its
     block), so equal keys are exactly the runs of ties. anchors: (R,) the anchor contact
-    of each row. A pair from contacts k != l of anchor j is the triple {j, k, l}, given
-    by its rank ``base[lo * n + mid] + hi`` (:class:`fcgrasp.triples.TripleIndex`); a
-    pair from one contact k is the two-finger pair {j, k}.
+    of each row. A pair from contacts k != l of anchor j is the triple {j, k, l}: its
+    rank (:class:`fcgrasp.triples.TripleIndex`) is marked in ``seen``, a bitmap of
+    uint64 words (bit ``rank & 63`` of word ``rank >> 6``); a pair from one contact k is
+    the two-finger pair {j, k}.
 
-    With ``bits`` 1 or 2 the ranks are marked in the uint8 bitmap ``seen`` (a byte or a
-    bit per rank) instead of returned. Rows from ``start`` on are done, stopping after the
-    first row that brings the returned ranks to ``limit`` or more. Returns (ranks, pairs,
-    reports, next_row): ranks int64 (with repeats), pairs (P, 2) sorted rows, reports the
-    number of triple reports (marked or returned), next_row the first row not done.
+    Returns (pairs, reports): pairs (P, 2) sorted rows, one per report (with repeats),
+    reports the number of triple reports (with repeats).
 
     Per row of g keyed points: a bottom-up merge sort by Y over the points in X order,
     with separate b and c lists; at each merge every b of the left block precedes every
     c of the right block in X, and the c's above the b in Y are a suffix of the right
     block's c list, found by one pointer moving with the b's. So each row costs
-    O(g log g) plus O(1) per reported pair (docs/algorithm.md section 3: O(m log m + k)).
+    O(g log g) plus O(1) per reported pair (docs/algorithm.md section 3: O(m log m + k)),
+    plus the flush of its contact pairs: O(n / 64) words per contact with a pair, O(1) per
+    triple whose anchor is its largest contact.
     """
     rows = len(anchors)
+    n = index.n
     m = len(sign) // max(rows, 1)
-    out = np.empty(0 if bits else 1 << 16, dtype=np.int64)
+    w = (n + 63) >> 6
     return _dominance_kernel(
         np.ascontiguousarray(xorder, dtype=np.int64),
         np.ascontiguousarray(xtie, dtype=np.bool_),
@@ -195,13 +266,13 @@ def dominance_triples(
         np.ascontiguousarray(sign, dtype=np.int8),
         np.ascontiguousarray(anchors, dtype=np.int64),
         m,
+        n,
         index.first,
         index.second,
-        seen if seen is not None else np.zeros(0, dtype=np.uint8),
-        int(bits),
-        int(start),
-        int(limit),
-        out,
+        seen,
+        np.zeros(n * w, dtype=np.uint64),
+        np.zeros(n, dtype=np.uint8),
+        np.empty(n, dtype=np.int64),
     )
 
 
