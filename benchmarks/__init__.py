@@ -128,6 +128,11 @@ def add_bench_arguments(b: argparse.ArgumentParser) -> None:
     f.add_argument("-n", "--contacts", type=int, help=f"contacts ({shown('findfg', 'contacts')})")
     f.add_argument("--n-large", type=int, help=f"the memory run's n ({shown('findfg', 'n_large')})")
     f.add_argument(
+        "--n-huge",
+        type=int,
+        help=f"n of the second output-write and memory run, 0: none ({shown('findfg', 'n_huge')})",
+    )
+    f.add_argument(
         "--lattice-side", type=int, help=f"lattice square side ({shown('findfg', 'lattice_side')})"
     )
     f.add_argument(
@@ -207,6 +212,7 @@ def _suite_runner(suite: str, a: argparse.Namespace) -> Callable[[Report, Settin
             a.low_ns,
             a.plugins,
             a.dense_ns,
+            a.n_huge,
         )
     if suite == "keep":
         from .keep import run_keep

@@ -5,6 +5,9 @@ findfg, default object, friction "1120/6351":
   - brute force with the fastest registered tester, same run: >= 10 times slower;
   - ``dense-float`` (plain dense float baseline), same run: not faster than findfg;
   - n = 1000 in a fresh process: <= 10 s and peak resident memory <= 2 GiB;
+  - n = 1000 and 2000 in fresh processes, against the output write (filling a fresh (K, 3)
+    int16 array after each run, same process): ratio <= 50 (aim 20); n = 2000 peak resident
+    memory <= 1.6 GiB, and < 1 GiB streamed with ``iter_grasps``;
   - Case (b) overhead over ``findfg-no-case-b`` on inputs where Case (b) has work: <= 3
     times on a lattice square with 50 contacts a side, <= 30 % on the turned rectangle and
     L-shape (exact key ties of contacts on one edge and, on the rectangle, its opposite
@@ -24,6 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from math import ceil, comb
+from typing import Any
 
 import numpy as np
 from fcgrasp.api import enumerate_grasps, rank_grasps
@@ -74,8 +78,10 @@ def run_findfg(
     low_ns: Sequence[int],
     plugins: Sequence[str],
     straight_ns: Sequence[int],
+    n_huge: int = 0,
 ) -> None:
-    """The findfg targets; ``plugins`` are modules the n-large child process must load."""
+    """The findfg targets; ``plugins`` are modules the child processes must load;
+    ``n_huge`` (0: none) the n of the second output-write and memory run."""
     t = Table(
         "findfg", "Measurements (times from Fans)", ["measurement", "input", "n", "time", "K"]
     )
@@ -157,6 +163,8 @@ def run_findfg(
             )
 
     _large(report, t, settings, n_large, friction, plugins)
+    if n_huge:
+        _huge(report, t, settings, n_huge, friction, plugins)
     _case_b(report, t, settings, n, friction, lattice_side)
     _against_dense(report, settings, straight_ns, friction)
     if low_ns:
@@ -174,6 +182,58 @@ def run_findfg(
     report.add(t)
 
 
+def _child(settings: Settings, n: int, friction: str, plugins: Sequence[str], **extra) -> Any:
+    """findfg on the default object in a fresh process, each run against the output write."""
+    spec = {
+        "input": "default",
+        "n": n,
+        "friction": friction,
+        "method": "findfg",
+        "warmup_n": 100 if settings.warmup else 0,
+        "repeats": 1 if settings.quick else min(settings.repeats, 3),
+        "plugins": list(plugins),
+        "output_write": True,
+        **extra,
+    }
+    return run_child(spec)
+
+
+def _against_write(report: Report, t: Table, child: Any, n: int, what: str) -> None:
+    """The row and target of one child: closure + triples against the output write."""
+    secs, writes = child.result["seconds"], child.result["output_write_seconds"]
+    ratios = [a / max(b, 1e-9) for a, b in zip(secs, writes, strict=True)]
+    med, wmed, ratio = (float(np.median(x)) for x in (secs, writes, ratios))
+    peak = child.peak_rss_bytes
+    t.rows.append(
+        [
+            f"findfg {what} against the output write (fresh process)",
+            "default",
+            str(n),
+            f"{fmt_seconds(med)} [r={len(secs)}]; output write {fmt_seconds(wmed)}; "
+            f"ratio {ratio:.1f}; peak RSS {peak / 2**20:.0f} MiB",
+            f"{child.result['K']:,}",
+        ]
+    )
+    t.records.append(
+        {
+            "measurement": f"findfg {what} against the output write",
+            "n": n,
+            "K": child.result["K"],
+            "median_s": med,
+            "output_write_median_s": wmed,
+            "ratio_median": ratio,
+            "repeats": len(secs),
+            "peak_rss_bytes": peak,
+        }
+    )
+    report.target(
+        f"findfg n = {n} {what} against the output write",
+        f"median ratio {ratio:.1f} ({fmt_seconds(med)} / {fmt_seconds(wmed)}, r = {len(secs)})",
+        "<= 50 (aim 20)",
+        ratio <= 50,
+    )
+
+
 def _large(
     report: Report, t: Table, settings: Settings, n: int, friction: str, plugins: Sequence[str]
 ) -> None:
@@ -183,17 +243,7 @@ def _large(
         )
         return
     say(f"findfg: n = {n} in a child process")
-    repeats = 1 if settings.quick else min(settings.repeats, 3)
-    spec = {
-        "input": "default",
-        "n": n,
-        "friction": friction,
-        "method": "findfg",
-        "warmup_n": 100 if settings.warmup else 0,
-        "repeats": repeats,
-        "plugins": list(plugins),
-    }
-    child = run_child(spec)
+    child = _child(settings, n, friction, plugins)
     secs = child.result["seconds"]
     med = float(np.median(secs))
     peak = child.peak_rss_bytes
@@ -227,6 +277,54 @@ def _large(
         f"{peak / 2**20:.0f} MiB (ru_maxrss of the child)",
         "<= 2 GiB",
         peak <= 2 * GIB,
+    )
+    _against_write(report, t, child, n, "dense")
+
+
+def _huge(
+    report: Report, t: Table, settings: Settings, n: int, friction: str, plugins: Sequence[str]
+) -> None:
+    """n = 2000: against the output write and peak memory, whole and streamed."""
+    if not is_registered("enumerators", "findfg"):
+        report.target(f"findfg n = {n} against the output write", NOT_REGISTERED, "", None)
+        return
+    say(f"findfg: n = {n} in a child process")
+    child = _child(settings, n, friction, plugins)
+    _against_write(report, t, child, n, "dense")
+    peak = child.peak_rss_bytes
+    report.target(
+        f"findfg n = {n} dense peak resident memory",
+        f"{peak / 2**20:.0f} MiB (ru_maxrss of the child; the triples alone "
+        f"{6 * child.result['K'] / 2**20:.0f} MiB)",
+        "<= 1.6 GiB",
+        peak <= 1.6 * GIB,
+    )
+    say(f"findfg: n = {n} streamed (iter_grasps) in a child process")
+    child = _child(settings, n, friction, plugins, stream=True, repeats=1)
+    peak = child.peak_rss_bytes
+    t.rows.append(
+        [
+            "findfg streamed with iter_grasps (fresh process)",
+            "default",
+            str(n),
+            f"{fmt_seconds(child.result['seconds'][0])}; peak RSS {peak / 2**20:.0f} MiB",
+            f"{child.result['K']:,}",
+        ]
+    )
+    t.records.append(
+        {
+            "measurement": "findfg streamed",
+            "n": n,
+            "K": child.result["K"],
+            "median_s": child.result["seconds"][0],
+            "peak_rss_bytes": peak,
+        }
+    )
+    report.target(
+        f"findfg n = {n} streamed peak resident memory",
+        f"{peak / 2**20:.0f} MiB (ru_maxrss of the child)",
+        "< 1 GiB",
+        peak < GIB,
     )
 
 

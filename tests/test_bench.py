@@ -221,7 +221,7 @@ def test_scaling_with_every_name(gallery, tmp_path, capsys):
 def test_findfg_targets(tmp_path, capsys):
     out = _run(
         ["bench", "findfg", "--quick", "-n", "12", "--n-large", "24", "--lattice-side", "5"]
-        + ["--low-ns", "12,16,20", "--out", str(tmp_path)],
+        + ["--n-huge", "30", "--low-ns", "12,16,20", "--out", str(tmp_path)],
         capsys,
     )
     targets = read_csv(tmp_path / "findfg_targets.csv")
@@ -233,6 +233,10 @@ def test_findfg_targets(tmp_path, capsys):
         "n = 24 time",
         "peak resident",
         "Case (b)",
+        "n = 24 dense against the output write",
+        "n = 30 dense against the output write",
+        "n = 30 dense peak resident memory",
+        "n = 30 streamed peak resident memory",
     ):
         assert part in names
     assert all(t["status"] in ("PASS", "FAIL", "SKIP") for t in targets)
@@ -240,6 +244,13 @@ def test_findfg_targets(tmp_path, capsys):
     child = [r for r in read_csv(tmp_path / "findfg.csv") if r["measurement"] == "findfg child"]
     assert len(child) == 1 and int(child[0]["peak_rss_bytes"]) > 10 * 2**20
     assert int(child[0]["n"]) == 24
+    rows = read_csv(tmp_path / "findfg.csv")
+    write = [r for r in rows if r["measurement"] == "findfg dense against the output write"]
+    assert [int(r["n"]) for r in write] == [24, 30]
+    for r in write:  # the ratio is the median of this run's own ratios, each > 0
+        assert float(r["ratio_median"]) > 0 and float(r["output_write_median_s"]) > 0
+    (streamed,) = [r for r in rows if r["measurement"] == "findfg streamed"]
+    assert int(streamed["K"]) == int(write[1]["K"])  # the chunks add up to the whole set
     assert "PASS" in out or "FAIL" in out
 
 
