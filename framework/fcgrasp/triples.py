@@ -19,8 +19,6 @@ import numpy as np
 __all__ = [
     "TripleIndex",
     "all_triples",
-    "mark_rank",
-    "mark_ranks",
     "sample_triples",
     "sorted_unique",
     "triple_keys",
@@ -157,39 +155,13 @@ class TripleIndex:
         """Ranks of every triple {a, b, *} for each row (a, b), a != b, of pairs (P, 2)."""
         pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
         out = np.empty(len(pairs) * max(self.n - 2, 0), dtype=self.dtype)
-        _pair_ranks(pairs, self.n, self.first, self.second, _NO_BITMAP, 0, out)
+        _pair_ranks(pairs, self.n, self.first, self.second, out)
         return out
 
-    def mark_with_pair(self, pairs: np.ndarray, seen: np.ndarray, bits: int) -> int:
-        """Mark the ranks of :meth:`with_pair` in a bitmap (:func:`mark_ranks`); their count."""
-        pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
-        empty = np.zeros(0, dtype=self.dtype)
-        return _pair_ranks(pairs, self.n, self.first, self.second, seen, bits, empty)
-
-
-_NO_BITMAP = np.zeros(0, dtype=np.uint8)
-
-
-@numba.njit(cache=True, inline="always")
-def mark_rank(seen, bits, rank):
-    """Mark rank in the uint8 bitmap seen: one byte per rank (bits == 1) or one bit (2)."""
-    if bits == 1:
-        seen[rank] = 1
-    else:
-        q = rank >> 3
-        seen[q] = seen[q] | np.uint8(1 << (rank & 7))
-
 
 @numba.njit(cache=True)
-def mark_ranks(seen: np.ndarray, bits: int, ranks: np.ndarray) -> None:
-    """Mark every rank of ``ranks`` in ``seen`` (see :func:`mark_rank`)."""
-    for t in range(ranks.shape[0]):
-        mark_rank(seen, bits, ranks[t])
-
-
-@numba.njit(cache=True)
-def _pair_ranks(pairs, n, first, second, seen, bits, out):
-    """Ranks of {a, b, c}, c != a, b, of each pair: marked (bits 1, 2) or written to out."""
+def _pair_ranks(pairs, n, first, second, out):
+    """Ranks of {a, b, c}, c != a, b, of each pair, written to out."""
     count = 0
     for p in range(pairs.shape[0]):
         a, b = min(pairs[p, 0], pairs[p, 1]), max(pairs[p, 0], pairs[p, 1])
@@ -202,10 +174,7 @@ def _pair_ranks(pairs, n, first, second, seen, bits, out):
                 rank = first[a] + second[b] + c
             else:
                 continue
-            if bits:
-                mark_rank(seen, bits, rank)
-            else:
-                out[count] = rank
+            out[count] = rank
             count += 1
     return count
 
