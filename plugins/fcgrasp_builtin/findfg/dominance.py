@@ -58,6 +58,7 @@ _KERNEL_SIGNATURE = numba.types.Tuple((_A(numba.int64, 2, "C"), numba.int64))(
     _A(numba.int64, 1, "C"),  # second
     _A(numba.uint64, 1, "C"),  # seen
     _A(numba.uint64, 1, "C"),  # pm
+    _A(numba.int64, 1, "C"),  # rowbase
     _A(numba.uint8, 1, "C"),  # used
     _A(numba.int64, 1, "C"),  # touched
 )
@@ -78,7 +79,7 @@ def _or_shifted(seen, v, base, q):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def _flush_pairs(j, n, first, second, seen, pm, used, touched, nt):  # pragma: no cover
+def _flush_pairs(j, n, first, second, seen, pm, rowbase, used, touched, nt):  # pragma: no cover
     """Move anchor j's contact pairs (row k of pm: the contacts l > k with {j, k, l}
     reported) into the triple bitmap, clearing pm. Row k splits by where j falls: for
     k > j the triples (j, k, l) are consecutive ranks (one shifted OR per word), for k < j
@@ -89,7 +90,7 @@ def _flush_pairs(j, n, first, second, seen, pm, used, touched, nt):  # pragma: n
     for t in range(nt):
         k = touched[t]
         used[k] = 0
-        row = k * w
+        row = rowbase[k]
         q0 = (k + 1) >> 6
         if k > j:
             base = first[j] + second[k]
@@ -124,18 +125,17 @@ def _flush_pairs(j, n, first, second, seen, pm, used, touched, nt):  # pragma: n
 
 @numba.njit(_KERNEL_SIGNATURE, cache=True)
 def _dominance_kernel(
-    xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second, seen, pm, used, touched
+    xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second, seen, pm, rowbase, used, touched
 ):  # pragma: no cover - compiled
     rows = anchors.shape[0]
-    w = (n + 63) >> 6
     one = np.uint64(1)
-    ky = np.empty(m, np.int64)
-    bk = np.empty(m, np.int64)  # b points: Y key and contact, X order then merged by Y
-    bc = np.empty(m, np.int64)
-    ck = np.empty(m, np.int64)  # c points likewise
-    cc = np.empty(m, np.int64)
-    tk = np.empty(m, np.int64)
-    tt = np.empty(m, np.int64)
+    ky = np.empty(m, np.int32)
+    bk = np.empty(m, np.int32)  # b points: Y key and contact, X order then merged by Y
+    bc = np.empty(m, np.int32)
+    ck = np.empty(m, np.int32)  # c points likewise
+    cc = np.empty(m, np.int32)
+    tk = np.empty(m, np.int32)
+    tt = np.empty(m, np.int32)
     nb = np.empty(m + 1, np.int64)  # b points before each X position
     nc = np.empty(m + 1, np.int64)
     pairs = np.empty((rows * (m // 2 + 1), 2), np.int64)
@@ -208,7 +208,7 @@ def _dominance_kernel(
                             continue
                         lo, hi = min(kb, kc), max(kb, kc)
                         used[lo] = 1  # rows with a bit, gathered before the flush
-                        pm[lo * w + (hi >> 6)] |= one << np.uint64(hi & 63)
+                        pm[rowbase[lo] + (hi >> 6)] |= one << np.uint64(hi & 63)
                         reports += 1
                 _merge(bk, bc, b0, b1, b2, tk, tt)
                 _merge(ck, cc, c0, c1, c2, tk, tt)
@@ -218,7 +218,7 @@ def _dominance_kernel(
             if used[k]:
                 touched[nt] = k
                 nt += 1
-        _flush_pairs(j, n, first, second, seen, pm, used, touched, nt)
+        _flush_pairs(j, n, first, second, seen, pm, rowbase, used, touched, nt)
     return pairs[:npairs], reports
 
 
@@ -258,7 +258,10 @@ def dominance_triples(
     rows = len(anchors)
     n = index.n
     m = len(sign) // max(rows, 1)
-    w = (n + 63) >> 6
+    # The pair matrix keeps only its upper triangle: row k holds the words of contacts
+    # 64 (k >> 6) .. n - 1, packed (about half of n x n bits: it must stay in cache).
+    k = np.arange(n, dtype=np.int64)
+    lens = ((n + 63) >> 6) - (k >> 6)
     return _dominance_kernel(
         np.ascontiguousarray(xorder, dtype=np.int64),
         np.ascontiguousarray(xtie, dtype=np.bool_),
@@ -271,7 +274,8 @@ def dominance_triples(
         index.first,
         index.second,
         seen,
-        np.zeros(n * w, dtype=np.uint64),
+        np.zeros(int(lens.sum()), dtype=np.uint64),
+        np.ascontiguousarray(np.cumsum(lens) - lens - (k >> 6)),
         np.zeros(n, dtype=np.uint8),
         np.empty(n, dtype=np.int64),
     )
