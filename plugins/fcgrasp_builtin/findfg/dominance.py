@@ -58,9 +58,6 @@ _KERNEL_SIGNATURE = numba.types.Tuple((_A(numba.int64, 2, "C"), numba.int64))(
     _A(numba.int64, 1, "C"),  # second
     _A(numba.uint64, 1, "C"),  # seen
     _A(numba.uint64, 1, "C"),  # pm
-    _A(numba.int64, 1, "C"),  # rowbase
-    _A(numba.uint8, 1, "C"),  # used
-    _A(numba.int64, 1, "C"),  # touched
 )
 
 
@@ -79,18 +76,17 @@ def _or_shifted(seen, v, base, q):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def _flush_pairs(j, n, first, second, seen, pm, rowbase, used, touched, nt):  # pragma: no cover
+def _flush_pairs(j, n, first, second, seen, pm):  # pragma: no cover - compiled
     """Move anchor j's contact pairs (row k of pm: the contacts l > k with {j, k, l}
     reported) into the triple bitmap, clearing pm. Row k splits by where j falls: for
     k > j the triples (j, k, l) are consecutive ranks (one shifted OR per word), for k < j
     those with l > j are too ((k, j, l)), and those with k < l < j ((k, l, j)) are one
-    bit each."""
+    bit each. Every row is read (n^2 / 128 words): cheaper than noting per report which
+    rows have a bit."""
     w = (n + 63) >> 6
     one = np.uint64(1)
-    for t in range(nt):
-        k = touched[t]
-        used[k] = 0
-        row = rowbase[k]
+    for k in range(n):
+        row = k * w
         q0 = (k + 1) >> 6
         if k > j:
             base = first[j] + second[k]
@@ -125,9 +121,10 @@ def _flush_pairs(j, n, first, second, seen, pm, rowbase, used, touched, nt):  # 
 
 @numba.njit(_KERNEL_SIGNATURE, cache=True)
 def _dominance_kernel(
-    xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second, seen, pm, rowbase, used, touched
+    xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second, seen, pm
 ):  # pragma: no cover - compiled
     rows = anchors.shape[0]
+    w = (n + 63) >> 6
     one = np.uint64(1)
     ky = np.empty(m, np.int32)
     bk = np.empty(m, np.int32)  # b points: Y key and contact, X order then merged by Y
@@ -207,18 +204,12 @@ def _dominance_kernel(
                             npairs += 1
                             continue
                         lo, hi = min(kb, kc), max(kb, kc)
-                        used[lo] = 1  # rows with a bit, gathered before the flush
-                        pm[rowbase[lo] + (hi >> 6)] |= one << np.uint64(hi & 63)
+                        pm[lo * w + (hi >> 6)] |= one << np.uint64(hi & 63)
                         reports += 1
                 _merge(bk, bc, b0, b1, b2, tk, tt)
                 _merge(ck, cc, c0, c1, c2, tk, tt)
             width *= 2
-        nt = 0
-        for k in range(n):
-            if used[k]:
-                touched[nt] = k
-                nt += 1
-        _flush_pairs(j, n, first, second, seen, pm, rowbase, used, touched, nt)
+        _flush_pairs(j, n, first, second, seen, pm)
     return pairs[:npairs], reports
 
 
@@ -252,16 +243,12 @@ def dominance_triples(
     c of the right block in X, and the c's above the b in Y are a suffix of the right
     block's c list, found by one pointer moving with the b's. So each row costs
     O(g log g) plus O(1) per reported pair (docs/algorithm.md section 3: O(m log m + k)),
-    plus the flush of its contact pairs: O(n / 64) words per contact with a pair, O(1) per
-    triple whose anchor is its largest contact.
+    plus the flush of its contact pairs: O(n^2 / 128) words, O(1) per triple whose anchor
+    is its largest contact.
     """
     rows = len(anchors)
     n = index.n
     m = len(sign) // max(rows, 1)
-    # The pair matrix keeps only its upper triangle: row k holds the words of contacts
-    # 64 (k >> 6) .. n - 1, packed (about half of n x n bits: it must stay in cache).
-    k = np.arange(n, dtype=np.int64)
-    lens = ((n + 63) >> 6) - (k >> 6)
     return _dominance_kernel(
         np.ascontiguousarray(xorder, dtype=np.int64),
         np.ascontiguousarray(xtie, dtype=np.bool_),
@@ -274,10 +261,7 @@ def dominance_triples(
         index.first,
         index.second,
         seen,
-        np.zeros(int(lens.sum()), dtype=np.uint64),
-        np.ascontiguousarray(np.cumsum(lens) - lens - (k >> 6)),
-        np.zeros(n, dtype=np.uint8),
-        np.empty(n, dtype=np.int64),
+        np.zeros(n * ((n + 63) >> 6), dtype=np.uint64),
     )
 
 
