@@ -300,7 +300,8 @@ def _huge(
         peak <= 1.6 * GIB,
     )
     say(f"findfg: n = {n} streamed (iter_grasps) in a child process")
-    child = _child(settings, n, friction, plugins, stream=True, repeats=1)
+    # memory only: no output write here (its (K, 3) array would be the peak)
+    child = _child(settings, n, friction, plugins, stream=True, repeats=1, output_write=False)
     peak = child.peak_rss_bytes
     t.rows.append(
         [
