@@ -19,14 +19,24 @@ $(STAMP): pyproject.toml tests/plugins/example_plugin/pyproject.toml $(LOCK)
 	$(BIN)/pip install -q -c $(LOCK) $(PROJECT)
 	touch $(STAMP)
 
+# the compiled kernels, compiled once as a visible step (`fcgrasp compile`, numba's cache)
+# again whenever a source file changes
+COMPILED := $(VENV)/.compiled
+SOURCES := $(wildcard framework/fcgrasp/*.py framework/fcgrasp/*/*.py plugins/fcgrasp_builtin/*.py plugins/fcgrasp_builtin/*/*.py)
+
+$(COMPILED): $(STAMP) $(SOURCES)
+	$(BIN)/fcgrasp compile
+	touch $(COMPILED)
+
 ## run the main job on the embedded default config
-run: $(STAMP)
+run: $(COMPILED)
 	$(BIN)/fcgrasp run
 
-## lint, format check and the whole test suite
+## lint, format check, the import layers and the whole test suite
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/lint-imports
 	$(BIN)/pytest
 
 ## the whole suite in a fresh venv against the newest releases (pyproject's ranges, no lock)
@@ -37,6 +47,7 @@ test-latest:
 	$(LBIN)/pip install -q $(PROJECT)
 	$(LBIN)/ruff check .
 	$(LBIN)/ruff format --check .
+	$(LBIN)/lint-imports
 	$(LBIN)/pytest
 
 ## refresh the lock: the newest releases, written to constraints.txt only if the suite passes

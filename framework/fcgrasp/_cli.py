@@ -16,15 +16,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import __version__
-from ._budget import check_memory, format_bytes
+from ._budget import format_bytes
 from ._runlog import check_log_target, default_log_path
 from ._startup import restore_interrupt
+from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_config, run_pipeline
+from .pipeline import build_shape, check_memory_of, run_pipeline
+from .planning import build_plan
+from .plot import check_plot_target, plot_run
 from .plugins import (
     REGISTRIES,
+    call_contained,
     distribution_of,
     get_plugin_manager,
     problems,
@@ -64,15 +67,9 @@ class PluginCommand:
     help: str = ""
 
 
-class Commands:
-    """What the ``register_commands`` hook receives as ``cli``: one plugin's view of the CLI.
-
-    ``cli.add_command(name, handler, help="")`` adds ``fcgrasp NAME`` and returns its
-    :class:`argparse.ArgumentParser`, to which the plugin adds its own arguments (and
-    subparsers, if it has suites). ``handler(args) -> int`` runs the command on the parsed
-    :class:`argparse.Namespace` and returns the exit code; an
-    :class:`fcgrasp.FcgraspError` it raises becomes one ``fcgrasp: error:`` line, exit 2.
-    """
+class PluginCommands:
+    """One plugin's :class:`fcgrasp.Commands` (the ``cli`` its ``register_commands`` hook
+    receives): the commands it adds go to the ``fcgrasp`` parser, named after the plugin."""
 
     def __init__(
         self,
@@ -154,8 +151,12 @@ def _run(args: argparse.Namespace) -> int:
     except FcgraspError as exc:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
+    if args.plot:
+        check_plot_target(args.plot, args.force)
     result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
     print(summary(result))
+    if args.plot:
+        print(f"plot: {plot_run(result, args.plot)}")
     for line in result.failures:  # an observer failed after the result existed
         where = f"log {result.log_path}: status finished, the failure recorded"
         _error(f"{line} ({where if result.log_path else 'no log'})")
@@ -174,6 +175,7 @@ def _replay(args: argparse.Namespace) -> int:
         serve_web=args.serve_web,
         ranked=ranked,
         force=args.force,
+        all_fans=args.all_fans,
     )
     what = ", ".join(f"{k} {v}" for k, v in counts.items())
     print(f"replayed {args.log}" + (f" into {args.save}" if args.save else "") + f": {what}")
@@ -183,13 +185,11 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
-    check_config(cfg, args.config)
-    for kind in REGISTRIES:  # so that every broken plugin is reported, used or not
-        registry(kind)
-    shape = build_shape(cfg, args.config)  # parameters, files, polygon validity
-    peak = check_memory(cfg, args.config, force=args.force)
+    plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
+    shape = build_shape(plan)  # parameters, files, polygon validity
+    peak = check_memory_of(plan, force=args.force)
     print(
-        f"{args.config}: ok (object {shape.name!r}, {cfg['contacts']['count']} contacts, "
+        f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
     )
     return 0
@@ -245,6 +245,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="overwrite an existing log file; run even if the memory estimate exceeds memory",
     )
     r.add_argument("--quiet", action="store_true", help="no progress display")
+    r.add_argument(
+        "--plot",
+        metavar="PICTURE",
+        help="also draw the object, contacts and top grasps to PICTURE (.png, .svg or .pdf)",
+    )
     rp = sub.add_parser("replay", help="replay a run log (MCAP) in the rerun viewer")
     rp.add_argument("log", help="run log written by `fcgrasp run` (.mcap)")
     mode = rp.add_mutually_exclusive_group(required=True)
@@ -255,6 +260,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--ranked", type=int, default=100, help="grasps on the rank timeline (0: all; default 100)"
     )
     rp.add_argument("--force", action="store_true", help="overwrite an existing --save file")
+    rp.add_argument(
+        "--all-fans",
+        action="store_true",
+        help="also draw every contact's fan in the wrench space (default: the selected grasp's)",
+    )
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
     v.add_argument(
@@ -274,12 +284,14 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     """
     PLUGIN_COMMANDS.clear()
     pm = get_plugin_manager()
-    for impl in pm.hook.register_commands.get_hookimpls():
-        cli = Commands(sub, PLUGIN_COMMANDS, impl.plugin_name, distribution_of(impl.plugin))
-        try:
-            impl.function(cli=cli)
-        except Exception as exc:
-            report_problem(impl.plugin_name, "register_commands", exc)
+
+    def cli_for(plugin: str) -> dict[str, PluginCommands]:
+        dist = distribution_of(pm.get_plugin(plugin))
+        return {"cli": PluginCommands(sub, PLUGIN_COMMANDS, plugin, dist)}
+
+    for outcome in call_contained("register_commands", cli_for, order="registration"):
+        if outcome.error is not None:
+            report_problem(outcome.plugin, "register_commands", outcome.error)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

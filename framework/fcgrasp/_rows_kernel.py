@@ -9,22 +9,21 @@ Imported only for large arrays (small ones never compile it).
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+
+from .jit import kernel
 
 __all__ = ["rows_are_sorted_triples"]
 
+# numba signature strings (fcgrasp.jit): read-only and writable arrays of each index dtype
 _SIGNATURES = [
-    numba.boolean(numba.types.Array(t, 2, "C", readonly=True), numba.int64)
-    for t in (numba.int16, numba.int32, numba.int64)
-]
-_SIGNATURES += [
-    numba.boolean(numba.types.Array(t, 2, "C"), numba.int64)
-    for t in (numba.int16, numba.int32, numba.int64)
+    f"boolean(Array({t}, 2, 'C', readonly={ro}), int64)"
+    for ro in (True, False)
+    for t in ("int16", "int32", "int64")
 ]
 
 
-@numba.njit(_SIGNATURES, cache=True, nogil=True)
+@kernel(_SIGNATURES, nogil=True)
 def _check(t, n):  # pragma: no cover - compiled
     prev0 = prev1 = prev2 = -1
     for r in range(t.shape[0]):

@@ -20,7 +20,7 @@ import numpy as np
 from .errors import InputError
 from .triples import unique_rows
 
-__all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult", "index_dtype"]
+__all__ = ["Friction", "Contacts", "Fans", "Grasps", "RunResult", "index_dtype", "to_frame"]
 
 
 def _frozen(a: Any, dtype: Any, name: str, shape_tail: tuple[int, ...]) -> np.ndarray:
@@ -346,6 +346,17 @@ class Grasps:
         return Grasps(**kw)
 
 
+def to_frame(frame: np.ndarray, points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Plane points (m, 2) and unit normals (m, 2) in the 3-D frame of ``frame`` (4x4, see
+    ``Shape.frame``): points (m, 3) and unit normals (m, 3)."""
+    frame = np.asarray(frame, dtype=np.float64)
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    n = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
+    p3 = p @ frame[:3, :2].T + frame[:3, 3]
+    n3 = n @ frame[:3, :2].T
+    return p3, n3 / np.linalg.norm(n3, axis=1, keepdims=True)
+
+
 @dataclass(frozen=True)
 class RunResult:
     """Everything one pipeline run produced.
@@ -367,3 +378,32 @@ class RunResult:
     files: tuple[str, ...] = ()
     #: run-event hooks that raised after the result existed, one line each naming the plugin
     failures: tuple[str, ...] = ()
+    #: the object's 3-D frame (``Shape.frame``: plane point (x, y, 0, 1) -> mesh frame, 4x4)
+    #: for a mesh section or silhouette; None for a planar object
+    frame: np.ndarray | None = None
+    #: a silhouette's approach direction in the mesh frame (``Shape.approach``), else None
+    approach: np.ndarray | None = None
+
+    def contacts_3d(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every contact's point (n, 3) and unit inward normal (n, 3) in the mesh frame
+        (``frame``), so that a robot can use a grasp; ValueError for a planar object."""
+        if self.frame is None:
+            raise ValueError("the object is planar: its run has no 3-D frame")
+        return to_frame(self.frame, self.contacts.points, self.contacts.normals)
+
+    def top_3d(self) -> list[list[dict[str, Any]]]:
+        """The top grasps (best first), each as its three contacts in the mesh frame:
+        ``{"contact": i, "point": [x, y, z], "normal": [nx, ny, nz]}``; with ``approach``
+        for a silhouette. Empty for a planar object (no ``frame``)."""
+        if self.frame is None:
+            return []
+        p3, n3 = self.contacts_3d()
+        rows = self.grasps.triples[np.asarray(self.top, dtype=np.int64)]
+        extra = {} if self.approach is None else {"approach": list(map(float, self.approach))}
+        return [
+            [
+                {"contact": int(i), "point": p3[i].tolist(), "normal": n3[i].tolist(), **extra}
+                for i in row.tolist()
+            ]
+            for row in rows
+        ]

@@ -10,9 +10,9 @@ decided by the exact oracle. See docs/findfg.md section 2.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from fcgrasp.closure import exact_force_closure
+from fcgrasp.jit import kernel
 from fcgrasp.triples import TripleIndex
 
 from .rankset import RankSet, concat, unique_pairs
@@ -56,7 +56,7 @@ def tie_candidates(order, tie, batch, m, res, index) -> None:
         res.cand_ranks.append(ranks)
 
 
-@numba.njit(cache=True)
+@kernel()
 def _class_triples(order, tie, anchors, m, sidebits, cone, seen, bits, first, second):
     """The kept candidate ranks of the pairs within each class (see :func:`tie_candidates`);
     with ``bits`` nonzero, those already marked in the found bitmap ``seen`` (uint64

@@ -7,8 +7,8 @@ enclosures and exact orders, deciding every sign through ``fcgrasp.predicates``.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
+from fcgrasp.jit import kernel
 from fcgrasp.triples import TripleIndex
 
 from .rankset import ctz
@@ -20,7 +20,7 @@ __all__ = [
 ]
 
 
-@numba.njit(cache=True)
+@kernel()
 def _merge(key, tag, a0, a1, a2, tk, tt):
     """Merge the sorted ranges [a0, a1) and [a1, a2) of key (tag moves along), in place."""
     i, j, o = a0, a1, 0
@@ -44,24 +44,16 @@ def _merge(key, tag, a0, a1, a2, tk, tt):
         tag[a0 + t] = tt[t]
 
 
-_A = numba.types.Array
-_KERNEL_SIGNATURE = numba.types.Tuple((_A(numba.int64, 2, "C"), numba.int64))(
-    _A(numba.int64, 1, "C"),  # xorder
-    _A(numba.bool_, 1, "C"),  # xtie
-    _A(numba.int64, 1, "C"),  # yorder
-    _A(numba.bool_, 1, "C"),  # ytie
-    _A(numba.int8, 1, "C"),  # sign
-    _A(numba.int64, 1, "C"),  # anchors
-    numba.int64,  # m
-    numba.int64,  # n
-    _A(numba.int64, 1, "C"),  # first
-    _A(numba.int64, 1, "C"),  # second
-    _A(numba.uint64, 1, "C"),  # seen
-    _A(numba.uint64, 1, "C"),  # pm
+# (pairs, reports) of (xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second,
+# seen, pm): numba signature strings (fcgrasp.jit), so that no numba type is built on import
+_KERNEL_SIGNATURE = (
+    "Tuple((int64[:, ::1], int64))("
+    "int64[::1], boolean[::1], int64[::1], boolean[::1], int8[::1], int64[::1], "
+    "int64, int64, int64[::1], int64[::1], uint64[::1], uint64[::1])"
 )
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def _or_shifted(seen, v, base, q):  # pragma: no cover - compiled
     """OR the bits of v (word q of a pair-matrix row, bit t = contact 64 q + t) into the
     triple bitmap at ranks base + contact."""
@@ -75,7 +67,7 @@ def _or_shifted(seen, v, base, q):  # pragma: no cover - compiled
             seen[wq + 1] |= up
 
 
-@numba.njit(cache=True)
+@kernel()
 def _flush_pairs(j, n, first, second, seen, pm):  # pragma: no cover - compiled
     """Move anchor j's contact pairs (row k of pm: the contacts l > k with {j, k, l}
     reported) into the triple bitmap, clearing pm. Row k splits by where j falls: for
@@ -119,7 +111,7 @@ def _flush_pairs(j, n, first, second, seen, pm):  # pragma: no cover - compiled
                 seen[r >> 6] |= one << np.uint64(r & 63)
 
 
-@numba.njit(_KERNEL_SIGNATURE, cache=True)
+@kernel(_KERNEL_SIGNATURE)
 def _dominance_kernel(
     xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second, seen, pm
 ):  # pragma: no cover - compiled

@@ -23,6 +23,7 @@ import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
 from fcgrasp.options import PositiveInt
 from fcgrasp.progress import progress
+from fcgrasp.scaling import normalised
 from fcgrasp.triples import TripleIndex
 from fcgrasp.types import index_dtype
 
@@ -59,8 +60,11 @@ def enumerate_findfg(
 
     The ranks stay in their deduplicating RankSet (one bit per triple), so callers can
     turn them into triples all at once (:func:`findfg`) or chunk by chunk (:func:`iter_findfg`).
+    The wrenches are first scaled by one power of two to a largest component in [1/2, 1)
+    (exact, no sign changes; :mod:`fcgrasp.scaling`), which keeps the float filters'
+    error bounds valid at every magnitude; a set whose range forbids it is refused.
     """
-    w = np.asarray(fans.wrenches, dtype=np.float64)
+    w = normalised(np.asarray(fans.wrenches, dtype=np.float64), "fans.wrenches")
     n = len(w)
     t0 = time.perf_counter()
     index = TripleIndex(max(n, 0))

@@ -15,15 +15,11 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-import numba
 import numpy as np
+from fcgrasp.jit import kernel
 from fcgrasp.triples import TripleIndex, sorted_unique
 
 __all__ = ["RankSet", "concat", "ctz", "mark_pairs", "mark_ranks", "unique_pairs"]
-
-_A = numba.types.Array
-_U64 = _A(numba.uint64, 1, "C")
-_I64 = _A(numba.int64, 1, "C")
 
 
 _DEBRUIJN = 0x03F79D71B4CB0A89
@@ -32,13 +28,13 @@ for _b in range(64):
     _DEBRUIJN_TABLE[((_DEBRUIJN << _b) & 0xFFFFFFFFFFFFFFFF) >> 58] = _b
 
 
-@numba.njit(numba.int64(numba.uint64), cache=True, inline="always")
+@kernel("int64(uint64)", inline="always")
 def ctz(low):  # pragma: no cover - compiled
     """Index of the single set bit of ``low`` (a power of two): a de Bruijn product."""
     return _DEBRUIJN_TABLE[np.int64((low * np.uint64(_DEBRUIJN)) >> np.uint64(58))]
 
 
-@numba.njit(numba.int64(_U64), cache=True)
+@kernel("int64(uint64[::1])")
 def _popcount(words):  # pragma: no cover - compiled
     total = 0
     m1, m2 = np.uint64(0x5555555555555555), np.uint64(0x3333333333333333)
@@ -52,7 +48,7 @@ def _popcount(words):  # pragma: no cover - compiled
     return total
 
 
-@numba.njit(numba.void(_U64, _I64), cache=True)
+@kernel("void(uint64[::1], int64[::1])")
 def mark_ranks(words, ranks):  # pragma: no cover - compiled
     """Set the bits of ``ranks`` in the bitmap ``words``."""
     for t in range(ranks.shape[0]):
@@ -60,10 +56,12 @@ def mark_ranks(words, ranks):  # pragma: no cover - compiled
         words[r >> 6] |= np.uint64(1) << np.uint64(r & 63)
 
 
-_RESUME = numba.types.Tuple((numba.int64, numba.int64, numba.uint64))
+# (count, word, its bits not done yet) to resume a scan from (numba signature strings:
+# fcgrasp.jit, so that no numba type is built on import)
+_RESUME = "Tuple((int64, int64, uint64))"
 
 
-@numba.njit(_RESUME(_U64, numba.int64, numba.uint64, _I64), cache=True)
+@kernel(f"{_RESUME}(uint64[::1], int64, uint64, int64[::1])")
 def _bitmap_ranks(words, q, rest, out):  # pragma: no cover - compiled
     """Ranks of the set bits, from the bits ``rest`` of word q on, into out until it is
     full; returns (count, word, its bits not done yet) to resume from."""
@@ -131,16 +129,15 @@ def _triples_kernel(words, n, f, g, q, rest, out):  # pragma: no cover - compile
         w = words[q]
 
 
-_bitmap_triples = numba.njit(
+_bitmap_triples = kernel(
     [
-        _RESUME(_U64, numba.int64, _I64, _I64, numba.int64, numba.uint64, _A(dt, 2, "C"))
-        for dt in (numba.int16, numba.int32, numba.int64)
-    ],
-    cache=True,
+        f"{_RESUME}(uint64[::1], int64, int64[::1], int64[::1], int64, uint64, {dt}[:, ::1])"
+        for dt in ("int16", "int32", "int64")
+    ]
 )(_triples_kernel)
 
 
-@numba.njit(numba.int64(_U64, _A(numba.int64, 2, "C"), numba.int64, _I64, _I64), cache=True)
+@kernel("int64(uint64[::1], int64[:, ::1], int64, int64[::1], int64[::1])")
 def mark_pairs(words, pairs, n, first, second):  # pragma: no cover - compiled
     """Set the bits of every triple {a, b, c}, c != a, b, of each pair (a, b) of pairs;
     returns how many were set (with repeats)."""
