@@ -161,12 +161,6 @@ class TripleIndex:
         _pair_ranks(pairs, self.n, self.first, self.second, _NO_BITMAP, 0, out)
         return out
 
-    def mark_with_pair(self, pairs: np.ndarray, seen: np.ndarray, bits: int) -> int:
-        """Mark the ranks of :meth:`with_pair` in a bitmap (:func:`mark_ranks`); their count."""
-        pairs = np.ascontiguousarray(pairs, dtype=np.int64).reshape(-1, 2)
-        empty = np.zeros(0, dtype=self.dtype)
-        return _pair_ranks(pairs, self.n, self.first, self.second, seen, bits, empty)
-
 
 _NO_BITMAP = np.zeros(0, dtype=np.uint8)
 
