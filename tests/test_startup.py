@@ -161,7 +161,9 @@ BUILD_ONE = """
 import numpy as np
 from fcgrasp import jit
 from fcgrasp.triples import TripleIndex, _pair_ranks
+import sys
 TripleIndex(9).with_pair(np.array([[1, 4], [7, 2]]))  # numba meets the argument types
+print("-- build --", file=sys.stderr, flush=True)  # (a cold numba cache compiles above)
 path, count = jit.build_aot([_pair_ranks])
 print(count, path.name)
 """
@@ -186,7 +188,9 @@ def aot_dir(tmp_path_factory):
     assert proc.returncode == 0, proc.stderr
     count, name = proc.stdout.split()
     assert int(count) == 1 and name.startswith("_fcgrasp_kernels-")
-    assert "compiling" not in proc.stderr  # the build is the announced step itself
+    # the build is the announced step itself: no compile notice from it (the call before it
+    # may compile, on a cold numba cache)
+    assert "compiling" not in proc.stderr.split("-- build --\n", 1)[1]
     return folder
 
 
