@@ -13,7 +13,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -252,10 +251,12 @@ def test_cli_exit_codes_and_one_line_errors(dataset, tmp_path, capsys):
     assert "1 ok, 1 failed (1 run, 1 already ok)" in text and "empty.stl" in text
     ellipse = tmp_path / "ellipse.yaml"
     ellipse.write_text("object: {type: ellipse, a: 1, b: 0.5}\n")
+    odd = tmp_path / "points.xyz"
+    odd.write_text("0 0 0\n")
     bad = [
         ([str(cfg), "--objects", str(tmp_path / "nothing*.stl"), "--out", out], "no file matches"),
         ([str(cfg), "--objects", *reals, "--out", out, "--executor", "nope"], "unknown executor"),
-        ([str(ellipse), "--objects", *reals, "--out", out], "'ellipse' reads no file"),
+        ([str(ellipse), "--objects", str(odd), "--out", out], "no built-in source reads '.xyz'"),
         ([str(cfg), "--objects", *reals], "no output folder"),
         ([str(cfg), "--out", out], "no objects"),
         ([str(cfg), "--objects", *reals, "--out", out, "--address", "x"], "batch.address"),
@@ -369,55 +370,38 @@ def test_local_workers_ignore_sigint_from_their_start():
     assert outcomes == {0: True, 1: True, 2: True, 3: True}
 
 
-# --- Ray: a real two-node cluster on this machine, started once for the module ----------
+# --- Ray: a real local instance, started once for the module -------------------------
+# (the two-node cluster, for a worker node lost mid-batch, is tests/test_batch_ray_cluster.py)
 
 
 @pytest.fixture(scope="module")
-def ray_cluster():
-    """A head and a worker node of one CPU each (``ray.cluster_utils.Cluster``), both on
-    127.0.0.1 and without a dashboard, and this process connected to it as the driver;
-    shut down at the end of the module. ``.worker`` is the current worker node (a test that
-    removes it puts a fresh one there)."""
+def ray_session():
+    """Ray's own local instance (2 CPUs, no dashboard), every process of it on 127.0.0.1
+    (tests/conftest.py keeps Ray from swapping that for the machine's address)."""
     ray = pytest.importorskip("ray")
-    from ray.cluster_utils import Cluster
-
     # Ray's memory monitor kills workers when the whole machine is short of memory; the
     # test machine is shared, and those kills would be the neighbours' doing, not ours
     saved = os.environ.get("RAY_memory_monitor_refresh_ms")
     os.environ["RAY_memory_monitor_refresh_ms"] = "0"
-    node = {"num_cpus": 1, "node_ip_address": "127.0.0.1"}
-    cluster = Cluster(
-        initialize_head=True,
-        head_node_args={**node, "include_dashboard": False},
-        shutdown_at_exit=False,
-        enable_token_auth=False,
+    ray.init(
+        address="local",  # its own instance, never another test's cluster on this machine
+        _node_ip_address="127.0.0.1",
+        num_cpus=2,
+        include_dashboard=False,
+        log_to_driver=False,
+        logging_level="WARNING",
+        runtime_env={"env_vars": {"PYTHONPATH": str(TESTS / "plugins")}},
     )
     try:
-        cluster.worker = cluster.add_node(**node)
-        cluster.node_args = node
-        cluster.wait_for_nodes()
-        ray.init(
-            address=cluster.address,
-            log_to_driver=False,
-            logging_level="WARNING",
-            runtime_env={"env_vars": {"PYTHONPATH": str(TESTS / "plugins")}},
-        )
-        yield cluster
+        assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+        assert ray.get_runtime_context().gcs_address.startswith("127.0.0.1:")
+        yield ray
     finally:
         ray.shutdown()
-        cluster.shutdown()
         if saved is None:
             os.environ.pop("RAY_memory_monitor_refresh_ms", None)
         else:
             os.environ["RAY_memory_monitor_refresh_ms"] = saved
-
-
-@pytest.fixture
-def ray_session(ray_cluster):
-    import ray
-
-    assert ray.cluster_resources().get("CPU") == 2  # both nodes are up
-    return ray
 
 
 def test_ray_gives_the_same_rows_as_local(dataset, local_run, ray_session, tmp_path):
@@ -472,57 +456,17 @@ def test_template_type_follows_the_file_where_it_must():
     }
 
 
-def test_ray_worker_node_lost_mid_batch_then_resume_on_a_fresh_node(
-    ray_cluster, ray_session, tmp_path
-):
-    """The worker node is removed (its raylet killed) while it runs an object: that
-    object's row fails, the head node finishes the others, and the same batch run again,
-    once a fresh node has joined, runs only the lost objects: all ok, no temporary file."""
-    marks = tmp_path / "marks"
-    marks.mkdir()
-    cfg = _script_config(tmp_path)
-    jobs = [_script(tmp_path, f"m{i}.job", f"mark {marks} 2") for i in range(4)]
-    out = tmp_path / "out"
-    worker = ray_cluster.worker
-    removed = threading.Event()
-
-    def remove_when_busy() -> None:
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < 240 and not removed.is_set():
-            if any(m.name.startswith(worker.node_id) for m in marks.iterdir()):
-                ray_cluster.remove_node(worker, allow_graceful=False)
-                removed.set()
-                return
-            time.sleep(0.05)
-
-    watcher = threading.Thread(target=remove_when_busy)
-    watcher.start()
-    try:
-        res = fcgrasp.run_batch(cfg, jobs, out, executor="ray", show_progress=False)
-    finally:
-        removed.set() if not watcher.is_alive() else None
-        watcher.join()
-    assert any(m.name.startswith(worker.node_id) for m in marks.iterdir())
-    lost = [r for r in res.rows if r["status"] == "failed"]
-    assert 1 <= len(lost) < len(jobs), res.rows
-    assert all(r["error"].startswith("RuntimeError: ray task failed") for r in lost), lost
-    ray_cluster.worker = ray_cluster.add_node(**ray_cluster.node_args)
-    ray_cluster.wait_for_nodes()
-    again = fcgrasp.run_batch(cfg, jobs, out, executor="ray", show_progress=False)
-    assert again.ran == len(lost) and again.skipped == len(jobs) - len(lost)
-    assert again.failed == 0 and len(read_summary(out / "summary.parquet")) == len(jobs)
-    assert [p for p in out.rglob("*") if p.name.endswith(".part")] == []
-
-
-def test_ray_batch_sigterm_is_handled_like_ctrl_c(ray_cluster, ray_session, tmp_path):
-    """``fcgrasp batch --executor ray`` on the cluster gets SIGTERM mid-batch: exit 143, one
-    line (ray.init had replaced the batch's SIGTERM handler with its own sys.exit)."""
+def test_ray_batch_sigterm_is_handled_like_ctrl_c(ray_session, tmp_path):
+    """``fcgrasp batch --executor ray --address`` (this module's instance) gets SIGTERM
+    mid-batch: exit 143, one line (ray.init had replaced the batch's SIGTERM handler with its
+    own sys.exit)."""
     shutil.copy(TESTS / "plugins" / "batch_plugin.py", tmp_path / "batch_plugin.py")
     cfg = _script_config(tmp_path)  # its plugin module beside it, as the workers find it
     jobs = [_script(tmp_path, f"s{i}.job", "slow 1") for i in range(6)]
     out = tmp_path / "out"
+    address = ray_session.get_runtime_context().gcs_address
     cmd = [str(Path(sys.executable).with_name("fcgrasp")), "batch", str(cfg), "--objects", *jobs]
-    cmd += ["--out", str(out), "--executor", "ray", "--address", ray_cluster.address, "--quiet"]
+    cmd += ["--out", str(out), "--executor", "ray", "--address", address, "--quiet"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t0 = time.monotonic()
     while time.monotonic() - t0 < 240 and proc.poll() is None:

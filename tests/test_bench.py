@@ -141,8 +141,13 @@ def gallery(monkeypatch, tmp_path):
 
 
 def _run(argv: list[str], capsys) -> str:
-    assert main(argv) == 0
-    return capsys.readouterr().out
+    """The report a bench command prints; its exit status is 1 exactly when a target FAILs
+    (timing targets may fail on a loaded machine)."""
+    code = main(argv)
+    out = capsys.readouterr().out
+    failing = [line for line in out.splitlines() if line.startswith("- **FAIL**")]
+    assert code == (1 if failing else 0), (code, failing)
+    return out
 
 
 def test_table_falls_back_and_says_not_registered(tmp_path, capsys, monkeypatch):
@@ -221,7 +226,7 @@ def test_scaling_with_every_name(gallery, tmp_path, capsys):
 def test_findfg_targets(tmp_path, capsys):
     out = _run(
         ["bench", "findfg", "--quick", "-n", "12", "--n-large", "24", "--lattice-side", "5"]
-        + ["--low-ns", "12,16,20", "--out", str(tmp_path)],
+        + ["--n-huge", "30", "--low-ns", "12,16,20", "--out", str(tmp_path)],
         capsys,
     )
     targets = read_csv(tmp_path / "findfg_targets.csv")
@@ -233,6 +238,10 @@ def test_findfg_targets(tmp_path, capsys):
         "n = 24 time",
         "peak resident",
         "Case (b)",
+        "n = 24 dense against the output write",
+        "n = 30 dense against the output write",
+        "n = 30 dense peak resident memory",
+        "n = 30 streamed peak resident memory",
     ):
         assert part in names
     assert all(t["status"] in ("PASS", "FAIL", "SKIP") for t in targets)
@@ -240,6 +249,13 @@ def test_findfg_targets(tmp_path, capsys):
     child = [r for r in read_csv(tmp_path / "findfg.csv") if r["measurement"] == "findfg child"]
     assert len(child) == 1 and int(child[0]["peak_rss_bytes"]) > 10 * 2**20
     assert int(child[0]["n"]) == 24
+    rows = read_csv(tmp_path / "findfg.csv")
+    write = [r for r in rows if r["measurement"] == "findfg dense against the output write"]
+    assert [int(r["n"]) for r in write] == [24, 30]
+    for r in write:  # the ratio is the median of this run's own ratios, each > 0
+        assert float(r["ratio_median"]) > 0 and float(r["output_write_median_s"]) > 0
+    (streamed,) = [r for r in rows if r["measurement"] == "findfg streamed"]
+    assert int(streamed["K"]) == int(write[1]["K"])  # the chunks add up to the whole set
     assert "PASS" in out or "FAIL" in out
 
 
@@ -300,3 +316,18 @@ def test_keep_suite(tmp_path, capsys):
     assert int(growth["all"]["held"]) == k and int(growth["top"]["held"]) == 5
     assert int(growth["top"]["peak_rss_bytes"]) > 10 * 2**20
     assert (tmp_path / "keep.png").stat().st_size > 1000 and "keep.png" in out
+
+
+def test_a_failing_target_is_a_non_zero_exit(tmp_path, capsys, monkeypatch):
+    import fcgrasp_bench.report as report
+
+    real = report.Report.target
+
+    def failing(self, name, measured, bound, passed):
+        real(self, name, measured, bound, False)  # every target FAILs
+
+    monkeypatch.setattr(report.Report, "target", failing)
+    argv = ["bench", "rank", "--grasps", "300", "--quick", "--out", str(tmp_path)]
+    assert main(argv) == 1
+    captured = capsys.readouterr()
+    assert "- **FAIL**" in captured.out and "FAIL: rank: " in captured.err

@@ -16,7 +16,7 @@ import pytest
 from fcgrasp.errors import InputError, RoundedInputWarning
 from fcgrasp.predicates import sort_by_exact_key
 from fcgrasp.scaling import normalised, normalised_rows
-from fcgrasp_builtin.findfg import enumerators as E
+from fcgrasp_builtin.findfg import anchors
 from rational_oracle import positively_spans_rational
 
 TESTERS = ["exact", "nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]
@@ -259,7 +259,7 @@ def test_case_b_tie_scan_is_needed():
 
 def test_case_b_tie_scan_alone_finds_it(monkeypatch):
     """Without the tie-class scan findfg misses the triple: the scan is not redundant."""
-    monkeypatch.setattr(E, "_tie_candidates", lambda *a, **k: None)
+    monkeypatch.setattr(anchors, "tie_candidates", lambda *a, **k: None)  # the pass's scan
     assert fcgrasp.enumerate_grasps(fcgrasp.Fans(TIE_ONLY), "findfg").triples.tolist() == []
 
 

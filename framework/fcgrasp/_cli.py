@@ -35,7 +35,7 @@ from .plugins import (
     report_problem,
 )
 from .progress import set_quiet
-from .types import RunResult
+from .types import Friction, RunResult
 
 Handler = Callable[[argparse.Namespace], int]
 RUN_EVENTS = (
@@ -101,6 +101,7 @@ class PluginCommands:
                 f"and plugin {self._plugin!r}"
             )
         parser = self._sub.add_parser(name, help=help, description=description or help)
+        debug_flag(parser)
         self._added[name] = PluginCommand(name, handler, self._plugin, self._distribution, help)
         return parser
 
@@ -117,7 +118,7 @@ def summary(result: RunResult) -> str:
     kept = g.stats.get("keep") == "top"  # only the top grasps are held; K is counted
     lines = [
         f"run {result.config.get('name', 'run')}: n = {n} contacts, "
-        f"K = {g.stats['unique'] if kept else len(g)} force-closure grasps of "
+        f"K = {plural(g.stats['unique'] if kept else len(g), 'force-closure grasp')} of "
         f"C(n,3) = {n * (n - 1) * (n - 2) // 6}" + (f" ({len(g)} kept: keep top)" if kept else ""),
     ]
     lines += [f"object: {note}" for note in result.object_notes]
@@ -129,7 +130,7 @@ def summary(result: RunResult) -> str:
         + f" (total {sum(result.timings.values()) * 1e3:.1f} ms)"
     )
     if len(result.top):
-        lines.append(f"top {len(result.top)} grasps (rank, contacts i j k, score):")
+        lines.append(f"top {plural(len(result.top), 'grasp')} (rank, contacts i j k, score):")
         scores = g.scores if g.scores is not None else np.zeros(len(g))
         for r, row in enumerate(result.top, 1):
             i, j, k = g.triples[row]
@@ -151,9 +152,12 @@ def _run(args: argparse.Namespace) -> int:
     except FcgraspError as exc:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
+    _friction_warning(cfg, source)
     if args.plot:
         check_plot_target(args.plot, args.force)
-    result = run_pipeline(cfg, out=str(out), force=args.force, source=source)
+    result = run_pipeline(
+        cfg, out=str(out), force=args.force, ignore_memory=args.ignore_memory, source=source
+    )
     print(summary(result))
     if args.plot:
         print(f"plot: {plot_run(result, args.plot)}")
@@ -185,9 +189,12 @@ def _replay(args: argparse.Namespace) -> int:
 @command("validate")
 def _validate(args: argparse.Namespace) -> int:
     cfg = load_config(args.config)
+    _friction_warning(cfg, args.config)
+    if cfg["batch"]["objects"]:
+        return _validate_template(cfg, args)
     plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
     shape = build_shape(plan)  # parameters, files, polygon validity
-    peak = check_memory_of(plan, force=args.force)
+    peak = check_memory_of(plan, force=args.ignore_memory)
     print(
         f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
@@ -195,20 +202,79 @@ def _validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _friction_warning(cfg: dict, source: str) -> None:
+    """``fcgrasp: warning:`` for a bare mu above 1.5, naming its angle (see
+    :meth:`fcgrasp.Friction.large_mu_warning`)."""
+    line = Friction.parse(cfg["fans"]["friction"]).large_mu_warning()
+    if line:
+        print(f"fcgrasp: warning: {source}: fans.friction: {line}", file=sys.stderr)
+
+
+def _validate_template(cfg: dict, args: argparse.Namespace) -> int:
+    """``validate`` of a batch template (a config with ``batch.objects``): every matched file
+    gets its object config, checked like a run's, so a file type that no source reads, or
+    an option its source does not take, is known before the batch starts."""
+    from collections import Counter
+    from pathlib import Path
+
+    from .batch._objects import match_objects, object_config, reads  # pyarrow: templates only
+
+    files = match_objects(cfg["batch"]["objects"], field=f"{args.config}: batch.objects")
+    sources = reads()
+    kinds: Counter[tuple[str, str]] = Counter()
+    plan = None
+    for file in files:
+        one = object_config(cfg, file, "validate.mcap", source=args.config)
+        kind = (Path(file).suffix.lower() or "(none)", one["object"]["type"])
+        if kind[1] in sources and kind[0] not in sources[kind[1]]:
+            raise FcgraspError(
+                f"{args.config}: {file}: {kind[1]!r} does not read {kind[0]!r} files, and no "
+                f"built-in source does (its row would fail)"
+            )
+        if kind not in kinds:  # every registry; the sampler, builder, ...; this source's options
+            plan = build_plan(one, f"{args.config} (for {file})")
+        kinds[kind] += 1
+    assert plan is not None  # match_objects matched a file at least
+    peak = check_memory_of(plan, force=args.ignore_memory)  # every object's count and closure
+    what = ", ".join(f"{n} {ext} -> {otype}" for (ext, otype), n in sorted(kinds.items()))
+    print(
+        f"{args.config}: ok as a batch template ({plural(len(files), 'file')}: {what}; "
+        f"{cfg['contacts']['count']} contacts, estimated peak memory {format_bytes(peak)} "
+        "per object before the grasps it finds)"
+    )
+    return 0
+
+
+def plural(n: int, word: str) -> str:
+    """``1 file``, ``2 files``."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 @command("plugins")
 def _plugins(args: argparse.Namespace) -> int:
     if args.config:
         load_config(args.config)  # imports and registers the plugins it names
     get_plugin_manager()
+    rows: dict[str, list[tuple[str, str, str]]] = {}  # stage -> (name, where, description)
     for kind in REGISTRIES:
-        print(f"{kind}:")
-        for name, reg in sorted(registry(kind).items()):
-            where = reg.plugin + (f" ({reg.distribution})" if reg.distribution else "")
-            print(f"  {name:22s} {where}  {reg.description}".rstrip())
-    print("commands:")
-    for name, cmd in sorted(PLUGIN_COMMANDS.items()):
-        where = cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else "")
-        print(f"  {name:22s} {where}  {cmd.help}".rstrip())
+        rows[kind] = [
+            (
+                name,
+                reg.plugin + (f" ({reg.distribution})" if reg.distribution else ""),
+                reg.description,
+            )
+            for name, reg in sorted(registry(kind).items())
+        ]
+    rows["commands"] = [
+        (name, cmd.plugin + (f" ({cmd.distribution})" if cmd.distribution else ""), cmd.help)
+        for name, cmd in sorted(PLUGIN_COMMANDS.items())
+    ]
+    # one column width for every stage, so that the descriptions line up
+    width = max((len(w) for stage in rows.values() for _, w, _ in stage), default=0)
+    for stage, entries in rows.items():
+        print(f"{stage}:")
+        for name, where, description in entries:
+            print(f"  {name:22s} {where:{width}s}  {description}".rstrip())
     pm = get_plugin_manager()
     print("run events:")
     for name, plugin in sorted(pm.list_name_plugin(), key=lambda np_: str(np_[0])):
@@ -227,6 +293,14 @@ def _plugins(args: argparse.Namespace) -> int:
     return 0
 
 
+def debug_flag(parser: argparse.ArgumentParser) -> None:
+    """``--debug`` after the subcommand too (``fcgrasp run x.yaml --debug``); its default is
+    left to the top-level flag, so that ``fcgrasp --debug run`` keeps working."""
+    parser.add_argument(
+        "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors"
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="fcgrasp", description="Exact enumeration of planar force-closure grasps."
@@ -239,10 +313,11 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--out", help="MCAP log file to write (default: runs/<name>-<UTC timestamp>.mcap)"
     )
+    r.add_argument("--force", action="store_true", help="overwrite an existing log file")
     r.add_argument(
-        "--force",
+        "--ignore-memory",
         action="store_true",
-        help="overwrite an existing log file; run even if the memory estimate exceeds memory",
+        help="run even if the memory estimate exceeds the machine's memory",
     )
     r.add_argument("--quiet", action="store_true", help="no progress display")
     r.add_argument(
@@ -268,10 +343,16 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")
     v.add_argument(
-        "--force", action="store_true", help="accept a memory estimate above the machine's memory"
+        "--ignore-memory",
+        "--force",  # its earlier name, still accepted: validate writes nothing
+        dest="ignore_memory",
+        action="store_true",
+        help="accept a memory estimate above the machine's memory",
     )
     pl = sub.add_parser("plugins", help="list registered implementations by stage")
     pl.add_argument("config", nargs="?", help="also load the plugins a config names")
+    for command_parser in (r, rp, v, pl):
+        debug_flag(command_parser)
     _add_plugin_commands(sub)
     return p
 

@@ -39,6 +39,9 @@ def _check_finite(arr: np.ndarray, name: str) -> None:
         raise InputError(f"{name}[{idx}] is not finite: {arr[idx].tolist()}")
 
 
+LARGE_MU = 1.5  # above this, a bare mu is more likely an angle in degrees (a warning says so)
+
+
 @dataclass(frozen=True)
 class Friction:
     """Coulomb friction: ``mu = tan(alpha)``, exact as ``ratio = p/q`` when given as "p/q".
@@ -51,10 +54,33 @@ class Friction:
     text: str = ""
 
     @classmethod
-    def parse(cls, spec: float | int | str | Friction) -> Friction:
-        """Parse ``0.2``, ``"0.2"`` or ``"1120/6351"``; friction must be positive and finite."""
+    def parse(cls, spec: float | int | str | Mapping[str, Any] | Friction) -> Friction:
+        """Parse ``0.2``, ``"0.2"``, ``"1120/6351"`` or a cone half-angle in degrees,
+        ``"10deg"`` or ``{"degrees": 10}``; friction must be positive and finite.
+
+        An angle gives the float ``mu = tan(radians(angle))`` (no exact ratio: give "p/q"
+        for that); its ``text`` is ``"10deg"``.
+
+        >>> Friction.parse("1120/6351").ratio
+        Fraction(1120, 6351)
+        >>> round(Friction.parse("10deg").half_angle_degrees, 12)
+        10.0
+        """
         if isinstance(spec, Friction):
             return spec
+        if isinstance(spec, Mapping):
+            if set(spec) != {"degrees"}:
+                raise InputError(
+                    f"friction: a mapping must be {{degrees: ANGLE}}, got keys {sorted(spec)}"
+                )
+            return cls._degrees(spec["degrees"], spec)
+        if isinstance(spec, str) and spec.strip().lower().endswith(("deg", "°")):
+            number = spec.strip().lower().removesuffix("deg").removesuffix("°").strip()
+            try:
+                angle = float(number)
+            except ValueError:
+                raise InputError(f"friction: {spec!r} is not an angle like '10deg'") from None
+            return cls._degrees(angle, spec)
         if isinstance(spec, bool | np.bool_):
             raise InputError(f"friction: expected a number or 'p/q', got {spec!r}")
         if isinstance(spec, str):
@@ -91,6 +117,29 @@ class Friction:
         if not np.isfinite(mu) or mu <= 0:
             raise InputError(f"friction: mu must be positive and finite, got {spec!r}")
         return cls(mu=mu, ratio=None, text=str(spec))
+
+    @classmethod
+    def _degrees(cls, angle: Any, spec: Any) -> Friction:
+        """The friction of a cone half-angle ``angle`` in degrees, 0 < angle < 90."""
+        if isinstance(angle, bool) or not isinstance(angle, numbers.Real):
+            raise InputError(f"friction: degrees must be a number, got {angle!r}")
+        a = float(angle)
+        if not (0 < a < 90):
+            raise InputError(
+                f"friction: the cone half-angle must be > 0 and < 90 degrees, got {spec!r}"
+            )
+        return cls(mu=float(np.tan(np.radians(a))), ratio=None, text=f"{a:g}deg")
+
+    def large_mu_warning(self) -> str | None:
+        """The warning for a bare mu above 1.5 (a cone half-angle above 56 degrees): users of
+        this field often mean the angle in degrees. None for an angle, a ratio, or mu <= 1.5."""
+        if self.mu <= LARGE_MU or self.text.endswith("deg") or "/" in self.text:
+            return None
+        return (
+            f"mu = {self.text} is a friction cone half-angle of "
+            f"{self.half_angle_degrees:.1f} degrees; for a half-angle of {self.text} degrees "
+            f"write {self.text}deg (or {{degrees: {self.text}}})"
+        )
 
     @property
     def half_angle_degrees(self) -> float:
@@ -237,7 +286,15 @@ def check_indices(t: np.ndarray, n: int | None) -> None:
         raise InputError(f"triples[{r}] = {t[r].tolist()} has an index {where}")
 
 
-def _as_triples(triples: Any, n: int | None) -> np.ndarray:
+# From this many rows on, one compiled pass checks them (the numpy checks below build
+# several (K,) temporaries: seconds and about a gigabyte at K = 1.6e8).
+_COMPILED_CHECK_ROWS = 1 << 16
+_COMPILED_DTYPES = (np.dtype(np.int16), np.dtype(np.int32), np.dtype(np.int64))
+
+
+def _as_triples(triples: Any, n: int | None) -> tuple[np.ndarray, bool]:
+    """The rows as a contiguous array of the index dtype, and whether they are already
+    known to be unique and sorted (checked by the compiled pass)."""
     t = np.asarray(triples)
     if t.size == 0:
         t = np.zeros((0, 3), dtype=np.int64)
@@ -245,6 +302,13 @@ def _as_triples(triples: Any, n: int | None) -> np.ndarray:
         raise InputError(f"triples: expected shape (K, 3), got {t.shape}")
     if not np.issubdtype(t.dtype, np.integer):
         raise InputError(f"triples: expected integers, got {t.dtype}")
+    if len(t) >= _COMPILED_CHECK_ROWS and t.dtype in _COMPILED_DTYPES:
+        from ._rows_kernel import rows_are_sorted_triples  # compiled only for large sets
+
+        c = np.ascontiguousarray(t)
+        if rows_are_sorted_triples(c, n):  # else the checks below name what is wrong
+            top = n if n is not None else int(c[:, 2].max()) + 1
+            return np.ascontiguousarray(c, dtype=index_dtype(top)), True
     check_indices(t, n)
     top = n if n is not None else (int(t[:, 2].max()) + 1 if len(t) else 1)
     t = np.ascontiguousarray(t, dtype=index_dtype(top))
@@ -252,7 +316,7 @@ def _as_triples(triples: Any, n: int | None) -> np.ndarray:
         if not (np.all(t[:, 0] < t[:, 1]) and np.all(t[:, 1] < t[:, 2])):
             k = int(np.argmax(~((t[:, 0] < t[:, 1]) & (t[:, 1] < t[:, 2]))))
             raise InputError(f"triples[{k}] = {t[k].tolist()} is not i < j < k")
-    return t
+    return t, False
 
 
 def _is_strictly_lexsorted(t: np.ndarray) -> bool:
@@ -290,8 +354,8 @@ class Grasps:
     proven: bool = False
 
     def __post_init__(self) -> None:
-        t = _as_triples(self.triples, self.n)
-        if not _is_strictly_lexsorted(t):
+        t, checked = _as_triples(self.triples, self.n)
+        if not checked and not _is_strictly_lexsorted(t):
             raise InputError("triples: rows must be unique and lexicographically sorted")
         t.setflags(write=False)
         object.__setattr__(self, "triples", t)
