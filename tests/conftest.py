@@ -6,12 +6,21 @@ Test plugin modules live in tests/plugins/ (importable by name, like a module a 
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
 import fcgrasp
 import pytest
 from fcgrasp.testing import star_contacts
+
+# Ray (on Linux) turns a 127.0.0.1 it is given, as a node address (``node_ip_address``,
+# ``_node_ip_address``) or as the cluster to join (``ray.init(address=...)``), into this
+# machine's network address, and its servers then listen on every interface; with its
+# Windows-or-macOS mode (no clusters between machines) it keeps 127.0.0.1. Set before anything
+# imports ray (its constants are read then), and inherited by every command a test starts, so
+# every Ray process of the suite listens on 127.0.0.1 only (the Ray fixtures check it).
+os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
 
 PLUGINS = Path(__file__).resolve().parent / "plugins"
 sys.path.insert(0, str(PLUGINS))

@@ -4,7 +4,8 @@ a file-size limit (``RLIMIT_FSIZE``) failing the objects' logs or the summary, a
 temporary file of a killed single run. After each, running the same command again gives
 every object ok, each row once, and no temporary file anywhere under the output folder.
 
-(The Ray worker node lost mid-batch is in tests/test_batch.py, on its two-node cluster.)
+(The Ray worker node lost mid-batch is in tests/test_batch_ray_cluster.py, on a two-node
+cluster.)
 The objects are small on purpose: what is tested is the batch's machinery, and the
 ``slow`` scripts of the test plugin keep a batch running long enough to be hit mid-way.
 """
