@@ -485,6 +485,10 @@ def test_ray_batch_sigterm_is_handled_like_ctrl_c(ray_session, tmp_path):
         "run the same command again to go on)"
     ]
     assert 1 <= len(read_summary(out / "summary.parquet")) < len(jobs)
+    logs = sorted(os.listdir(out / "logs"))
+    time.sleep(4)  # a task still running would finish its object (1 s) and log it by now
+    assert sorted(os.listdir(out / "logs")) == logs  # the job's tasks stopped with it
+    assert [x for x in logs if x.endswith(".part")] == []
 
 
 def test_a_plugin_source_declares_its_extension_and_batch_asks_it(tmp_path):

@@ -21,7 +21,13 @@ class _Terminated(KeyboardInterrupt):
     """SIGTERM, handled as Ctrl-C is: the running jobs stopped, the summary complete."""
 
 
+_TERMINATED: list[int] = []  # SIGTERM came in this batch (the exception may lose its type)
+
+
 def _terminate(signum, frame):
+    # Ray turns a KeyboardInterrupt raised while it waits in compiled code into a plain one
+    # (a Ray batch then said "interrupted", exit 130), so the signal is also noted here
+    _TERMINATED.append(signum)
     raise _Terminated
 
 
@@ -33,6 +39,7 @@ def _batch(args: argparse.Namespace) -> int:
     result = None
     progress = {"every": args.progress_every, "seconds": args.progress_seconds}
     main_thread = threading.current_thread() is threading.main_thread()
+    _TERMINATED.clear()
     previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         result = run_batch(
@@ -49,13 +56,14 @@ def _batch(args: argparse.Namespace) -> int:
             progress=progress,
         )
     except KeyboardInterrupt as exc:
-        what = "terminated" if isinstance(exc, _Terminated) else "interrupted"
+        terminated = isinstance(exc, _Terminated) or bool(_TERMINATED)
+        what = "terminated" if terminated else "interrupted"
         print(
             f"fcgrasp: {what} (the summary keeps every finished object; "
             "run the same command again to go on)",
             file=sys.stderr,
         )
-        return 143 if isinstance(exc, _Terminated) else 130
+        return 143 if terminated else 130
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)

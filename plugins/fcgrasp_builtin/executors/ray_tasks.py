@@ -130,13 +130,20 @@ def ray_executor(
                         ray.cancel(ref, force=True)
                         yield task, TimeoutError(f"timed out after {timeout:g} s (batch.timeout)")
     finally:
-        for ref in pending:
-            try:
-                ray.cancel(ref, force=True)
-            except Exception:  # already finished or gone
-                pass
         if started:
+            # ending the connection ends this job, and Ray kills its workers: the running
+            # tasks stop with it. They are not cancelled first: a force-cancelled task's
+            # reply arriving while ray.shutdown tears the driver down fails Ray's own check
+            # ("Tried to complete task that was not pending") and ends the process with
+            # exit 1 and no line (SIGTERM mid-batch: 14 of 50 such drivers; none of 30
+            # without the cancels, whose tasks stopped all the same)
             ray.shutdown()
+        else:  # the caller's instance stays: stop this batch's tasks in it
+            for ref in pending:
+                try:
+                    ray.cancel(ref, force=True)
+                except Exception:  # already finished or gone
+                    pass
 
 
 @hookimpl
