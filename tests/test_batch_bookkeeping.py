@@ -40,6 +40,7 @@ def _row(i: int, status: str = "ok") -> dict:
         "best_score": 0.25 if ok else None,
         "top": [[0, 1, 2]] if ok else None,
         "log": f"/o/logs/obj-{i:04d}.mcap",
+        "top_3d": None,  # a planar object's
     }
 
 
