@@ -16,12 +16,12 @@ from pydantic import TypeAdapter, ValidationError
 
 from ._version import __version__
 from .config import default_config
-from .errors import ConfigError, InputError
+from .errors import ConfigError
 from .options import Weights, format_validation_error, validate_options
 from .plan import Metric, Registered
 from .planning import METRIC_CONTEXT, metric_of
 from .plugins import bad_result, lookup
-from .types import Contacts, Fans, Friction, Grasps, check_indices
+from .types import Contacts, Fans, Friction, Grasps, query_triples
 
 __all__ = [
     "build_fans",
@@ -149,24 +149,10 @@ def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
     return grasps
 
 
-def _check_triples(fans: Fans, triples: Any) -> np.ndarray:
-    t = np.asarray(triples)
-    if t.size == 0:
-        return np.zeros((0, 3), dtype=np.int64)
-    if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
-        raise InputError(f"triples: expected (K, 3) integers, got {t.dtype} {t.shape}")
-    t = t.astype(np.int64)
-    check_indices(t, len(fans))
-    same = (t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2])
-    if same.any():
-        raise InputError(f"triples[{int(np.argmax(same))}] repeats a contact")
-    return t
-
-
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
     """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
     need(fans, Fans, "fans", "test_grasps")
-    t = _check_triples(fans, triples)
+    t = query_triples(triples, len(fans))
     reg = lookup("testers", tester, "tester")
     out = checked_array(reg, reg.impl(fans, t), np.bool_, len(t))
     return out

@@ -43,7 +43,7 @@ import numpy as np
 from . import _friction_exact as _exact
 from .closure import positively_spans
 from .errors import InputError
-from .types import Contacts, Friction
+from .types import Contacts, Friction, query_triples
 
 __all__ = ["critical_friction", "friction_angle", "candidate_angles"]
 
@@ -379,19 +379,9 @@ def critical_friction(contacts: Contacts | Any, triples: Any) -> np.ndarray:
     """
     if not isinstance(contacts, Contacts):
         raise InputError(f"critical_friction: expected Contacts, got {type(contacts).__name__}")
-    t = np.asarray(getattr(triples, "triples", triples))
-    if t.size == 0:
+    t = query_triples(getattr(triples, "triples", triples), len(contacts))
+    if not len(t):
         return np.zeros(0)
-    if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
-        raise InputError(f"triples: expected (K, 3) integers, got {t.dtype} {t.shape}")
-    t = t.astype(np.int64)
-    n = len(contacts)
-    bad = (t < 0).any(axis=1) | (t >= n).any(axis=1)
-    if bad.any():
-        raise InputError(f"triples[{int(np.argmax(bad))}] has an index outside 0..{n - 1}")
-    same = (t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2])
-    if same.any():
-        raise InputError(f"triples[{int(np.argmax(same))}] repeats a contact")
     out = np.empty(len(t))
     for s in range(0, len(t), _CHUNK):
         tt = t[s : s + _CHUNK]

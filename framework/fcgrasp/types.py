@@ -286,6 +286,23 @@ def check_indices(t: np.ndarray, n: int | None) -> None:
         raise InputError(f"triples[{r}] = {t[r].tolist()} has an index {where}")
 
 
+def query_triples(triples: Any, n: int) -> np.ndarray:
+    """The (K, 3) contact triples of a single query (``test_grasps``, ``critical_friction``)
+    as int64, in any order: each row three distinct indices of ``0..n-1``. Raise InputError
+    naming the first bad row; one check for every caller."""
+    t = np.asarray(triples)
+    if t.size == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
+        raise InputError(f"triples: expected (K, 3) integers, got {t.dtype} {t.shape}")
+    t = t.astype(np.int64)
+    check_indices(t, n)
+    same = (t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2])
+    if same.any():
+        raise InputError(f"triples[{int(np.argmax(same))}] repeats a contact")
+    return t
+
+
 # From this many rows on, one compiled pass checks them (the numpy checks below build
 # several (K,) temporaries: seconds and about a gigabyte at K = 1.6e8).
 _COMPILED_CHECK_ROWS = 1 << 16
