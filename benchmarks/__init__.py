@@ -1,4 +1,4 @@
-"""``fcgrasp bench``: the seed's Tables 5.1-5.3 and Figure 5.6, and the speed targets.
+"""``fcgrasp bench``: the chapter's Tables 5.1-5.3 and Figure 5.6, and the speed targets.
 
 This package (``fcgrasp_bench``, in the repository's ``benchmarks/``) is a plugin like any
 other: its ``bench`` entry point in the ``fcgrasp`` group adds the command through the
@@ -75,7 +75,7 @@ def _names(text: str) -> tuple[str, ...]:
 def register_commands(cli) -> None:
     """Add ``fcgrasp bench`` and its suites."""
     b = cli.add_command(
-        "bench", run_bench, help="benchmarks: the seed's Tables 5.1-5.3, Figure 5.6, targets"
+        "bench", run_bench, help="benchmarks: the chapter's Tables 5.1-5.3, Figure 5.6, targets"
     )
     add_bench_arguments(b)
 

@@ -2,8 +2,8 @@
 
 The one place they live: ``fcgrasp bench`` resolves every suite's parameters from here
 (the report's command line spells them all out) and its flags' help shows them. The
-n = 200 contacts and the friction 1120/6351 are the seed's experiment (its section 5.5,
-:mod:`fcgrasp_bench.seed`), not the pipeline's defaults (``configs/default.yaml``).
+n = 200 contacts and the friction 1120/6351 are the chapter's experiment (its section 5.5,
+:mod:`fcgrasp_bench.chapter`), not the pipeline's defaults (``configs/default.yaml``).
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ __all__ = ["DEFAULTS", "SEED_N", "SEED_FRICTION", "LOW_FRICTION", "GALLERY", "de
 SEED_N = 200
 SEED_FRICTION = "1120/6351"  # arctan ~ 10.001 degrees
 LOW_FRICTION = "349/10000"  # arctan(0.0349) ~ 1.9996 degrees
-GALLERY = tuple("abcdefghi")  # the seed's nine test objects, Figure 3.4
+GALLERY = tuple("abcdefghi")  # the chapter's nine test objects, Figure 3.4
 
-FULL_NS = tuple(range(50, 1501, 50))  # the seed's grid (Figure 5.6)
+FULL_NS = tuple(range(50, 1501, 50))  # the chapter's grid (Figure 5.6)
 QUICK_NS = (50, 100, 200, 300, 400, 600)
 FULL_LOW_NS = tuple(range(100, 1601, 100))  # output sensitivity: scaling and findfg
 QUICK_LOW_NS = (100, 200, 400)

@@ -135,7 +135,7 @@ def make_input(
             fans, ft = _fans(_contacts_from_config(cfg, n), friction, cfg, settings)
             note = (
                 f"gallery/{arg}.yaml not found: FALLBACK to the default object "
-                f"({cfg['object']['type']}), not the seed's object ({arg})"
+                f"({cfg['object']['type']}), not the chapter's object ({arg})"
             )
             return BenchInput(f"({arg})*", "default.yaml (fallback)", fans, ft, note)
         cfg = load_config(path)
@@ -192,7 +192,7 @@ def gallery_inputs(
         inp = BenchInput("default*", inp.source, inp.fans, inp.fan_timing, inp.note)
         notes.append(
             "No gallery config (configs/gallery/{a..i}.yaml) is installed: the table has one "
-            "row, the DEFAULT object (marked *), instead of the seed's nine objects."
+            "row, the DEFAULT object (marked *), instead of the chapter's nine objects."
         )
         return [inp], notes
     if missing:

@@ -42,14 +42,14 @@ __all__ = [
 ]
 
 NOT_REGISTERED = "not registered"
-# the seed's Table 5.1 columns, in its order; other registered testers follow
+# the chapter's Table 5.1 columns, in its order; other registered testers follow
 SEED_TESTERS = ("nsc", "bm", "llc", "gjk", "liu", "zw")
 PILOT_TRIPLES = 20_000
 PILOT_SECONDS = 0.05
 
 
 def ordered_testers(only: Sequence[str] | None = None) -> list[str]:
-    """Tester names for a table: the seed's six first, then every other registered one."""
+    """Tester names for a table: the chapter's six first, then every other registered one."""
     if only:
         return list(only)
     extra = sorted(t for t in registry("testers") if t not in SEED_TESTERS)

@@ -1,6 +1,6 @@
-"""``fcgrasp bench scaling``: the seed's Figure 5.6, time against n on object (d).
+"""``fcgrasp bench scaling``: the chapter's Figure 5.6, time against n on object (d).
 
-Curves: ``findfg-no-case-b`` (the seed plotted its "modified" version), ``findfg`` and
+Curves: ``findfg-no-case-b`` (the chapter plotted its "modified" version), ``findfg`` and
 brute force with the fastest registered tester (chosen by a pilot, or ``--tester``);
 the crossover n and log-log growth exponents. A second curve at low friction (about
 2 degrees: few grasps) shows output sensitivity: time against n^2 log n + K.
@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .chapter import FIG_5_6_CROSSOVER
 from .harness import (
     Settings,
     Timing,
@@ -28,7 +29,6 @@ from .harness import (
 from .inputs import make_input
 from .measure import NOT_REGISTERED, fastest_tester, measure_bruteforce, measure_enumerator
 from .report import Report, Table
-from .seed import FIG_5_6_CROSSOVER
 
 __all__ = ["run_scaling", "Point", "output_sensitivity"]
 
@@ -223,7 +223,7 @@ def _tables(
         )
     report.add(fit)
     report.note(
-        f"seed's Figure 5.6: its modified NSC-AF (no Case (b)) became faster than NSC at "
+        f"chapter's Figure 5.6: its modified NSC-AF (no Case (b)) became faster than NSC at "
         f"n ~ {FIG_5_6_CROSSOVER}."
     )
 
@@ -255,7 +255,7 @@ def _plot(points: list[Point], low_friction: str, label: str, path: Path) -> str
             )
     ns = [p.n for p in points]
     if min(ns) <= FIG_5_6_CROSSOVER <= max(ns):
-        ax.axvline(FIG_5_6_CROSSOVER, color="grey", ls=":", lw=1, label="seed's crossover n ~ 220")
+        ax.axvline(FIG_5_6_CROSSOVER, color="grey", ls=":", lw=1, label="crossover n ~ 220 (chapter)")
     if any(p.timing.extrapolated for p in points):
         ax.plot([], [], "o", mfc="white", color="black", label="extrapolated from a sample")
     ax.set_xscale("log")
@@ -268,7 +268,7 @@ def _plot(points: list[Point], low_friction: str, label: str, path: Path) -> str
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(f"n (contacts on object {label})")
     ax.set_ylabel("time from fans, median (s)")
-    ax.set_title("fcgrasp bench scaling (the seed's Figure 5.6)")
+    ax.set_title("fcgrasp bench scaling (the chapter's Figure 5.6)")
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
     path.parent.mkdir(parents=True, exist_ok=True)

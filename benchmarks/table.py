@@ -1,4 +1,4 @@
-"""``fcgrasp bench table``: the seed's Tables 5.1-5.3 on the gallery objects, in one run.
+"""``fcgrasp bench table``: the chapter's Tables 5.1-5.3 on the gallery objects, in one run.
 
 Table 5.1: ``findfg`` time and, in the same run, each tester's brute-force time as a
 percentage of it (100 % = as fast as findfg, below 100 % faster). Table 5.2: ``findfg``
@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from fcgrasp.types import Grasps
 
+from .chapter import chapter_tables
 from .harness import Settings, Timing, count_missing, fmt_seconds, say
 from .inputs import BenchInput, gallery_inputs
 from .measure import (
@@ -27,7 +28,6 @@ from .measure import (
     read_stat,
 )
 from .report import Report, Table
-from .seed import seed_tables
 
 __all__ = ["run_table", "FOUND_KEYS", "UNIQUE_KEYS", "CASE_B_KEYS"]
 
@@ -75,7 +75,7 @@ def run_table(
     _table_5_1(report, runs, names, friction)
     _table_5_2(report, runs)
     _table_5_3(report, runs)
-    for t in seed_tables():
+    for t in chapter_tables():
         report.add(t)
     return runs
 

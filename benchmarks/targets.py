@@ -11,7 +11,7 @@ findfg, default object, friction "1120/6351":
   - Case (b) overhead over ``findfg-no-case-b`` on inputs where Case (b) has work: <= 3
     times on a lattice square with 50 contacts a side, <= 30 % on the turned rectangle and
     L-shape (exact key ties of contacts on one edge and, on the rectangle, its opposite
-    edge: the pairs of each class are scanned). 30 % is the seed's own Case (b) cost (its
+    edge: the pairs of each class are scanned). 30 % is the chapter's own Case (b) cost (its
     Table 5.2: original / modified 1.27-1.35, 1.32 on average);
   - output sensitivity at about 2 degrees (see :func:`scaling.output_sensitivity`).
 findfg against ``dense-float``, runs interleaved, n = 200 and 400: at most

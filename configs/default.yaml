@@ -12,7 +12,7 @@ contacts:
   seed: 0
 fans:
   builder: coulomb
-  friction: "1120/6351"   # tan(alpha) = 1120/6351, alpha ~ 10.001 degrees (the seed's)
+  friction: "1120/6351"   # tan(alpha) = 1120/6351, alpha ~ 10.001 degrees (the chapter's)
 closure:
   enumerator: findfg
 rank:

@@ -284,7 +284,7 @@ def test_bad_grid_is_a_clear_error(capsys):
 
 def test_seed_figures_are_self_consistent():
     """The copied seed tables agree with their own ratio columns (catches copying typos)."""
-    from fcgrasp_bench.seed import TABLE_5_1, TABLE_5_2, TABLE_5_3
+    from fcgrasp_bench.chapter import TABLE_5_1, TABLE_5_2, TABLE_5_3
 
     for _, (total, unique, ratio) in TABLE_5_3.items():
         assert 100 * unique / total == pytest.approx(ratio, abs=0.006)
@@ -293,7 +293,7 @@ def test_seed_figures_are_self_consistent():
         assert 100 * modified / original == pytest.approx(ratio, abs=0.06)  # times rounded
     assert rows2.mean(axis=0) == pytest.approx(TABLE_5_2["avg"], abs=0.006)  # mean of rows
     rows = np.array([v for k, v in TABLE_5_1.items() if k != "avg"])
-    # the seed averaged unrounded values: its avg row is the mean of the rows to rounding
+    # the chapter averaged unrounded values: its avg row is the mean of the rows to rounding
     assert rows.mean(axis=0) == pytest.approx(TABLE_5_1["avg"], rel=1e-4, abs=0.006)
     assert TABLE_5_2["(a)"][0] == pytest.approx(TABLE_5_1["(a)"][0], abs=0.005)
 

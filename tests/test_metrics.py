@@ -199,7 +199,7 @@ def test_epsilon_positive_exactly_on_force_closure_of_degenerate_lattice_polygon
         checked += len(tri)
         closed += int(fc.sum())
     assert checked > 1000 and closed > 100
-    # the seed's friction makes no exact boundary case on these small polygons; 1/2, 1/1 do
+    # the chapter's friction makes no exact boundary case on these small polygons; 1/2, 1/1 do
     assert boundary > 0 or friction == "1120/6351"
 
 

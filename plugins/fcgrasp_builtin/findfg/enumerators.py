@@ -5,7 +5,7 @@ Enumerators registered here:
 - ``findfg``: anchor passes (docs/algorithm.md section 3, Lemma 5.5 as 2-D dominance) plus the
   complete Case (b) of section 4. Returns exactly the set of the ``exact`` tester.
 - ``findfg-no-case-b``: the anchor passes only: exactly the triples holding a positively
-  spanning four-wrench subset (the seed's "modified version").
+  spanning four-wrench subset (the chapter's "modified version").
 - ``dense-float``: a benchmark baseline, NOT exact (:mod:`.dense`).
 
 The passes (:mod:`.anchors`, :mod:`.dominance`) mark every triple they find in one bit

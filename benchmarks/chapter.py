@@ -1,15 +1,15 @@
-"""The seed chapter's own figures (Tables 5.1-5.3, Figure 5.6), for side-by-side reports.
+"""The source chapter's own figures (Tables 5.1-5.3, Figure 5.6), for side-by-side reports.
 
 Copied from the source chapter (docs/algorithm.md), section 5.5: n = 200 contacts,
 friction arctan(1120/6351) ~ 10.001 degrees, objects (a)-(i) of its Figure 3.4. NSC-AF is
-the seed's name for FINDFG; "modified" is its version without Case (b).
+the chapter's name for FINDFG; "modified" is its version without Case (b).
 """
 
 from __future__ import annotations
 
 from .report import Table
 
-__all__ = ["TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "FIG_5_6_CROSSOVER", "seed_tables"]
+__all__ = ["TABLE_5_1", "TABLE_5_2", "TABLE_5_3", "FIG_5_6_CROSSOVER", "chapter_tables"]
 
 # object: (NSC-AF seconds, running time ratio % of NSC, BM, LLC, GJK, Liu, ZW)
 TABLE_5_1_TESTERS = ("nsc", "bm", "llc", "gjk", "liu", "zw")
@@ -54,8 +54,8 @@ TABLE_5_3 = {
 FIG_5_6_CROSSOVER = 220
 
 
-def seed_tables() -> list[Table]:
-    """The seed's three tables as report tables (no CSV records: nothing measured)."""
+def chapter_tables() -> list[Table]:
+    """The chapter's three tables as report tables (no CSV records: nothing measured)."""
     t1 = Table(
         "seed_table5_1",
         "Seed Table 5.1 (its figures): NSC-AF time and each tester's time as % of it",
