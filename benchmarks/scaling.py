@@ -255,7 +255,8 @@ def _plot(points: list[Point], low_friction: str, label: str, path: Path) -> str
             )
     ns = [p.n for p in points]
     if min(ns) <= FIG_5_6_CROSSOVER <= max(ns):
-        ax.axvline(FIG_5_6_CROSSOVER, color="grey", ls=":", lw=1, label="crossover n ~ 220 (chapter)")
+        label = "crossover n ~ 220 (chapter)"
+        ax.axvline(FIG_5_6_CROSSOVER, color="grey", ls=":", lw=1, label=label)
     if any(p.timing.extrapolated for p in points):
         ax.plot([], [], "o", mfc="white", color="black", label="extrapolated from a sample")
     ax.set_xscale("log")
