@@ -10,11 +10,11 @@ from collections import defaultdict
 from pathlib import Path
 
 import fcgrasp
-import fcgrasp._runlog as runlog
+import fcgrasp.runlog as runlog
 import numpy as np
 import pytest
-from fcgrasp._runlog import RunLogWriter, read_run, read_run_log
-from fcgrasp._runlog.foxglove import SCENE_GRASPS
+from fcgrasp.runlog import RunLogWriter, read_run, read_run_log
+from fcgrasp.runlog._foxglove import SCENE_GRASPS
 from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.PointCloud_pb2 import PointCloud
@@ -161,7 +161,7 @@ def test_a_picture_that_cannot_be_drawn_costs_only_the_picture(tmp_path, monkeyp
     def broken(*args, **kwargs):
         raise RuntimeError("no renderer")
 
-    monkeypatch.setattr(runlog.writer, "_render_picture", broken)
+    monkeypatch.setattr(runlog._writer, "_render_picture", broken)
     out = tmp_path / "run.mcap"
     result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(out))
     log = read_run_log(out)

@@ -44,16 +44,13 @@ PLUGIN_API = {
     "fcgrasp.predicates",
     "fcgrasp.progress",
     "fcgrasp.regions",
+    "fcgrasp.runlog",
     "fcgrasp.scaling",
     "fcgrasp.shape",
+    "fcgrasp.streaming",
     "fcgrasp.testing",
     "fcgrasp.triples",
     "fcgrasp.types",
-}
-# the one built-in allowed an internal module: the log's writing half (docs/plugins.md)
-INTERNAL_USERS = {
-    "plugins/fcgrasp_builtin/mcap_log.py": {"fcgrasp._runlog"},
-    "docs/scripts/measure_memory.py": {"fcgrasp._runlog"},  # the log's bytes per contact
 }
 HOST = ROOT / "framework" / "fcgrasp"
 
@@ -78,8 +75,7 @@ SOURCES = sorted(
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_plugins_import_only_the_plugin_api(path: Path) -> None:
-    allowed = PLUGIN_API | INTERNAL_USERS.get(str(path.relative_to(ROOT)), set())
-    assert fcgrasp_imports(path) <= allowed
+    assert fcgrasp_imports(path) <= PLUGIN_API
 
 
 def host_modules() -> set[str]:
@@ -106,8 +102,8 @@ def test_the_documented_api_is_the_checked_one() -> None:
 def test_public_entry_points_of_private_modules() -> None:
     import fcgrasp
     from fcgrasp._replay import replay
-    from fcgrasp._runlog import RunLog, read_run_log
     from fcgrasp.hookspecs import Commands
+    from fcgrasp.runlog import RunLog, read_run_log
 
     assert fcgrasp.Commands is Commands and fcgrasp.replay is replay
     assert fcgrasp.read_run_log is read_run_log and fcgrasp.RunLog is RunLog

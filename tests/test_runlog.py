@@ -7,14 +7,14 @@ import os
 from pathlib import Path
 
 import fcgrasp
-import fcgrasp._runlog as runlog
 import fcgrasp.api
 import fcgrasp.pipeline
 import fcgrasp.plan
+import fcgrasp.runlog as runlog
 import numpy as np
 import pytest
 from fcgrasp._cli import main
-from fcgrasp._runlog import RunLogWriter, jsonable, read_run, read_run_log
+from fcgrasp.runlog import RunLogWriter, jsonable, read_run, read_run_log
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
@@ -57,7 +57,7 @@ def test_run_round_trips_exactly(tmp_path: Path) -> None:
 
 
 def test_writer_round_trips_pairs_numpy_stats_and_chunks(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(runlog.writer, "CHUNK_ROWS", 7)  # several chunks per array
+    monkeypatch.setattr(runlog._writer, "CHUNK_ROWS", 7)  # several chunks per array
     rng = np.random.default_rng(3)
     n = 30
     contacts = fcgrasp.Contacts(rng.normal(size=(n, 2)), rng.normal(size=(n, 2)))
@@ -89,7 +89,7 @@ def test_writer_round_trips_pairs_numpy_stats_and_chunks(tmp_path, monkeypatch) 
 
 
 def test_a_format_1_log_is_refused_in_one_line(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 1)
+    monkeypatch.setattr(runlog._writer, "FORMAT_VERSION", 1)
     w = RunLogWriter(tmp_path / "old.mcap")
     w.log_run_info({}, "old")
     w.finish()
@@ -104,7 +104,7 @@ def test_a_format_1_log_is_refused_in_one_line(tmp_path, monkeypatch) -> None:
 
 
 def test_a_newer_format_is_refused_and_format_2_is_read(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 4)
+    monkeypatch.setattr(runlog._writer, "FORMAT_VERSION", 4)
     w = RunLogWriter(tmp_path / "new.mcap")
     w.log_run_info({}, "new")
     w.finish()
@@ -154,7 +154,7 @@ def test_log_that_cannot_be_completed_leaves_nothing(tmp_path, monkeypatch) -> N
     def no_disk(fd):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(runlog.writer.os, "fsync", no_disk)
+    monkeypatch.setattr(runlog._writer.os, "fsync", no_disk)
     res = fcgrasp.run_pipeline(SMALL, out=str(tmp_path / "run.mcap"))
     assert res.log_path is None and res.files == ()
     assert res.failures == (
@@ -281,17 +281,17 @@ def test_log_format_doc_names_every_channel_schema_and_field() -> None:
     doc = (Path(__file__).parents[1] / "docs" / "log-format.md").read_text()
     for topic, (encoding, schema) in runlog.TOPICS.items():
         assert f"| `{topic}` | {encoding} | `{schema}` |" in doc
-    from fcgrasp._runlog.schema import proto_text
+    from fcgrasp.runlog._schema import proto_text
 
     block = doc.split("```proto\n", 1)[1].split("```", 1)[0]
-    assert block == proto_text()  # generated from the one table: python -m fcgrasp._runlog.schema
+    assert block == proto_text()  # generated from the one table: python -m fcgrasp.runlog._schema
     for message, fields in runlog._PB_MESSAGES.items():
         assert f"message {message} {{" in doc
         for name, number, *_ in fields:
             assert f" {name} = {number};" in doc, (message, name)
     for schema in runlog._JSON_SCHEMAS:
         assert f'"{schema}"' in doc
-    from fcgrasp._runlog.foxglove import FOXGLOVE_TOPICS
+    from fcgrasp.runlog._foxglove import FOXGLOVE_TOPICS
 
     for topic, cls in FOXGLOVE_TOPICS.items():
         assert f"| `{topic}` | `{cls.DESCRIPTOR.full_name}` |" in doc

@@ -15,9 +15,9 @@ import tempfile
 import tracemalloc
 
 import fcgrasp
-from fcgrasp._runlog import RunLogWriter
 from fcgrasp.config import default_config
 from fcgrasp.pipeline import build_shape, sample_contacts
+from fcgrasp.runlog import RunLogWriter
 
 
 def main() -> None:

@@ -17,7 +17,7 @@ Public API (stable)::
 
 Plugins import these names and the modules docs/plugins.md lists (the plugin API, checked
 by tests/test_plugin_api.py). Modules whose names start with an underscore (``_cli``,
-``_runlog``, ``_replay``, ``_streaming``, ``_budget``, ``_atomic``, ``batch._job``, ...) are
+``_replay``, ``_budget``, ``_atomic``, ``batch._job``, ...) are
 internal and may change; their public entry points are the names below (``Commands`` is what
 a ``register_commands`` hook receives) and the ``fcgrasp`` command (``python -m fcgrasp``).
 """
@@ -27,8 +27,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from . import _startup  # noqa: F401  (first: Ctrl-C while the `fcgrasp` command imports)
-from ._runlog import RunLog, read_run, read_run_log
-from ._streaming import iter_grasps, rank_top
 from ._version import __version__ as __version__
 from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
 from .config import load_config
@@ -45,7 +43,9 @@ from .friction import critical_friction
 from .hookspecs import Commands, hookimpl
 from .pipeline import run_pipeline
 from .plot import plot_run
+from .runlog import RunLog, read_run, read_run_log
 from .shape import Shape
+from .streaming import iter_grasps, rank_top
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 if TYPE_CHECKING:

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._budget import format_bytes
-from ._runlog import check_log_target, default_log_path
 from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
@@ -35,6 +34,7 @@ from .plugins import (
     report_problem,
 )
 from .progress import set_quiet
+from .runlog import check_log_target, default_log_path
 from .types import Friction, RunResult
 
 Handler = Callable[[argparse.Namespace], int]

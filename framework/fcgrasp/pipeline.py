@@ -15,7 +15,6 @@ from collections.abc import Iterator, Mapping
 from typing import Any
 
 from ._budget import check_memory
-from ._streaming import stage_chunks, top_of
 from .api import enumerate_with, score_grasps, top_k
 from .config import resolve_config
 from .errors import (
@@ -35,6 +34,7 @@ from .plugins import (
     problems,
 )
 from .shape import Shape
+from .streaming import stage_chunks, top_of
 from .types import Contacts, Fans, RunResult
 
 __all__ = [

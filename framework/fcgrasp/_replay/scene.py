@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from .._runlog import RunLog
 from ..api import top_k
 from ..friction import critical_friction, friction_angle
 from ..regions import MAX_DENSE_CONTACTS, MAX_STEPS, contact_regions
+from ..runlog import RunLog
 
 __all__ = [
     "DEFAULT_RANKED",

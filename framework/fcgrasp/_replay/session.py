@@ -25,8 +25,8 @@ from urllib.parse import quote
 import numpy as np
 
 from .._atomic import discard, publish, temp_beside
-from .._runlog import RunLog, read_run_log
 from ..errors import FcgraspError, InputError
+from ..runlog import RunLog, read_run_log
 from . import object_view, plots, summary, wrench_view
 from .scene import DEFAULT_RANKED, Scene, View, ranked_rows
 

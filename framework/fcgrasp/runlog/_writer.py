@@ -26,8 +26,8 @@ from .._preview import render_preview
 from ..errors import FcgraspError
 from ..plot import picture_of
 from ..types import Contacts, Fans, Grasps
-from . import foxglove as fg
-from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
+from . import _foxglove as fg
+from ._schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
 
 __all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
 

@@ -291,7 +291,7 @@ _TYPE_NAMES = {
 
 def proto_text() -> str:
     """The .proto equivalent of the descriptors, with the table's comments: what
-    ``docs/log-format.md`` shows (``python -m fcgrasp._runlog.schema`` prints it)."""
+    ``docs/log-format.md`` shows (``python -m fcgrasp.runlog._schema`` prints it)."""
     out = ['syntax = "proto3";', "package fcgrasp;", ""]
     for name, fields in _PB_MESSAGES.items():
         out.append(f"message {name} {{  // {MESSAGE_NOTES[name]}".rstrip(" /"))

@@ -4,14 +4,14 @@ Bulk arrays are protobuf messages (packed repeated fields) whose schemas (FileDe
 are stored in the file, so any MCAP reader with protobuf support decodes them; small metadata
 is JSON with a JSON Schema. Every channel and schema is documented in ``docs/log-format.md``.
 
-One concern per module: :mod:`.schema` (the message and JSON-Schema tables, the topics),
-:mod:`.writer` (:class:`RunLogWriter`), :mod:`.reader` (:func:`read_run_log`, :func:`read_run`).
+One concern per module: :mod:`._schema` (the message and JSON-Schema tables, the topics),
+:mod:`._writer` (:class:`RunLogWriter`), :mod:`._reader` (:func:`read_run_log`, :func:`read_run`).
 """
 
 from __future__ import annotations
 
-from .reader import RunLog, read_run, read_run_log
-from .schema import (
+from ._reader import RunLog, read_run, read_run_log
+from ._schema import (
     _JSON_SCHEMAS,
     _PB_MESSAGES,
     FORMAT,
@@ -22,7 +22,7 @@ from .schema import (
     TOPICS,
     jsonable,
 )
-from .writer import RunLogWriter, check_log_target, default_log_path
+from ._writer import RunLogWriter, check_log_target, default_log_path
 
 __all__ = [
     "FORMAT",

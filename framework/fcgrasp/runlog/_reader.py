@@ -15,7 +15,7 @@ from mcap.reader import make_reader
 
 from ..errors import InputError
 from ..types import Contacts, Fans, Friction, Grasps, RunResult
-from .schema import FORMAT, PB, PROFILE, READABLE_VERSIONS, TOPICS
+from ._schema import FORMAT, PB, PROFILE, READABLE_VERSIONS, TOPICS
 
 __all__ = ["RunLog", "read_run_log", "read_run"]
 
