@@ -26,10 +26,8 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from fcgrasp import hookimpl
-from fcgrasp.errors import FcgraspError
-from fcgrasp.plugins import load_plugin_modules
-from fcgrasp.progress import set_quiet
+from fcgrasp import FcgraspError, hookimpl
+from fcgrasp.api import load_plugin_modules, set_quiet
 
 from .defaults import DEFAULTS, GALLERY, KEEP_BIG_N, SEED_N, default, shown
 from .harness import Settings, machine_info, say

@@ -32,8 +32,7 @@ SPEC_DEFAULTS = {"options": {}, "warmup_n": 0, "repeats": 1, "plugins": []}
 def main(argv: list[str]) -> int:
     spec = {**SPEC_DEFAULTS, **json.loads(argv[0])}
     from fcgrasp import iter_grasps
-    from fcgrasp.api import enumerate_grasps
-    from fcgrasp.plugins import load_plugin_modules
+    from fcgrasp.api import enumerate_grasps, load_plugin_modules
     from fcgrasp_bench.inputs import make_input
 
     load_plugin_modules(spec["plugins"])

@@ -17,8 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from fcgrasp.plugins import registry
-from fcgrasp.triples import triple_keys
+from fcgrasp.api import registry, triple_keys
 
 __all__ = [
     "Timing",

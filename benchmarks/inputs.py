@@ -18,13 +18,16 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from fcgrasp.api import build_fans_for
-from fcgrasp.config import default_config, load_config, packaged_config_path
-from fcgrasp.errors import InputError
+from fcgrasp import Contacts, Fans, InputError
+from fcgrasp.api import (
+    build_fans_for,
+    default_config,
+    load_config,
+    load_plugin_modules,
+    packaged_config_path,
+)
 from fcgrasp.pipeline import build_shape, sample_contacts
-from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.testing import lattice_square, star_contacts
-from fcgrasp.types import Contacts, Fans
 
 from .defaults import GALLERY, LATTICE_SIDE
 from .harness import Settings, Timing, time_call

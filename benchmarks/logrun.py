@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fcgrasp.config import load_config
+from fcgrasp.api import load_config
 from fcgrasp.pipeline import run_pipeline
 
 from .harness import is_registered

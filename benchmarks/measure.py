@@ -13,10 +13,8 @@ from math import comb
 from typing import Any
 
 import numpy as np
-from fcgrasp.api import enumerate_grasps
-from fcgrasp.plugins import lookup, registry
-from fcgrasp.triples import sample_triples, triple_keys
-from fcgrasp.types import Grasps
+from fcgrasp import Grasps
+from fcgrasp.api import enumerate_grasps, lookup, registry, sample_triples, triple_keys
 
 from .harness import (
     Settings,

@@ -135,7 +135,7 @@ def run_scaling(
         if not is_registered("enumerators", m):
             report.note(f"enumerator {m}: {NOT_REGISTERED}, its curve is missing")
     if tester is None:
-        from fcgrasp.plugins import registry
+        from fcgrasp.api import registry
 
         tester, rates = fastest_tester(probe, sorted(registry("testers")), settings)
         report.note(

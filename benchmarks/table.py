@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from fcgrasp.types import Grasps
+from fcgrasp import Grasps
 
 from .chapter import chapter_tables
 from .harness import Settings, Timing, count_missing, fmt_seconds, say

@@ -30,9 +30,8 @@ from math import ceil, comb
 from typing import Any
 
 import numpy as np
-from fcgrasp.api import enumerate_grasps, rank_grasps
-from fcgrasp.plugins import registry
-from fcgrasp.types import Grasps
+from fcgrasp import Grasps
+from fcgrasp.api import enumerate_grasps, rank_grasps, registry
 
 from .defaults import LOW_FRICTION
 from .harness import (

@@ -23,32 +23,36 @@ from fcgrasp.triples import (
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# what a plugin imports (docs/plugins.md, "What a plugin may import")
 PLUGIN_API = {
     "fcgrasp",
     "fcgrasp.api",
-    "fcgrasp.batch",
+    "fcgrasp.hookspecs",
+    "fcgrasp.options",
+    "fcgrasp.predicates",
+    "fcgrasp.testing",
+}
+# what a command (``register_commands``) or a script may import besides
+COMMANDS_API = {"fcgrasp.pipeline", "fcgrasp.batch"}
+# the public modules that own the names the API re-exports (stable names for scripts)
+HOMES = {
     "fcgrasp.closure",
     "fcgrasp.config",
     "fcgrasp.errors",
     "fcgrasp.events",
     "fcgrasp.friction",
-    "fcgrasp.hookspecs",
     "fcgrasp.jit",
-    "fcgrasp.options",
     "fcgrasp.plan",
     "fcgrasp.planning",
-    "fcgrasp.pipeline",
     "fcgrasp.plot",
     "fcgrasp.plugins",
     "fcgrasp.polygon",
-    "fcgrasp.predicates",
     "fcgrasp.progress",
     "fcgrasp.regions",
     "fcgrasp.runlog",
     "fcgrasp.scaling",
     "fcgrasp.shape",
     "fcgrasp.streaming",
-    "fcgrasp.testing",
     "fcgrasp.triples",
     "fcgrasp.types",
 }
@@ -75,7 +79,7 @@ SOURCES = sorted(
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(ROOT)))
 def test_plugins_import_only_the_plugin_api(path: Path) -> None:
-    assert fcgrasp_imports(path) <= PLUGIN_API
+    assert fcgrasp_imports(path) <= PLUGIN_API | COMMANDS_API
 
 
 def host_modules() -> set[str]:
@@ -88,7 +92,7 @@ def host_modules() -> set[str]:
 
 def test_every_host_module_is_plugin_api_or_private() -> None:
     public = {m for m in host_modules() if not any(p.startswith("_") for p in m.split("."))}
-    assert public == PLUGIN_API
+    assert public == PLUGIN_API | COMMANDS_API | HOMES
 
 
 def test_the_documented_api_is_the_checked_one() -> None:
@@ -96,7 +100,20 @@ def test_the_documented_api_is_the_checked_one() -> None:
     section = text.split("## What a plugin may import")[1].split("\n## ")[0]
     table = [line for line in section.splitlines() if line.startswith("| `fcgrasp")]
     documented = {m for line in table for m in re.findall(r"`(fcgrasp[.\w]*)`", line.split("|")[1])}
-    assert documented | {"fcgrasp"} == PLUGIN_API
+    assert documented == PLUGIN_API
+    for module in COMMANDS_API | HOMES:  # named in the section too
+        assert f"`{module}`" in section, module
+
+
+def test_the_api_re_exports_the_homes_objects() -> None:
+    import fcgrasp.api as api
+
+    for name in api.__all__:
+        obj = getattr(api, name)
+        home = getattr(obj, "__module__", None)
+        if home and home.startswith("fcgrasp.") and not home.startswith("fcgrasp.api"):
+            module = sys.modules[home]
+            assert getattr(module, name, obj) is obj, name
 
 
 def test_public_entry_points_of_private_modules() -> None:

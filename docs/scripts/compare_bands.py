@@ -20,8 +20,8 @@ from pathlib import Path
 import fcgrasp
 import numpy as np
 from _history import package_at
+from fcgrasp.api import all_triples
 from fcgrasp.testing import star_contacts
-from fcgrasp.triples import all_triples
 
 OLD = "176b1c9"
 BASELINES = "plugins/fcgrasp_builtin/baselines"  # the package at OLD, before testers/

@@ -16,8 +16,8 @@ from pathlib import Path
 import fcgrasp
 import numpy as np
 from _history import package_at
+from fcgrasp.api import triples_in_chunks
 from fcgrasp.testing import star_contacts
-from fcgrasp.triples import triples_in_chunks
 
 OLD = "bc91b57"
 

@@ -17,9 +17,8 @@ import typing
 from pathlib import Path
 from typing import Any
 
-from fcgrasp.config import default_config
+from fcgrasp.api import REGISTRIES, default_config, registry
 from fcgrasp.options import PipelineConfig, options_model
-from fcgrasp.plugins import REGISTRIES, registry
 
 # registry -> (the config field naming an implementation, where its options go, the
 # positional arguments the host passes, keyword arguments the host passes)

@@ -20,8 +20,7 @@ import trimesh
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from fcgrasp.config import packaged_config_path  # noqa: E402
-from fcgrasp.shape import cap_pieces  # noqa: E402
+from fcgrasp.api import cap_pieces, packaged_config_path
 from fcgrasp_builtin.shapes.meshes import mesh_section, mesh_silhouette, plane_frame  # noqa: E402
 from fcgrasp_builtin.shapes.vectors import svg_filled_segments, vector  # noqa: E402
 

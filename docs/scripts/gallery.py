@@ -16,9 +16,8 @@ from typing import Any
 
 import numpy as np
 from fcgrasp import Contacts, Shape
-from fcgrasp.config import load_config, packaged_config_path
+from fcgrasp.api import load_config, load_plugin_modules, packaged_config_path
 from fcgrasp.pipeline import build_shape, sample_contacts
-from fcgrasp.plugins import load_plugin_modules
 
 __all__ = ["shape_and_contacts", "draw_contacts", "render_config", "render_gallery"]
 

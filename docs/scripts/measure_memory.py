@@ -15,9 +15,8 @@ import tempfile
 import tracemalloc
 
 import fcgrasp
-from fcgrasp.config import default_config
+from fcgrasp.api import RunLogWriter, default_config
 from fcgrasp.pipeline import build_shape, sample_contacts
-from fcgrasp.runlog import RunLogWriter
 
 
 def main() -> None:

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from fcgrasp.config import packaged_config_path
+from fcgrasp.api import packaged_config_path
 from fcgrasp_builtin.shapes.meshes import section_outline, silhouette_outline
 
 

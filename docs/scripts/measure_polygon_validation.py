@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 import shapely
-from fcgrasp.polygon import PolygonShape
+from fcgrasp.api import PolygonShape
 
 
 def meander(stripes: int) -> np.ndarray:

@@ -13,8 +13,7 @@ import sys
 import time
 
 import fcgrasp
-from fcgrasp.friction import critical_friction
-from fcgrasp.plugins import lookup
+from fcgrasp.api import critical_friction, lookup
 
 
 def best_of(fn, repeat: int = 3) -> tuple[float, float]:

@@ -17,8 +17,8 @@ import time
 
 import fcgrasp
 import numpy as np
+from fcgrasp.api import all_triples
 from fcgrasp.testing import lattice_polygon_contacts, lattice_square, random_lattice_polygon
-from fcgrasp.triples import all_triples
 from fcgrasp_builtin.testers import _lp
 
 TESTERS = ["nsc", "bm", "llc", "gjk", "liu", "zw", "lp"]

@@ -29,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))
 
 import fcgrasp  # noqa: E402
-from fcgrasp.errors import InputError  # noqa: E402
+from fcgrasp import InputError
 from rational_oracle import positively_spans_rational  # noqa: E402
 
 TESTERS = ("exact", "nsc", "bm", "llc", "gjk", "liu", "zw", "lp")

@@ -3,25 +3,52 @@
 The pipeline calls the same code with the implementations its :class:`~fcgrasp.plan.RunPlan`
 resolved (:func:`enumerate_with`, :func:`score_grasps`), so a run and these functions give
 the same grasps and scores.
+
+It is also the plugin API's one module of host services (docs/plugins.md, "What a plugin may
+import"): the names below ``# for implementations`` are re-exported from the modules that own
+them, so that a plugin imports ``fcgrasp``, ``fcgrasp.api``, ``fcgrasp.hookspecs``,
+``fcgrasp.options``, ``fcgrasp.predicates`` and ``fcgrasp.testing`` and nothing else.
 """
 
 from __future__ import annotations
 
 import inspect
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from pydantic import TypeAdapter, ValidationError
 
 from ._version import __version__
-from .config import default_config
-from .errors import ConfigError
+
+# for implementations: the host services a plugin uses, from the modules that own them
+from .closure import exact_force_closure, positively_spans
+from .config import default_config, load_config, packaged_config_path
+from .errors import ConfigError, RoundedInputWarning, read_input_file
+from .events import log
+from .friction import critical_friction, friction_angle
+from .jit import kernel, preload
 from .options import Weights, format_validation_error, validate_options
 from .plan import Metric, Registered
 from .planning import METRIC_CONTEXT, metric_of
-from .plugins import bad_result, lookup
-from .types import Contacts, Fans, Friction, Grasps, query_triples
+from .plugins import REGISTRIES, bad_result, load_plugin_modules, lookup, registry
+from .polygon import PolygonShape, orient_points
+from .progress import progress, set_quiet
+from .regions import MAX_STEPS, contact_regions, windows_of
+from .scaling import normalised, normalised_rows
+from .shape import cap_pieces, loops_centroid
+from .triples import (
+    TripleIndex,
+    all_triples,
+    sample_triples,
+    sorted_unique,
+    triple_keys,
+    triples_in_chunks,
+)
+from .types import Contacts, Fans, Friction, Grasps, index_dtype, query_triples
+
+if TYPE_CHECKING:
+    from .runlog import RunLogWriter
 
 __all__ = [
     "build_fans",
@@ -35,6 +62,43 @@ __all__ = [
     "score_grasps",
     "metric_context",
     "METRIC_CONTEXT",
+    "build_fans_for",
+    # for implementations (re-exported; RunLogWriter on first use: it imports mcap)
+    "default_config",
+    "load_config",
+    "packaged_config_path",
+    "lookup",
+    "registry",
+    "REGISTRIES",
+    "load_plugin_modules",
+    "log",
+    "progress",
+    "set_quiet",
+    "kernel",
+    "preload",
+    "exact_force_closure",
+    "positively_spans",
+    "critical_friction",
+    "friction_angle",
+    "normalised",
+    "normalised_rows",
+    "PolygonShape",
+    "orient_points",
+    "contact_regions",
+    "windows_of",
+    "MAX_STEPS",
+    "cap_pieces",
+    "loops_centroid",
+    "TripleIndex",
+    "all_triples",
+    "sample_triples",
+    "sorted_unique",
+    "triple_keys",
+    "triples_in_chunks",
+    "index_dtype",
+    "read_input_file",
+    "RoundedInputWarning",
+    "RunLogWriter",
 ]
 
 _WEIGHTS = TypeAdapter(Weights)
@@ -275,3 +339,12 @@ def top_k(scores: np.ndarray, k: int) -> np.ndarray:
         cand = np.arange(len(scores))
     order = np.argsort(neg[cand], kind="stable")
     return cand[order].astype(np.int64)
+
+
+def __getattr__(name: str) -> object:
+    # the log's writer imports mcap, which a plugin that writes no log never needs
+    if name == "RunLogWriter":
+        from .runlog import RunLogWriter
+
+        return RunLogWriter
+    raise AttributeError(f"module 'fcgrasp.api' has no attribute {name!r}")

@@ -16,8 +16,8 @@ from fcgrasp import hookimpl
 
 
 def _batch(args: argparse.Namespace) -> int:
+    from fcgrasp.api import set_quiet
     from fcgrasp.batch import run_batch
-    from fcgrasp.progress import set_quiet
 
     set_quiet(args.quiet)
     result = None

@@ -6,10 +6,8 @@ import time
 
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
+from fcgrasp.api import lookup, progress, triples_in_chunks
 from fcgrasp.options import PositiveInt, TesterName
-from fcgrasp.plugins import lookup
-from fcgrasp.progress import progress
-from fcgrasp.triples import triples_in_chunks
 
 
 def bruteforce(fans: Fans, tester: TesterName = "exact", chunk: PositiveInt = 1 << 18) -> Grasps:

@@ -24,7 +24,7 @@ from fcgrasp import hookimpl
 
 def workloads() -> list[tuple[str, dict]]:
     """(label, config) of every run the command makes: default and gallery, keep all/top."""
-    from fcgrasp.config import load_config, packaged_config_path
+    from fcgrasp.api import load_config, packaged_config_path
 
     paths = [None] + sorted(packaged_config_path("gallery").glob("*.yaml"))
     runs = []
@@ -41,7 +41,7 @@ def _compile(args: argparse.Namespace) -> int:
     import os
 
     from fcgrasp import jit, run_pipeline
-    from fcgrasp.progress import set_quiet
+    from fcgrasp.api import set_quiet
 
     set_quiet(args.quiet)
     os.environ["FCGRASP_NO_AOT"] = "1"  # these runs go through numba, to see every type

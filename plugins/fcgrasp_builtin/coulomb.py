@@ -7,7 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 from fcgrasp import Contacts, Fans, Friction, hookimpl
-from fcgrasp.errors import RoundedInputWarning
+from fcgrasp.api import RoundedInputWarning
 
 
 def coulomb_edges(normals: np.ndarray, friction: Friction) -> tuple[np.ndarray, np.ndarray]:

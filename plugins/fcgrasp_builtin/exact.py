@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Fans, hookimpl
-from fcgrasp.closure import exact_force_closure
+from fcgrasp.api import exact_force_closure
 
 
 def exact(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -10,15 +10,14 @@ temporary file is removed, nothing is left, and the hook raises (the pipeline re
 ``fcgrasp_run_finished`` runs last (``trylast``), so the failures of other plugins'
 ``fcgrasp_run_finished`` are recorded in the status record of the finished run.
 
-It is the one plugin that imports a private host module, the log writer
-(``fcgrasp.runlog``): the writing half of the log format whose reading half
-(``fcgrasp.read_run``, ``fcgrasp.replay``) is the host's (docs/plugins.md).
+It writes through ``fcgrasp.api.RunLogWriter``, the writing half of the log format whose
+reading half (``fcgrasp.read_run``, ``fcgrasp.replay``) is the host's (docs/plugins.md).
 """
 
 from __future__ import annotations
 
 from fcgrasp import hookimpl
-from fcgrasp.runlog import RunLogWriter
+from fcgrasp.api import RunLogWriter
 
 _KEY = "mcap_log.writer"
 

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 from fcgrasp import Contacts, InputError, Shape, hookimpl
+from fcgrasp.api import PolygonShape
 from fcgrasp.options import Corners, Finite, NonNegativeInt, PositiveInt, checked
-from fcgrasp.polygon import PolygonShape
 
 # A sample this close to a corner (relative to the perimeter) is on the corner: well above
 # the rounding of arc lengths, small enough that a chance hit is rare.

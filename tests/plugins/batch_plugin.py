@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 
 import fcgrasp
+from fcgrasp.api import lookup
 from fcgrasp.batch import file_types
-from fcgrasp.plugins import lookup
 
 
 def scripted(file: str, **options):

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import fcgrasp
 import numpy as np
-from fcgrasp.polygon import PolygonShape
+from fcgrasp.api import PolygonShape
 
 
 def step_outline(file: str) -> PolygonShape:

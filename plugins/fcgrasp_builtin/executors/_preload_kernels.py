@@ -4,6 +4,6 @@ once in the server, and every worker it forks inherits it (:func:`fcgrasp.jit.pr
 a worker's first object costs what its later ones do.
 """
 
-from fcgrasp.jit import preload
+from fcgrasp.api import preload
 
 preload()

@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from fcgrasp.api import TripleIndex, normalised_rows
 from fcgrasp.predicates import (
     enclosure_keys,
     exact_orient3d,
@@ -22,8 +23,6 @@ from fcgrasp.predicates import (
     quotient_interval,
     sort_by_exact_key,
 )
-from fcgrasp.scaling import normalised_rows
-from fcgrasp.triples import TripleIndex
 
 from .case_b import tie_candidates
 from .dominance import dominance_triples, overlap_runs

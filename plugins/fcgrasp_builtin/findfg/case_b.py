@@ -11,9 +11,7 @@ decided by the exact oracle. See docs/findfg.md section 2.
 from __future__ import annotations
 
 import numpy as np
-from fcgrasp.closure import exact_force_closure
-from fcgrasp.jit import kernel
-from fcgrasp.triples import TripleIndex
+from fcgrasp.api import TripleIndex, exact_force_closure, kernel
 
 from .rankset import RankSet, concat, unique_pairs
 

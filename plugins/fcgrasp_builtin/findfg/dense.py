@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 from fcgrasp import Fans, Grasps
-from fcgrasp.triples import TripleIndex
+from fcgrasp.api import TripleIndex
 
 from .rankset import concat, unique_pairs
 

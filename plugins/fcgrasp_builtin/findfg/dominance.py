@@ -8,8 +8,7 @@ enclosures and exact orders, deciding every sign through ``fcgrasp.predicates``.
 from __future__ import annotations
 
 import numpy as np
-from fcgrasp.jit import kernel
-from fcgrasp.triples import TripleIndex
+from fcgrasp.api import TripleIndex, kernel
 
 from .rankset import ctz
 

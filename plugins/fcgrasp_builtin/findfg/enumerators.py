@@ -21,11 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
+from fcgrasp.api import TripleIndex, index_dtype, normalised, progress
 from fcgrasp.options import PositiveInt
-from fcgrasp.progress import progress
-from fcgrasp.scaling import normalised
-from fcgrasp.triples import TripleIndex
-from fcgrasp.types import index_dtype
 
 from .anchors import BATCH_POINTS as _BATCH_POINTS
 from .anchors import PassResult, anchor_batches, exact_anchor_pass

@@ -16,8 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import numpy as np
-from fcgrasp.jit import kernel
-from fcgrasp.triples import TripleIndex, sorted_unique
+from fcgrasp.api import TripleIndex, kernel, sorted_unique
 
 __all__ = ["RankSet", "concat", "ctz", "mark_pairs", "mark_ranks", "unique_pairs"]
 

@@ -18,7 +18,7 @@ from itertools import combinations
 from typing import Any
 
 import numpy as np
-from fcgrasp.jit import kernel as jit_kernel
+from fcgrasp.api import kernel as jit_kernel
 
 __all__ = ["kernel", "l1_epsilon_triples", "l1_epsilon_subset"]
 

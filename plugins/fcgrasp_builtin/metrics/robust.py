@@ -12,11 +12,15 @@ from typing import Literal
 
 import numpy as np
 from fcgrasp import ConfigError, Contacts, Fans, Grasps, InputError, hookimpl
-from fcgrasp.api import enumerate_grasps
-from fcgrasp.closure import positively_spans
-from fcgrasp.friction import critical_friction, friction_angle
+from fcgrasp.api import (
+    MAX_STEPS,
+    contact_regions,
+    critical_friction,
+    enumerate_grasps,
+    friction_angle,
+    positively_spans,
+)
 from fcgrasp.options import checked
-from fcgrasp.regions import MAX_STEPS, contact_regions
 
 from .wrench_space import TINY, contact_points
 

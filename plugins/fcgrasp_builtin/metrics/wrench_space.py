@@ -23,8 +23,7 @@ from itertools import combinations
 
 import numpy as np
 from fcgrasp import Fans, InputError
-from fcgrasp.closure import positively_spans
-from fcgrasp.shape import loops_centroid
+from fcgrasp.api import loops_centroid, positively_spans
 
 __all__ = [
     "ObjectFrame",

@@ -17,7 +17,7 @@ say which fraction of the outline they are.
 from __future__ import annotations
 
 import numpy as np
-from fcgrasp.polygon import PolygonShape
+from fcgrasp.api import PolygonShape
 
 
 def loose_ends(seg: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

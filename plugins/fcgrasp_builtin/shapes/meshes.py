@@ -43,8 +43,8 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
+from fcgrasp.api import PolygonShape
 from fcgrasp.options import NonNegative, NonNegativeInt, Positive, Vec3, checked
-from fcgrasp.polygon import PolygonShape
 from pydantic import AfterValidator
 
 from .outlines import OpenBoundary, choose_bodies, fill, geometry_errors, region_of

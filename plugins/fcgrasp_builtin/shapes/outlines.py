@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 from fcgrasp import InputError
-from fcgrasp.polygon import PolygonShape, orient_points
+from fcgrasp.api import PolygonShape, orient_points
 
 from .caps import cap_mask, cap_note, join_across, largest_gap
 

@@ -15,9 +15,8 @@ from typing import Annotated, Any
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
-from fcgrasp.errors import read_input_file
+from fcgrasp.api import PolygonShape, read_input_file
 from fcgrasp.options import Finite, Positive, Vec2, checked
-from fcgrasp.polygon import PolygonShape
 from pydantic import Field
 
 

@@ -37,7 +37,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from fcgrasp.polygon import orient_points
+from fcgrasp.api import orient_points
 
 from .outlines import fill_geometry
 

@@ -30,9 +30,8 @@ from typing import Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
-from fcgrasp.errors import read_input_file
+from fcgrasp.api import PolygonShape, read_input_file
 from fcgrasp.options import NonNegativeInt, Positive, checked
-from fcgrasp.polygon import PolygonShape
 
 from .outlines import (
     choose_bodies,

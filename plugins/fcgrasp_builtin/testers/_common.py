@@ -17,8 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 from fcgrasp import Fans
-from fcgrasp.closure import positively_spans
-from fcgrasp.scaling import normalised_rows
+from fcgrasp.api import normalised_rows, positively_spans
 
 # Triples per vectorised block: bounds each tester's temporaries to a few tens of MB.
 BLOCK = 4096

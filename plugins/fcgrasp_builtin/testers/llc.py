@@ -54,8 +54,7 @@ from fractions import Fraction
 from itertools import combinations, product
 
 import numpy as np
-from fcgrasp import Fans
-from fcgrasp.errors import InputError
+from fcgrasp import Fans, InputError
 
 from ._common import FloatDecision, blockwise, conditioned, contact_points, cross2
 

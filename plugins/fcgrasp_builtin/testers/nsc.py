@@ -41,8 +41,7 @@ from itertools import combinations
 from typing import NamedTuple
 
 import numpy as np
-from fcgrasp import Fans
-from fcgrasp.errors import InputError
+from fcgrasp import Fans, InputError
 from fcgrasp.predicates import orient2d
 
 from ._common import FloatDecision, blockwise, cross2, scale_of

@@ -40,8 +40,7 @@ from the runs of ``docs/scripts/measure_testers.py``.
 from __future__ import annotations
 
 import numpy as np
-from fcgrasp import Fans
-from fcgrasp.errors import InputError
+from fcgrasp import Fans, InputError
 
 from ._common import FloatDecision, blockwise, conditioned_with_band, in_band, scale_of
 from ._gjk import gjk_distance
