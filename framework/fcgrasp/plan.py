@@ -52,6 +52,10 @@ class Stage:
     section: str  #: the config section: "object", "contacts", "fans" or "closure"
     impl: Registered
     options: Mapping[str, Any]
+    #: a streaming enumerator's options checked against its ``chunks`` iterator's own
+    #: signature (:class:`fcgrasp.hookspecs.ChunkedEnumerator`; ``chunk`` is passed apart);
+    #: None for every other stage
+    chunk_options: Mapping[str, Any] | None = None
 
     @property
     def name(self) -> str:

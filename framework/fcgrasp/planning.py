@@ -16,6 +16,7 @@ from typing import Any
 
 from ._budget import estimate_peak
 from .errors import ConfigError
+from .hookspecs import ChunkedEnumerator
 from .options import PipelineConfig, validate_options
 from .plan import Metric, RunPlan, Stage
 from .plugins import REGISTRIES, load_plugin_modules, lookup, registry
@@ -45,7 +46,13 @@ def stage_of(config: Mapping[str, Any], section: str, source: str | None = None)
     declared = PipelineConfig.model_fields[section].annotation.model_fields  # type: ignore[union-attr]
     extra = {k: v for k, v in values.items() if k not in declared}
     options = validate_options(reg.impl, skip, extra, section, reg.name, source=source)
-    return Stage(section, reg, MappingProxyType(options))
+    chunk_options = None
+    if isinstance(reg.impl, ChunkedEnumerator):  # keep: top streams through its own signature
+        checked = validate_options(
+            reg.impl.chunks, skip, {"chunk": 1, **extra}, section, reg.name, source=source
+        )
+        chunk_options = MappingProxyType({k: v for k, v in checked.items() if k != "chunk"})
+    return Stage(section, reg, MappingProxyType(options), chunk_options)
 
 
 def metric_of(

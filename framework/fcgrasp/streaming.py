@@ -65,11 +65,13 @@ def iter_grasps(
 
 
 def stage_chunks(stage: Stage, fans: Fans, chunk: int) -> Iterator[Grasps]:
-    """:func:`iter_grasps` of a run plan's closure stage (its options checked)."""
-    if not isinstance(stage.impl.impl, ChunkedEnumerator):
+    """:func:`iter_grasps` of a run plan's closure stage: its options were checked when the
+    plan was built (:attr:`fcgrasp.plan.Stage.chunk_options` for a streaming enumerator)."""
+    if stage.chunk_options is None or not isinstance(stage.impl.impl, ChunkedEnumerator):
         yield from _slices(enumerate_with(stage.impl, fans, stage.options), chunk)
         return
-    yield from _stream(stage.impl, fans, chunk, stage.options)
+    for part in stage.impl.impl.chunks(fans, chunk=int(chunk), **stage.chunk_options):
+        yield checked_grasps(stage.impl, fans, part)
 
 
 def _slices(whole: Grasps, chunk: int) -> Iterator[Grasps]:
