@@ -180,6 +180,8 @@ def _replay(args: argparse.Namespace) -> int:
         ranked=ranked,
         force=args.force,
         all_fans=args.all_fans,
+        port=args.port,
+        web_port=args.web_port,
     )
     what = ", ".join(f"{k} {v}" for k, v in counts.items())
     print(f"replayed {args.log}" + (f" into {args.save}" if args.save else "") + f": {what}")
@@ -339,6 +341,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--all-fans",
         action="store_true",
         help="also draw every contact's fan in the wrench space (default: the selected grasp's)",
+    )
+    rp.add_argument(
+        "--port",
+        type=int,
+        help="gRPC port of the --spawn viewer or of the --serve-web stream (default 9876)",
+    )
+    rp.add_argument(
+        "--web-port", type=int, help="HTTP port of the --serve-web viewer (default 9090)"
     )
     v = sub.add_parser("validate", help="check a config without running it")
     v.add_argument("config")

@@ -16,6 +16,7 @@ decision is made here.
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -28,7 +29,7 @@ from .._atomic import discard, publish, temp_beside
 from .._runlog import RunLog, read_run_log
 from ..errors import FcgraspError, InputError
 from . import object_view, plots, summary, wrench_view
-from .scene import DEFAULT_RANKED, Scene, View, ranked_rows
+from .scene import DEFAULT_RANKED, FIRST_RANK, Scene, View, ranked_rows
 
 __all__ = ["replay", "blueprint", "log_to_rerun", "VIEWS"]
 
@@ -41,13 +42,18 @@ VIEWS: tuple[View, ...] = (
     summary.LOG,
 )
 _COLUMN_SHARES = (3, 3, 2)
+DEFAULT_GRPC_PORT, DEFAULT_WEB_PORT = 9876, 9090  # rerun's own defaults
 
 
 def _time_panel() -> Any:
-    """The time panel on the ``rank`` timeline, paused where the SDK can say so: the viewer
-    then opens on rank 1 (the best grasp) and stays there until the user steps or plays.
-    rerun-sdk 0.46's TimePanel has no play state (later releases take ``play_state``);
-    there the viewer plays the timeline from rank 1 once when it opens."""
+    """The time panel on the ``rank`` timeline, paused where the SDK can say so.
+
+    No released rerun can (checked with 0.46.1 and 0.47.0, docs/replay.md, "The rank
+    timeline"): their ``TimePanel`` and its archetype (``TimePanelBlueprint``: state,
+    timeline, playback_speed, fps, loop_mode, time_selection) have no play state and no
+    time cursor, and a viewer opening a file plays it. An SDK whose ``TimePanel`` takes
+    ``play_state`` gets ``paused``; ``--spawn`` pauses its viewer at rank 1 through the
+    viewer's control API instead (:func:`_pause_at_first_rank`)."""
     import inspect
 
     import rerun.blueprint as rrb
@@ -115,6 +121,95 @@ def _check_display() -> None:
     )
 
 
+def _check_port(flag: str, port: int | None) -> None:
+    if port is not None and not 1 <= port <= 65535:
+        raise InputError(f"replay {flag}: a TCP port 1..65535, got {port}")
+
+
+def _pause_at_first_rank(viewer: Any, recording_id: str, ranks: int, wait: float = 20.0) -> bool:
+    """Once the viewer holds all ``ranks`` grasps of the recording, put its time cursor on
+    rank 1 and pause it (the viewer's control API: rerun-sdk's ``rr.Viewer.set_time``).
+    False when the recording has not arrived within ``wait`` seconds."""
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        for r in viewer.get_state().recordings:
+            if not r.store_id.endswith(f":{recording_id}"):
+                continue
+            end = {t.name: t.end for t in r.timelines}.get("rank")
+            if end is not None and end >= FIRST_RANK + ranks - 1:
+                viewer.set_time(
+                    "rank", sequence=FIRST_RANK, play_state="paused", recording=r.store_id
+                )
+                return True
+        time.sleep(0.1)
+    return False
+
+
+def _spawn(rec: Any, scene: Scene, bp: Any, port: int | None) -> dict[str, int]:
+    """A native viewer (started, or the one already listening on ``port``), the run logged
+    to it, its cursor paused at rank 1."""
+    import rerun as rr
+
+    _check_display()
+    # the viewer ships in rerun-sdk beside this Python, which need not be on PATH
+    beside = Path(sys.executable).with_name("rerun")
+    port = DEFAULT_GRPC_PORT if port is None else port
+    try:
+        viewer = rr.Viewer.spawn(
+            port=port, executable_path=str(beside) if beside.exists() else None
+        )
+        rec.connect_grpc(viewer.url, default_blueprint=bp)
+        counts = _log_views(rec, scene)
+        rec.flush()
+        if len(scene.ranked):
+            paused = _pause_at_first_rank(viewer, rec.get_recording_id(), len(scene.ranked))
+            if paused:
+                counts["paused_at_rank"] = FIRST_RANK
+            else:
+                print(
+                    "fcgrasp: warning: replay --spawn: the viewer did not report the recording "
+                    "in time; it was not paused at rank 1",
+                    file=sys.stderr,
+                )
+    except RuntimeError as exc:
+        raise FcgraspError(f"replay --spawn: cannot reach the rerun viewer: {exc}") from None
+    return counts
+
+
+def _serve_web(
+    rec: Any, scene: Scene, bp: Any, path: Path, port: int | None, web_port: int | None
+) -> dict[str, int]:
+    """The run served over gRPC (``port``) to a web viewer served on ``web_port``, until
+    interrupted (Ctrl-C, SIGINT) or terminated (SIGTERM)."""
+    import rerun as rr
+
+    url = rec.serve_grpc(
+        grpc_port=DEFAULT_GRPC_PORT if port is None else port, default_blueprint=bp
+    )
+    web_port = DEFAULT_WEB_PORT if web_port is None else web_port
+    rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=url)
+    counts = _log_views(rec, scene)
+    rec.flush()
+    print(
+        f"fcgrasp: serving the replay of {path}: open http://localhost:{web_port}/?url="
+        f"{quote(url, safe='')} (gRPC {url}); Ctrl-C to stop",
+        flush=True,
+    )
+    previous = signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        while True:
+            time.sleep(1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    return counts
+
+
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def replay(
     path: str | Path,
     *,
@@ -124,11 +219,15 @@ def replay(
     ranked: int | None = DEFAULT_RANKED,
     force: bool = False,
     all_fans: bool = False,
+    port: int | None = None,
+    web_port: int | None = None,
 ) -> dict[str, int]:
     """Log the run in ``path`` to rerun: into an ``.rrd`` file (``save``), a spawned viewer
     (``spawn``), or a web viewer served from this process (``serve_web``, blocks until
     interrupted). Exactly one of the three. ``all_fans``: also draw every contact's fan in
-    the wrench space (by default only the selected grasp's wrenches).
+    the wrench space (by default only the selected grasp's wrenches). ``port``: the gRPC
+    port of the spawned viewer or of the served stream (default 9876); ``web_port``: the
+    web viewer's HTTP port (default 9090).
 
     Bad input raises InputError before anything is written. An existing ``save`` file is
     kept unless ``force``; the ``.rrd`` is written to a temporary file and renamed.
@@ -137,6 +236,8 @@ def replay(
         raise InputError("replay: choose exactly one of --save OUT.rrd, --spawn, --serve-web")
     if ranked is not None and ranked < 0:
         raise InputError(f"replay --ranked: must be >= 0, got {ranked}")
+    _check_port("--port", port)
+    _check_port("--web-port", web_port)
     if save is not None:
         save = Path(save)
         if save.exists() and not force:
@@ -152,35 +253,9 @@ def replay(
     scene = Scene.of(log, rows, all_fans)
     bp = blueprint(scene)
     if spawn:
-        _check_display()
-        # the viewer ships in rerun-sdk beside this Python, which need not be on PATH
-        beside = Path(sys.executable).with_name("rerun")
-        try:
-            rr.spawn(
-                recording=rec,
-                default_blueprint=bp,
-                executable_path=str(beside) if beside.exists() else None,
-            )
-            counts = _log_views(rec, scene)
-            rec.flush()
-        except RuntimeError as exc:
-            raise FcgraspError(f"replay --spawn: cannot reach the rerun viewer: {exc}") from None
-        return counts
+        return _spawn(rec, scene, bp, port)
     if serve_web:
-        url = rec.serve_grpc(default_blueprint=bp)
-        rr.serve_web_viewer(connect_to=url, open_browser=False)
-        counts = _log_views(rec, scene)
-        print(
-            f"fcgrasp: serving the replay of {path}: open http://localhost:9090/?url="
-            f"{quote(url, safe='')} (gRPC {url}); Ctrl-C to stop",
-            flush=True,
-        )
-        try:
-            while True:
-                time.sleep(1)
-        except KeyboardInterrupt:
-            pass
-        return counts
+        return _serve_web(rec, scene, bp, Path(path), port, web_port)
     file, tmp = temp_beside(save)
     file.close()  # rerun writes the file itself
     try:
