@@ -99,17 +99,17 @@ def test_a_format_1_log_is_refused_in_one_line(tmp_path, monkeypatch) -> None:
     msg = str(e.value)
     assert msg == (
         f"{tmp_path / 'old.mcap'}: log format version 1 is older than this fcgrasp reads "
-        "(2 to 3); run the config again with this fcgrasp"
+        "(2 to 4); run the config again with this fcgrasp"
     )
 
 
 def test_a_newer_format_is_refused_and_format_2_is_read(tmp_path, monkeypatch) -> None:
-    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 4)
+    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 5)
     w = RunLogWriter(tmp_path / "new.mcap")
     w.log_run_info({}, "new")
     w.finish()
     monkeypatch.undo()
-    with pytest.raises(fcgrasp.InputError, match="version 4 is newer than this fcgrasp reads"):
+    with pytest.raises(fcgrasp.InputError, match="version 5 is newer than this fcgrasp reads"):
         read_run_log(tmp_path / "new.mcap")
     # a log written by fcgrasp before the /foxglove/* channels (format 2), kept in tests/data
     old = read_run(Path(__file__).parent / "data" / "runlog-format2.mcap")

@@ -27,6 +27,10 @@ class Shape:
     #: for a silhouette: the unit direction, in the object's frame, along which a gripper
     #: approaches (the projection's view direction); None for sections and planar objects
     approach: np.ndarray | None = None
+    #: for an outline of a mesh: the mesh's vertices (v, 3) float64 and triangles (f, 3)
+    #: int64 in its own frame (the one ``frame`` maps into), for display: the run log keeps
+    #: them (decimated when large) so that a replay shows the object in 3-D; None otherwise
+    solid: tuple[np.ndarray, np.ndarray] | None = None
 
     def loops(self) -> tuple[np.ndarray, ...]:
         """Display polylines: a tuple of (m, 2) float64 arrays, outer boundary first."""

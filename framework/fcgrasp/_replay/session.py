@@ -4,6 +4,7 @@ The log is read completely first (:func:`fcgrasp.read_run_log`), so a bad file i
 error before anything is written or spawned. Each view is one module (``docs/replay.md``):
 
     object_view    /object        the outline, contacts, selected grasp (2-D)
+    mesh_view      /mesh          a mesh object in 3-D with the selected grasp (mesh logs)
     wrench_view    /wrench_space  the selected grasp's wrenches, hull, origin, epsilon ball
     summary        /summary, /log the run in text, the run's messages
     plots          /plots         score by rank, score histogram, stage timings
@@ -28,7 +29,7 @@ import numpy as np
 from .._atomic import discard, publish, temp_beside
 from .._runlog import RunLog, read_run_log
 from ..errors import FcgraspError, InputError
-from . import object_view, plots, summary, wrench_view
+from . import mesh_view, object_view, plots, summary, wrench_view
 from .scene import DEFAULT_RANKED, FIRST_RANK, Scene, View, ranked_rows
 
 __all__ = ["replay", "blueprint", "log_to_rerun", "VIEWS"]
@@ -36,6 +37,7 @@ __all__ = ["replay", "blueprint", "log_to_rerun", "VIEWS"]
 VIEWS: tuple[View, ...] = (
     object_view.VIEW,
     summary.SUMMARY,
+    mesh_view.VIEW,
     wrench_view.VIEW,
     plots.SCORES,
     plots.TIMINGS,

@@ -50,6 +50,11 @@ __all__ = [
 ]
 
 FRAME = "object"
+# the picture is a drawing, not a camera image in the object's frame: no frame id. With
+# one (``object`` or any other), rerun 0.46's MCAP importer makes an image plane frame of
+# it and its 3-D view loses the contacts once the picture arrives (checked with a
+# headless viewer: "No transform path from "object" to the view's target frame")
+PICTURE_FRAME = ""
 SCENE_GRASPS = 10  # grasps put into /foxglove/scene (the best; the rest stay in /fcgrasp/*)
 
 # topic -> message class; in the order the channels first appear in a run
@@ -213,4 +218,4 @@ def log_record(level: str, message: str, ns: int) -> Log:
 
 def picture(png: bytes, ns: int) -> CompressedImage:
     """A rendered PNG of the run (:func:`fcgrasp.plot.render_png`)."""
-    return CompressedImage(timestamp=_stamp(ns), frame_id=FRAME, data=png, format="png")
+    return CompressedImage(timestamp=_stamp(ns), frame_id=PICTURE_FRAME, data=png, format="png")

@@ -46,6 +46,22 @@ class RunLog:
     stages: Mapping[str, Mapping[str, Any]]
     messages: list[tuple[str, str]] = field(default_factory=list)
     plugin_failures: tuple[str, ...] = ()
+    #: the object's mesh (``/fcgrasp/mesh``, format 4): vertices (v, 3) float64 in the mesh's
+    #: frame and triangles (f, 3) int64, decimated for display; None for a planar object
+    #: and in older logs
+    mesh: tuple[np.ndarray, np.ndarray] | None = None
+
+    @property
+    def frame(self) -> np.ndarray | None:
+        """The object's 4x4 plane-to-mesh transform (``Shape.frame``), or None."""
+        f = self.stages.get("object", {}).get("summary", {}).get("frame")
+        return None if f is None else np.asarray(f, dtype=np.float64)
+
+    @property
+    def approach(self) -> np.ndarray | None:
+        """A silhouette's approach direction in the mesh frame, or None."""
+        a = self.stages.get("object", {}).get("summary", {}).get("approach")
+        return None if a is None else np.asarray(a, dtype=np.float64)
 
     @property
     def config(self) -> Mapping[str, Any]:
@@ -69,8 +85,6 @@ class RunLog:
         ]
         if missing:
             raise InputError(f"{self.path}: a finished run log without {', '.join(missing)}")
-        obj = self.stages.get("object", {}).get("summary", {})
-        frame, approach = obj.get("frame"), obj.get("approach")
         return RunResult(
             dict(self.config),
             self.contacts,
@@ -79,8 +93,8 @@ class RunLog:
             self.top,
             self.timings,
             str(self.path),
-            frame=None if frame is None else np.asarray(frame, dtype=np.float64),
-            approach=None if approach is None else np.asarray(approach, dtype=np.float64),
+            frame=self.frame,
+            approach=self.approach,
         )
 
 
@@ -149,7 +163,7 @@ def read_run_log(path: str | Path) -> RunLog:
     path = Path(path)
     info: dict[str, Any] | None = None
     status: dict[str, Any] | None = None
-    outline = contacts_msg = fans_msg = top_msg = None
+    outline = contacts_msg = fans_msg = top_msg = mesh = None
     grasp_chunks: list[Any] = []
     pair_chunks: list[Any] = []
     score_chunks: list[Any] = []
@@ -180,6 +194,11 @@ def read_run_log(path: str | Path) -> RunLog:
             info = value
         elif topic == "/fcgrasp/outline":
             outline = _loops(value.loops) if value.present else None
+        elif topic == "/fcgrasp/mesh":
+            mesh = (
+                np.array(value.vertices, dtype=np.float64).reshape(-1, 3),
+                np.array(value.faces, dtype=np.int64).reshape(-1, 3),
+            )
         elif topic == "/fcgrasp/contacts":
             contacts_msg = value
         elif topic == "/fcgrasp/fans":
@@ -261,6 +280,7 @@ def read_run_log(path: str | Path) -> RunLog:
         top=top,
         stages=stages,
         messages=messages,
+        mesh=mesh,
     )
 
 

@@ -30,9 +30,10 @@ __all__ = [
 ]
 
 FORMAT = "fcgrasp-run"
-# 2: grasps logged once (no revisions), rank logs scores only; 3: the /foxglove/* channels
-FORMAT_VERSION = 3
-READABLE_VERSIONS = (2, 3)  # the fcgrasp channels of 2 and 3 are the same
+# 2: grasps logged once (no revisions), rank logs scores only; 3: the /foxglove/* channels;
+# 4: /fcgrasp/mesh (the triangles of a mesh-made object)
+FORMAT_VERSION = 4
+READABLE_VERSIONS = (2, 3, 4)  # 3 and 4 add channels to those of 2, which stay the same
 PROFILE = "fcgrasp"  # the MCAP header profile of a run log
 
 # ---------------------------------------------------------------------------- protobuf schemas
@@ -140,6 +141,19 @@ _PB_MESSAGES: dict[str, list[tuple[str, int, int, bool, str | None, str]]] = {
             "(rows,) score of grasp row start + r, higher is better",
         ),
     ],
+    "Mesh": [
+        ("vertices", 1, _F.TYPE_FLOAT, True, None, "(v, 3) float32, in the mesh's own frame"),
+        ("faces", 2, _F.TYPE_UINT32, True, None, "(f, 3) vertex indices of each triangle"),
+        ("source_vertices", 3, _F.TYPE_UINT64, False, None, "vertices of the loaded mesh"),
+        (
+            "source_faces",
+            4,
+            _F.TYPE_UINT64,
+            False,
+            None,
+            "its triangles; more than f: decimated for display (vertex clustering)",
+        ),
+    ],
     "Top": [
         (
             "rows",
@@ -161,6 +175,7 @@ MESSAGE_NOTES: dict[str, str] = {
     "GraspChunk": "/fcgrasp/grasps (the closure stage's grasps, logged once)",
     "PairChunk": "/fcgrasp/pairs (the closure stage's pairs)",
     "ScoreChunk": "/fcgrasp/scores",
+    "Mesh": "/fcgrasp/mesh (format 4: the object's mesh, for display)",
     "Top": "/fcgrasp/top",
 }
 # field numbers of earlier formats, never to be reused
@@ -245,6 +260,7 @@ _JSON_SCHEMAS: dict[str, dict[str, Any]] = {
 TOPICS: dict[str, tuple[str, str]] = {
     "/fcgrasp/run": ("json", "fcgrasp.RunInfo"),
     "/fcgrasp/outline": ("protobuf", "fcgrasp.Outline"),
+    "/fcgrasp/mesh": ("protobuf", "fcgrasp.Mesh"),
     "/fcgrasp/contacts": ("protobuf", "fcgrasp.Contacts"),
     "/fcgrasp/fans": ("protobuf", "fcgrasp.Fans"),
     "/fcgrasp/grasps": ("protobuf", "fcgrasp.GraspChunk"),
@@ -282,6 +298,7 @@ def jsonable(obj: Any) -> Any:
 
 _TYPE_NAMES = {
     _F.TYPE_DOUBLE: "double",
+    _F.TYPE_FLOAT: "float",
     _F.TYPE_BOOL: "bool",
     _F.TYPE_UINT32: "uint32",
     _F.TYPE_UINT64: "uint64",

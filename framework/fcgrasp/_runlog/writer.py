@@ -28,6 +28,7 @@ from ..plot import picture_of
 from ..types import Contacts, Fans, Grasps
 from . import foxglove as fg
 from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
+from .solid import mesh_message_fields
 
 __all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
 
@@ -316,6 +317,8 @@ class RunLogWriter:
                 summary["caps"] = np.asarray(caps, dtype=np.float64).tolist()
                 summary["cap_fraction"] = 1.0 - result.material_length / result.perimeter
             self.log_outline(result.loops())
+            if getattr(result, "solid", None) is not None:
+                self._write("/fcgrasp/mesh", PB["Mesh"](**mesh_message_fields(result.solid)))
         elif isinstance(result, Contacts):
             summary["count"] = len(result)
             self.log_contacts(result)

@@ -301,6 +301,7 @@ def section_outline(
         region = fill(seg, "nonzero", where, caps=close == "caps")
     shape = choose_bodies(region, body, where, name)
     shape.frame = to_mesh_frame(plane_frame(origin, normal, x_axis), scale)
+    shape.solid = _solid(mesh)
     return shape
 
 
@@ -345,7 +346,16 @@ def silhouette_outline(
     # so a gripper comes in along -normal
     shape.frame = to_mesh_frame(frame, scale)
     shape.approach = -np.asarray(normal, dtype=np.float64)
+    shape.solid = _solid(mesh)
     return shape
+
+
+def _solid(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh as loaded (``Shape.solid``): vertices (v, 3) and triangles (f, 3)."""
+    return (
+        np.array(mesh.vertices, dtype=np.float64).reshape(-1, 3),
+        np.array(mesh.faces, dtype=np.int64).reshape(-1, 3),
+    )
 
 
 # the files both sources read (fcgrasp.hookspecs.FileSource); a batch gives a mesh file to
