@@ -175,3 +175,16 @@ def test_replay_port_out_of_range_is_one_line(small_log, flag, capsys) -> None:
     assert main(["replay", str(small_log), "--serve-web", flag, "70000"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"fcgrasp: error: replay {flag}: a TCP port 1..65535, got 70000"]
+
+
+def test_serve_web_on_a_port_in_use_is_one_line(small_log, capsys) -> None:
+    from fcgrasp._cli import main
+
+    with socket.socket() as busy:
+        busy.bind(("0.0.0.0", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        code = main(["replay", str(small_log), "--serve-web", "--port", str(port)])
+    assert code == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("fcgrasp: error: replay --serve-web: cannot serve: Failed to listen")

@@ -185,11 +185,14 @@ def _serve_web(
     interrupted (Ctrl-C, SIGINT) or terminated (SIGTERM)."""
     import rerun as rr
 
-    url = rec.serve_grpc(
-        grpc_port=DEFAULT_GRPC_PORT if port is None else port, default_blueprint=bp
-    )
     web_port = DEFAULT_WEB_PORT if web_port is None else web_port
-    rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=url)
+    try:
+        url = rec.serve_grpc(
+            grpc_port=DEFAULT_GRPC_PORT if port is None else port, default_blueprint=bp
+        )
+        rr.serve_web_viewer(web_port=web_port, open_browser=False, connect_to=url)
+    except RuntimeError as exc:  # a port in use: "Failed to listen: Address already in use"
+        raise FcgraspError(f"replay --serve-web: cannot serve: {exc}") from None
     counts = _log_views(rec, scene)
     rec.flush()
     print(
