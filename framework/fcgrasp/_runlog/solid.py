@@ -21,15 +21,21 @@ def _cluster(v: np.ndarray, f: np.ndarray, cells: int) -> tuple[np.ndarray, np.n
     cell (their mean), triangles with two corners in one cell dropped, duplicates too."""
     lo, hi = v.min(axis=0), v.max(axis=0)
     step = float((hi - lo).max()) / cells or 1.0
-    keys = np.floor((v - lo) / step).astype(np.int64)
-    _, cluster = np.unique(keys, axis=0, return_inverse=True)
+    q = np.minimum(np.floor((v - lo) / step).astype(np.int64), cells)  # 0..cells per axis
+    key = (q[:, 0] * (cells + 1) + q[:, 1]) * (cells + 1) + q[:, 2]  # one int64 per cell
+    _, cluster = np.unique(key, return_inverse=True)
     cluster = cluster.reshape(-1)
     count = np.bincount(cluster)
     merged = np.stack([np.bincount(cluster, v[:, k]) for k in range(3)], axis=1) / count[:, None]
     g = cluster[f]
     g = g[(g[:, 0] != g[:, 1]) & (g[:, 1] != g[:, 2]) & (g[:, 0] != g[:, 2])]
     # one triangle per set of corners, keeping the first's orientation
-    _, first = np.unique(np.sort(g, axis=1), axis=0, return_index=True)
+    s = np.sort(g, axis=1)
+    m = int(len(merged))
+    if m < 1 << 21:  # three indices in one int64
+        _, first = np.unique((s[:, 0] * m + s[:, 1]) * m + s[:, 2], return_index=True)
+    else:
+        _, first = np.unique(s, axis=0, return_index=True)
     g = g[np.sort(first)]
     used, g = np.unique(g, return_inverse=True)
     return merged[used], g.reshape(-1, 3)
@@ -49,7 +55,7 @@ def decimate(
     area = 0.5 * float(np.linalg.norm(np.cross(b - a, c - a), axis=1).sum())
     side = float((v.max(axis=0) - v.min(axis=0)).max())
     h = np.sqrt(2.0 * area / max_faces) if area > 0 else side / 8
-    cells = max(2, int(side / h) if h > 0 else 2)
+    cells = min(max(2, int(side / h) if h > 0 else 2), (1 << 21) - 2)  # cell keys fit int64
     while True:
         dv, df = _cluster(v, f, cells)
         if len(df) <= max_faces or cells <= 2:
