@@ -13,8 +13,8 @@ import fcgrasp
 import numpy as np
 import pytest
 import trimesh
-from fcgrasp import _runlog as runlog
-from fcgrasp._runlog.solid import MAX_FACES, decimate
+from fcgrasp import runlog
+from fcgrasp.runlog._solid import MAX_FACES, decimate
 from mcap.reader import make_reader
 from rerun.chunk import RrdReader
 from test_replay import read_rrd
@@ -67,7 +67,7 @@ def test_a_planar_run_logs_no_mesh_and_a_format_3_log_reads(tmp_path, monkeypatc
     out = tmp_path / "planar.mcap"
     fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(out))
     assert topic_bytes(out, "/fcgrasp/mesh") == 0 and fcgrasp.read_run_log(out).mesh is None
-    monkeypatch.setattr(runlog.writer, "FORMAT_VERSION", 3)  # a log before /fcgrasp/mesh
+    monkeypatch.setattr(runlog._writer, "FORMAT_VERSION", 3)  # a log before /fcgrasp/mesh
     old = tmp_path / "format3.mcap"
     fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=str(old))
     monkeypatch.undo()

@@ -27,8 +27,8 @@ from urllib.parse import quote
 import numpy as np
 
 from .._atomic import discard, publish, temp_beside
-from .._runlog import RunLog, read_run_log
 from ..errors import FcgraspError, InputError
+from ..runlog import RunLog, read_run_log
 from . import mesh_view, object_view, plots, summary, wrench_view
 from .scene import DEFAULT_RANKED, FIRST_RANK, Scene, View, ranked_rows
 

@@ -4,7 +4,8 @@ object in 3-D without the mesh file. Display only: no grasp is computed from it.
 
 Large meshes are decimated by vertex clustering (vertices snapped to a grid, merged per
 cell, collapsed triangles dropped) to at most :data:`MAX_FACES` triangles, which keeps a
-mesh run's log growth to a few tens of kilobytes (docs/log-format.md, "Size").
+mesh run's log growth to a few tens of kilobytes (docs/log-format.md, "The object's
+mesh").
 """
 
 from __future__ import annotations
