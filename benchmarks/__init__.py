@@ -1,4 +1,4 @@
-"""``fcgrasp bench``: the seed's Tables 5.1-5.3 and Figure 5.6, and the speed targets.
+"""``fcgrasp bench``: the chapter's Tables 5.1-5.3 and Figure 5.6, and the speed targets.
 
 This package (``fcgrasp_bench``, in the repository's ``benchmarks/``) is a plugin like any
 other: its ``bench`` entry point in the ``fcgrasp`` group adds the command through the
@@ -26,10 +26,8 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from fcgrasp import hookimpl
-from fcgrasp.errors import FcgraspError
-from fcgrasp.plugins import load_plugin_modules
-from fcgrasp.progress import set_quiet
+from fcgrasp import FcgraspError, hookimpl
+from fcgrasp.api import load_plugin_modules, set_quiet
 
 from .defaults import DEFAULTS, GALLERY, KEEP_BIG_N, SEED_N, default, shown
 from .harness import Settings, machine_info, say
@@ -75,7 +73,7 @@ def _names(text: str) -> tuple[str, ...]:
 def register_commands(cli) -> None:
     """Add ``fcgrasp bench`` and its suites."""
     b = cli.add_command(
-        "bench", run_bench, help="benchmarks: the seed's Tables 5.1-5.3, Figure 5.6, targets"
+        "bench", run_bench, help="benchmarks: the chapter's Tables 5.1-5.3, Figure 5.6, targets"
     )
     add_bench_arguments(b)
 

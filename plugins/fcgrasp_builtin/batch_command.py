@@ -32,8 +32,8 @@ def _terminate(signum, frame):
 
 
 def _batch(args: argparse.Namespace) -> int:
+    from fcgrasp.api import set_quiet
     from fcgrasp.batch import run_batch
-    from fcgrasp.progress import set_quiet
 
     set_quiet(args.quiet)
     result = None
