@@ -129,12 +129,22 @@ def summary(result: RunResult) -> str:
         + ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in result.timings.items())
         + f" (total {sum(result.timings.values()) * 1e3:.1f} ms)"
     )
+    cuts = result.top_cuts()  # an object cut at several heights: each grasp's cut
+    if result.cut_heights:
+        counts = result.contacts.meta.get("cut_counts", [])
+        lines.append(
+            f"cuts: {len(result.cut_heights)} at heights "
+            + ", ".join(f"{h:.6g}" for h in result.cut_heights)
+            + f" along the normal ({', '.join(map(str, counts))} contacts)"
+        )
     if len(result.top):
-        lines.append(f"top {plural(len(result.top), 'grasp')} (rank, contacts i j k, score):")
+        head = "rank, contacts i j k, score" + (", cut" if cuts is not None else "")
+        lines.append(f"top {plural(len(result.top), 'grasp')} ({head}):")
         scores = g.scores if g.scores is not None else np.zeros(len(g))
         for r, row in enumerate(result.top, 1):
             i, j, k = g.triples[row]
-            lines.append(f"  {r:3d}  {i:5d} {j:5d} {k:5d}  {scores[row]:.6g}")
+            cut = "" if cuts is None else f"  cut {cuts[r - 1]}"
+            lines.append(f"  {r:3d}  {i:5d} {j:5d} {k:5d}  {scores[row]:.6g}{cut}")
     if result.log_path:
         lines.append(f"log: {result.log_path}")
     return "\n".join(lines)

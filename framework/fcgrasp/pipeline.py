@@ -15,6 +15,7 @@ from collections.abc import Iterator, Mapping
 from typing import Any
 
 from ._budget import check_memory
+from ._cuts import cut_fans, enumerate_cuts, sample_cuts, score_cuts, top_of_cuts
 from ._streaming import stage_chunks, top_of
 from .api import enumerate_with, score_grasps, top_k
 from .config import resolve_config
@@ -203,24 +204,49 @@ def run_pipeline(
         assert plan is not None  # built, or broken
         p = plan  # every stage reads only the plan
         shape = stage("object", lambda: build_shape(p))
-        contacts = stage("contacts", lambda: sample_contacts(p, shape))
+        parts: list[Contacts] = []  # an object cut at several heights: each cut's contacts
+
+        def contacts_of() -> Contacts:
+            if not shape.cuts:
+                return sample_contacts(p, shape)
+            merged, each = sample_cuts(lambda cut, n: sample_contacts(p, cut, n), shape, p.count)
+            parts.extend(each)
+            return merged
+
+        contacts = stage("contacts", contacts_of)
         fans = stage("fans", lambda: build_fans_of(p, contacts))
+        per_cut = cut_fans(fans, parts) if parts else None  # the cuts never mix (_cuts)
         rank = cfg["rank"]
         k = rank["top"]
         if rank["keep"] == "top":  # chunk by chunk: only the top k are held
             at[0] = "closure"
-            chunks = stage_chunks(p.closure, fans, rank["chunk"])
             with running(run), _named(source):
-                kept = top_of(fans, chunks, p.metrics, k)
+                if per_cut is None:
+                    chunks = stage_chunks(p.closure, fans, rank["chunk"])
+                    kept = top_of(fans, chunks, p.metrics, k)
+                else:
+                    kept = top_of_cuts(p.closure, per_cut, p.metrics, k, rank["chunk"])
             ranked, top = kept.grasps, kept.top
             finished("closure", ranked.replace(scores=None), kept.closure_seconds)
             at[0] = "rank"
             finished("rank", ranked.scores, kept.rank_seconds)
         else:
             grasps = stage(
-                "closure", lambda: enumerate_with(p.closure.impl, fans, p.closure.options)
+                "closure",
+                lambda: (
+                    enumerate_with(p.closure.impl, fans, p.closure.options)
+                    if per_cut is None
+                    else enumerate_cuts(p.closure, per_cut)
+                ),
             )
-            scores = stage("rank", lambda: score_grasps(fans, grasps, p.metrics))
+            scores = stage(
+                "rank",
+                lambda: (
+                    score_grasps(fans, grasps, p.metrics)
+                    if per_cut is None
+                    else score_cuts(per_cut, grasps, p.metrics)
+                ),
+            )
             ranked = grasps.replace(scores=scores)
             top = top_k(scores, k)
         at[0] = "finish"
@@ -235,6 +261,8 @@ def run_pipeline(
             tuple(shape.notes),
             frame=shape.frame,
             approach=shape.approach,
+            cut_heights=tuple(shape.heights),
+            cut_frames=tuple(c.frame for c in shape.cuts if c.frame is not None),
         )
     except BaseException as exc:
         failed = call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])

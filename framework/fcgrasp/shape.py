@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Shape", "cap_pieces", "loops_centroid"]
+__all__ = ["Shape", "CutStack", "cap_pieces", "loops_centroid"]
 
 
 class Shape:
@@ -27,6 +27,13 @@ class Shape:
     #: for a silhouette: the unit direction, in the object's frame, along which a gripper
     #: approaches (the projection's view direction); None for sections and planar objects
     approach: np.ndarray | None = None
+    #: for an object cut at several heights (a mesh section with ``levels`` or
+    #: ``heights``): the cuts, each a Shape with its own ``frame``, in height order; the
+    #: run samples, enumerates and ranks each cut apart (a grasp across two planes is not
+    #: planar) and ranks all their grasps together. Empty for one outline.
+    cuts: tuple[Shape, ...] = ()
+    #: the cuts' heights along the plane normal (same length as :attr:`cuts`)
+    heights: tuple[float, ...] = ()
 
     def loops(self) -> tuple[np.ndarray, ...]:
         """Display polylines: a tuple of (m, 2) float64 arrays, outer boundary first."""
@@ -88,6 +95,73 @@ class Shape:
         starts_t = c[:, 0] - skipped[:-1]  # material position where each cap begins
         k = np.searchsorted(starts_t, t, side="right")  # caps lying before t
         return np.minimum(t + skipped[k], np.nextafter(self.perimeter, 0.0))
+
+
+class CutStack(Shape):
+    """Several planar cuts of one object (:attr:`Shape.cuts`), as one Shape for display and
+    the log: its loops are the cuts' loops in cut order, arc length runs over them in that
+    order, and :meth:`loop_cuts` says which cut each loop belongs to. ``frame`` is the first
+    cut's; each cut keeps its own. A run never samples a CutStack whole: the pipeline
+    samples each cut apart."""
+
+    def __init__(self, cuts: tuple[Shape, ...], heights: tuple[float, ...], name: str):
+        if not cuts or len(cuts) != len(heights):
+            raise ValueError("a CutStack needs one height per cut, and at least one cut")
+        self.cuts = tuple(cuts)
+        self.heights = tuple(float(h) for h in heights)
+        self.name = name
+        self.frame = cuts[0].frame
+        self.notes = tuple(
+            f"cut {k} (height {h:.6g}): {note}"
+            for k, (cut, h) in enumerate(zip(self.cuts, self.heights, strict=True))
+            for note in cut.notes
+        )
+        self._lengths = [np.asarray(c.loop_lengths(), dtype=np.float64) for c in self.cuts]
+        self._starts = np.r_[0.0, np.cumsum([c.perimeter for c in self.cuts])]
+
+    def loops(self) -> tuple[np.ndarray, ...]:
+        return tuple(loop for cut in self.cuts for loop in cut.loops())
+
+    @property
+    def perimeter(self) -> float:
+        return float(self._starts[-1])
+
+    def loop_lengths(self) -> np.ndarray:
+        return np.concatenate(self._lengths)
+
+    def loop_cuts(self) -> np.ndarray:
+        """The cut (L,) int64 of each loop, in arc-length order."""
+        return np.repeat(np.arange(len(self.cuts)), [len(x) for x in self._lengths])
+
+    def cut_at(self, s: np.ndarray) -> np.ndarray:
+        """The cut (m,) int64 holding each arc length s (m,) in [0, perimeter)."""
+        s = np.mod(np.asarray(s, dtype=np.float64), self.perimeter)
+        k = np.searchsorted(self._starts[1:], s, side="right")
+        return np.minimum(k, len(self.cuts) - 1).astype(np.int64)
+
+    def at_arclength(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        s = np.mod(np.asarray(s, dtype=np.float64), self.perimeter)
+        k = self.cut_at(s)
+        pts, nrm = np.zeros((len(s), 2)), np.zeros((len(s), 2))
+        for c in np.unique(k).tolist():
+            at = k == c
+            pts[at], nrm[at] = self.cuts[c].at_arclength(s[at] - self._starts[c])
+        return pts, nrm
+
+    def corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        parts = [cut.corners() for cut in self.cuts]
+        return (
+            np.concatenate([p[0] + s for p, s in zip(parts, self._starts, strict=False)]),
+            np.concatenate([p[1].reshape(-1, 2) for p in parts]),
+            np.concatenate([p[2].reshape(-1, 2) for p in parts]),
+        )
+
+    def caps(self) -> np.ndarray:
+        parts = [
+            np.asarray(cut.caps()).reshape(-1, 2) + s
+            for cut, s in zip(self.cuts, self._starts, strict=False)
+        ]
+        return np.concatenate(parts)
 
 
 def cap_pieces(

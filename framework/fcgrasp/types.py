@@ -432,26 +432,63 @@ class RunResult:
     frame: np.ndarray | None = None
     #: a silhouette's approach direction in the mesh frame (``Shape.approach``), else None
     approach: np.ndarray | None = None
+    #: for an object cut at several heights (``Shape.cuts``): each cut's height along the
+    #: plane normal and its frame (``frame`` is the first's); empty for one outline. The
+    #: contacts are the cuts' in cut order, ``contacts.meta["cut_counts"]`` of each
+    cut_heights: tuple[float, ...] = ()
+    cut_frames: tuple[np.ndarray, ...] = ()
+
+    def contact_cuts(self) -> np.ndarray | None:
+        """The cut (n,) int64 of every contact, for an object cut at several heights (the
+        grasps of a run are each within one cut); None for one outline."""
+        counts = self.contacts.meta.get("cut_counts")
+        if not self.cut_heights or counts is None:
+            return None
+        return np.repeat(np.arange(len(counts), dtype=np.int64), np.asarray(counts, np.int64))
+
+    def top_cuts(self) -> list[int] | None:
+        """The cut of each top grasp (best first), or None for one outline."""
+        cut = self.contact_cuts()
+        if cut is None:
+            return None
+        rows = self.grasps.triples[np.asarray(self.top, dtype=np.int64)]
+        return [int(cut[int(row[0])]) for row in rows]
 
     def contacts_3d(self) -> tuple[np.ndarray, np.ndarray]:
         """Every contact's point (n, 3) and unit inward normal (n, 3) in the mesh frame
-        (``frame``), so that a robot can use a grasp; ValueError for a planar object."""
+        (``frame``, or each contact's cut's frame), so that a robot can use a grasp;
+        ValueError for a planar object."""
         if self.frame is None:
             raise ValueError("the object is planar: its run has no 3-D frame")
-        return to_frame(self.frame, self.contacts.points, self.contacts.normals)
+        cut = self.contact_cuts()
+        if cut is None:
+            return to_frame(self.frame, self.contacts.points, self.contacts.normals)
+        p3, n3 = np.zeros((len(cut), 3)), np.zeros((len(cut), 3))
+        for k, frame in enumerate(self.cut_frames):
+            at = cut == k
+            p3[at], n3[at] = to_frame(frame, self.contacts.points[at], self.contacts.normals[at])
+        return p3, n3
 
     def top_3d(self) -> list[list[dict[str, Any]]]:
         """The top grasps (best first), each as its three contacts in the mesh frame:
         ``{"contact": i, "point": [x, y, z], "normal": [nx, ny, nz]}``; with ``approach``
-        for a silhouette. Empty for a planar object (no ``frame``)."""
+        for a silhouette and ``cut`` (the cut's index) for an object cut at several
+        heights. Empty for a planar object (no ``frame``)."""
         if self.frame is None:
             return []
         p3, n3 = self.contacts_3d()
+        cut = self.contact_cuts()
         rows = self.grasps.triples[np.asarray(self.top, dtype=np.int64)]
         extra = {} if self.approach is None else {"approach": list(map(float, self.approach))}
         return [
             [
-                {"contact": int(i), "point": p3[i].tolist(), "normal": n3[i].tolist(), **extra}
+                {
+                    "contact": int(i),
+                    "point": p3[i].tolist(),
+                    "normal": n3[i].tolist(),
+                    **extra,
+                    **({} if cut is None else {"cut": int(cut[i])}),
+                }
                 for i in row.tolist()
             ]
             for row in rows

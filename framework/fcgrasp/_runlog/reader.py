@@ -81,6 +81,8 @@ class RunLog:
             str(self.path),
             frame=None if frame is None else np.asarray(frame, dtype=np.float64),
             approach=None if approach is None else np.asarray(approach, dtype=np.float64),
+            cut_heights=tuple(float(h) for h in obj.get("cut_heights", ())),
+            cut_frames=tuple(np.asarray(f, dtype=np.float64) for f in obj.get("cut_frames", ())),
         )
 
 

@@ -309,6 +309,11 @@ class RunLogWriter:
                 summary["notes"] = list(result.notes)
             if getattr(result, "frame", None) is not None:  # a mesh's outline: its 3-D frame
                 summary["frame"] = np.asarray(result.frame, dtype=np.float64).tolist()
+            if getattr(result, "cuts", ()):  # several cuts: each one's height and frame
+                summary["cut_heights"] = [float(h) for h in result.heights]
+                summary["cut_frames"] = [
+                    np.asarray(c.frame, dtype=np.float64).tolist() for c in result.cuts
+                ]
             if getattr(result, "approach", None) is not None:
                 summary["approach"] = np.asarray(result.approach, dtype=np.float64).tolist()
             caps = result.caps() if hasattr(result, "caps") else ()

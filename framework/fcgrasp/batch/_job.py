@@ -39,6 +39,7 @@ def failed_row(task: Mapping[str, Any], error: str, seconds: float = 0.0) -> dic
         "top": None,
         "log": task["log"] if os.path.exists(task["log"]) else None,
         "top_3d": None,
+        "top_cut": None,
     }
 
 
@@ -108,6 +109,7 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
         "top_3d": None
         if result.frame is None
         else [[c["point"] + c["normal"] for c in g] for g in result.top_3d()],
+        "top_cut": result.top_cuts(),
     }
 
 

@@ -40,11 +40,14 @@ SCHEMA = pa.schema(
         # a mesh object's top grasps in the mesh frame: per grasp, per contact
         # [x, y, z, nx, ny, nz] (RunResult.top_3d); null for a planar object
         ("top_3d", pa.list_(pa.list_(pa.list_(pa.float64(), 6), 3))),
+        # an object cut at several heights (mesh-section levels / heights): the cut of each
+        # top grasp (RunResult.top_cuts); null for one outline
+        ("top_cut", pa.list_(pa.int64())),
     ]
 )
 COLUMNS = tuple(SCHEMA.names)
 #: columns a summary written before they existed may lack (read back as null)
-OPTIONAL = ("top_3d",)
+OPTIONAL = ("top_3d", "top_cut")
 
 
 def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:

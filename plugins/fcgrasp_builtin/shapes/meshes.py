@@ -9,6 +9,8 @@
       body: largest           # largest (default), all, or an index (0 = the largest)
       close: caps             # caps (default) or none: how an open section is closed
       stitch: 1.0e-6          # seams closer than this x the mesh's size are welded first
+      levels: 3               # optional: cut at 3 heights spread over the mesh (or:)
+      heights: [-0.01, 0.02]  # optional: cut at these offsets from origin along the normal
 
     object: {type: mesh-silhouette, file: part.stl, normal: [0, 0, 1]}
 
@@ -30,6 +32,14 @@ the hole to a loose start by a straight cap (``caps``); the caps are not materia
 contact is sampled there) and the notes give their share of the outline. ``close: none``
 keeps the strict behaviour: the error names the loose ends and the largest gap.
 
+Several cuts in one run: ``levels: N`` cuts the mesh at N heights spread evenly over its
+extent along the normal (at 1/(N+1), 2/(N+1), ... of the way from its lowest vertex to its
+highest), ``heights: [h, ...]`` at the given offsets from ``origin`` along the unit
+normal. The result is a ``CutStack`` (``fcgrasp.shape``): one section per cut, each as
+above with its own frame (the same x and y axes, the plane moved along the normal), and
+the run samples, enumerates and ranks each cut apart and ranks their grasps together
+(docs/objects.md).
+
 The 2-D frame has its origin at ``origin`` (default: the centre of the mesh's bounding
 box; ``centroid``: trimesh's area-weighted surface centroid), x along ``x_axis``
 (projected into the plane; default: the world axis least aligned with the normal) and
@@ -43,8 +53,17 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
-from fcgrasp.options import NonNegative, NonNegativeInt, Positive, Vec3, checked
+from fcgrasp.options import (
+    Finite,
+    NonNegative,
+    NonNegativeInt,
+    Positive,
+    PositiveInt,
+    Vec3,
+    checked,
+)
 from fcgrasp.polygon import PolygonShape
+from fcgrasp.shape import CutStack
 from pydantic import AfterValidator
 
 from .outlines import OpenBoundary, choose_bodies, fill, geometry_errors, region_of
@@ -145,16 +164,67 @@ def mesh_section(
     body: Body = "largest",
     close: Close = "caps",
     stitch: NonNegative = STITCH_TOL,
-) -> PolygonShape:
+    levels: PositiveInt | None = None,
+    heights: list[Finite] | None = None,
+) -> PolygonShape | CutStack:
     """The cross-section of the mesh in ``file`` by a plane, as a planar polygon; an open
-    section is repaired and closed across its holes (``close``, module docstring)."""
+    section is repaired and closed across its holes (``close``, module docstring). With
+    ``levels`` or ``heights``, the sections at several heights as a ``CutStack``."""
     source, n, x = _axes(file, normal, x_axis)
+    if levels is not None and heights is not None:
+        raise InputError(f"{source}: give levels or heights, not both")
     mesh = load_mesh(file)
     o = _origin(mesh, origin)
-    with geometry_errors(source):
-        return section_outline(
-            mesh, o, n, x, scale, body, source, Path(file).stem, close=close, stitch=stitch
-        )
+    name = Path(file).stem
+    if levels is None and heights is None:
+        with geometry_errors(source):
+            return section_outline(
+                mesh, o, n, x, scale, body, source, name, close=close, stitch=stitch
+            )
+    hs = cut_heights(mesh, o, n, levels, heights, source)
+    cuts = []
+    for k, h in enumerate(hs):
+        try:
+            with geometry_errors(source):
+                cuts.append(
+                    section_outline(
+                        mesh, o + h * n, n, x, scale, body, source, name, close=close, stitch=stitch
+                    )
+                )
+        except InputError as exc:
+            why = str(exc).removeprefix(f"{source}: ").removeprefix(f"{source} (section): ")
+            raise InputError(f"{source}: cut {k} at height {h:.6g}: {why}") from None
+    return CutStack(tuple(cuts), tuple(hs), name)
+
+
+def cut_heights(
+    mesh: Any,
+    origin: np.ndarray,
+    normal: np.ndarray,
+    levels: int | None,
+    heights: list[float] | None,
+    source: str,
+) -> list[float]:
+    """The cuts' offsets from ``origin`` along the unit ``normal``: ``levels`` spread
+    evenly strictly inside the mesh's extent, or ``heights`` checked to lie strictly
+    inside it (InputError saying where the mesh lies)."""
+    h = np.asarray(mesh.vertices, dtype=np.float64) @ normal - float(origin @ normal)
+    lo, hi = float(h.min()), float(h.max())
+    if levels is not None:
+        return [lo + (hi - lo) * (k + 1) / (levels + 1) for k in range(levels)]
+    assert heights is not None
+    if not heights:
+        raise InputError(f"{source}: heights: give at least one height")
+    for k, v in enumerate(heights):
+        if not lo < v < hi:
+            raise InputError(
+                f"{source}: heights[{k}] = {v:.6g} is outside the mesh: along the normal "
+                f"{normal.tolist()} the mesh lies from {lo:.6g} to {hi:.6g} (offsets from "
+                f"the origin {origin.tolist()})"
+            )
+    if len(set(heights)) != len(heights):
+        raise InputError(f"{source}: heights: each height once (got {list(heights)})")
+    return [float(v) for v in heights]
 
 
 def _section_segments(
