@@ -87,3 +87,37 @@ def test_single_vectors_through_the_exact_stage() -> None:
     assert set(want) == {-1, 0, 1}
     assert orient2d(u, v).tolist() == want
     assert int(orient2d(u[0], v[0])) == want[0]
+
+
+def _orient_points_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> list[int]:
+    out = []
+    for p, q, r in zip(a.tolist(), b.tolist(), c.tolist(), strict=True):
+        p, q, r = ([Fraction(x) for x in v] for v in (p, q, r))
+        d = (p[0] - r[0]) * (q[1] - r[1]) - (p[1] - r[1]) * (q[0] - r[0])
+        out.append((d > 0) - (d < 0))
+    return out
+
+
+def test_orient_points_matches_fractions_on_mesh_like_degenerate_points() -> None:
+    """The sign shortcuts of ``orient_points`` (exact signs of L and R) and its float filter
+    against Fraction arithmetic: axis-aligned and coincident points (edge-on triangles of a
+    mesh seen along an axis), near-collinear ones, tiny (underflowing products) and huge."""
+    from fcgrasp.polygon import orient_points
+
+    rng = np.random.default_rng(7)
+    m = 4000
+    a, b, c = (rng.normal(size=(m, 2)) for _ in range(3))
+    k = m // 8
+    c[:k] = a[:k] + rng.random((k, 1)) * (b[:k] - a[:k])  # near collinear
+    b[k : 2 * k, 0] = c[k : 2 * k, 0] = a[k : 2 * k, 0]  # one x: exactly collinear
+    b[2 * k : 3 * k, 1] = a[2 * k : 3 * k, 1]  # an axis-aligned edge, any third point
+    c[3 * k : 4 * k] = a[3 * k : 4 * k]  # a coincident pair
+    g = rng.integers(-2, 3, size=(k, 3, 2)).astype(float)  # small integers: many zeros
+    a[4 * k : 5 * k], b[4 * k : 5 * k], c[4 * k : 5 * k] = g[:, 0], g[:, 1], g[:, 2]
+    for scale, rows in ((1e-160, slice(5 * k, 6 * k)), (1e150, slice(6 * k, 7 * k))):
+        a[rows], b[rows], c[rows] = a[rows] * scale, b[rows] * scale, c[rows] * scale
+    c[7 * k :] = a[7 * k :] + (b[7 * k :] - a[7 * k :]) * 0.5  # midpoints (rounded)
+    got = orient_points(a, b, c)
+    assert got.dtype == np.int8
+    assert got.tolist() == _orient_points_exact(a, b, c)
+    assert set(got.tolist()) == {-1, 0, 1}

@@ -8,8 +8,10 @@ orients them so that the material is on the left of every edge: the outer bounda
 counter-clockwise, holes clockwise. The inward normal of an edge is then its direction
 turned +90 degrees, for the outer boundary and for holes alike.
 
-Every orientation decision is ``orient3d`` of homogeneous points ``(x, y, 1)``, which is
-the exact sign of the 2-D orientation of three float points.
+Every orientation decision is exact (:func:`orient_points`): decided from the exact signs
+of its two products where they settle it, by a float value with a proven error bound where
+that does, and otherwise by ``orient3d`` of homogeneous points ``(x, y, 1)``, the exact
+sign of the 2-D orientation of three float points.
 """
 
 from __future__ import annotations
@@ -34,14 +36,43 @@ __all__ = [
 CORNER_POLICIES = ("none", "bisector")
 
 
+#: the float filter of :func:`orient_points`: |computed - exact| <= ORIENT2D_POINTS_BOUND
+#: (|left| + |right|) + 2**-1000 (a rounded difference and product of differences: about 4u;
+#: 8u is kept, u = 2**-53; the absolute term covers products that underflow)
+ORIENT2D_POINTS_BOUND = 8.0 * 2.0**-53
+
+
 def orient_points(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Exact sign (int8) of the orientation of the 2-D points a, b, c (..., 2): +1 left turn."""
+    """Exact sign (int8) of the orientation of the 2-D points a, b, c (..., 2): +1 left turn.
 
-    def h(p: np.ndarray) -> np.ndarray:
-        p = np.asarray(p, dtype=np.float64)
-        return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1)
+    The orientation is ``L - R`` with ``L = (ax - cx)(by - cy)`` and ``R = (ay - cy)(bx - cx)``.
+    A rounded difference of two floats has the sign of the exact one (zero only when they
+    are equal), so the signs of L and R are exact; where they differ (an axis-aligned edge,
+    a coincident point: most edge-on triangles of a mesh seen along an axis) the sign is
+    decided without arithmetic. Where they agree, the float value with a proven error bound
+    decides, and the rest go to ``orient3d`` of the homogeneous points ``(x, y, 1)``."""
+    a, b, c = np.broadcast_arrays(*(np.asarray(p, dtype=np.float64) for p in (a, b, c)))
+    ux, uy = a[..., 0] - c[..., 0], a[..., 1] - c[..., 1]
+    vx, vy = b[..., 0] - c[..., 0], b[..., 1] - c[..., 1]
+    sl = (np.sign(ux) * np.sign(vy)).astype(np.int8)  # NaN casts to 0: decided below
+    sr = (np.sign(uy) * np.sign(vx)).astype(np.int8)
+    sign = np.sign(sl - sr).astype(np.int8)
+    with np.errstate(over="ignore", invalid="ignore"):
+        left, right = ux * vy, uy * vx
+        det = left - right
+        bound = ORIENT2D_POINTS_BOUND * (np.abs(left) + np.abs(right)) + 2.0**-1000
+        sure = (sl != sr) | (sl == 0) | (np.abs(det) > bound)
+        sure &= np.isfinite(det) & np.isfinite(bound)
+    same = (sl == sr) & (sl != 0)
+    sign[same] = np.sign(det[same]).astype(np.int8)
+    if not sure.all():
 
-    return orient3d(h(a), h(b), h(c))
+        def h(p: np.ndarray) -> np.ndarray:
+            return np.concatenate([p, np.ones(p.shape[:-1] + (1,))], axis=-1)
+
+        idx = np.nonzero(~sure)
+        sign[idx] = orient3d(h(a[idx]), h(b[idx]), h(c[idx]))
+    return sign
 
 
 def _on_segment(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -67,7 +67,7 @@ from fcgrasp.shape import CutStack
 from pydantic import AfterValidator
 
 from .outlines import OpenBoundary, choose_bodies, fill, geometry_errors, region_of
-from .silhouettes import triangle_union
+from .silhouettes import point_ids, triangle_union
 
 ORIGINS = ("center", "centroid")
 #: ``stitch`` default: an open section's mesh has its vertices closer than this fraction of
@@ -405,7 +405,7 @@ def silhouette_outline(
     frame = plane_frame(mesh.bounds.mean(axis=0), normal, x_axis)
     v2 = _to_plane(np.asarray(mesh.vertices, dtype=np.float64), frame, scale)
     where = f"{source} (silhouette)"
-    same = np.unique(np.asarray(mesh.vertices), axis=0, return_inverse=True)[1].reshape(-1)
+    same = point_ids(np.asarray(mesh.vertices, dtype=np.float64))[1]  # welded in 3-D
     geom, size = triangle_union(v2, np.asarray(mesh.faces, dtype=np.int64), where, same_3d=same)
     if geom is None:
         raise InputError(f"{where}: no closed area (every triangle is edge-on)")

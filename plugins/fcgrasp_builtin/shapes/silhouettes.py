@@ -46,11 +46,29 @@ FIRST = 64
 
 
 def point_ids(v2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The distinct points of (V, 2) (compared exactly) and each row's index among them."""
-    order = np.lexsort((v2[:, 1], v2[:, 0]))
-    s = v2[order]
-    new = np.r_[True, np.any(s[1:] != s[:-1], axis=1)]
-    ids = np.empty(len(v2), dtype=np.int64)
+    """The distinct points of (V, d) (compared exactly: -0.0 and 0.0 are one point) and each
+    row's index among them.
+
+    Rows are grouped by a 64-bit mix of their coordinates' bit patterns (one integer sort,
+    several times faster than a lexicographic sort of the columns); the rows of each group
+    are then checked equal, and on a collision (distinct points with one mix) the
+    lexicographic sort decides instead, so the grouping is exact either way."""
+    v = np.ascontiguousarray(v2, dtype=np.float64) + 0.0  # -0.0 + 0.0 is 0.0
+    if len(v) == 0:
+        return v, np.zeros(0, dtype=np.int64)
+    bits = v.view(np.uint64)
+    h = bits[:, 0].copy()
+    for col in range(1, v.shape[1]):
+        h *= np.uint64(0x9E3779B97F4A7C15)  # wraps modulo 2**64
+        h ^= bits[:, col] + (h >> np.uint64(29))
+    order = np.argsort(h)
+    s = v[order]
+    new = np.r_[True, h[order][1:] != h[order][:-1]]
+    if np.any(~new[1:] & np.any(s[1:] != s[:-1], axis=1)):  # a collision: sort the columns
+        order = np.lexsort(v.T[::-1])
+        s = v[order]
+        new = np.r_[True, np.any(s[1:] != s[:-1], axis=1)]
+    ids = np.empty(len(v), dtype=np.int64)
     ids[order] = np.cumsum(new) - 1
     return s[new], ids
 
@@ -61,7 +79,7 @@ def opposite_pairs(edges: np.ndarray, among: np.ndarray, n: int) -> tuple[np.nda
     e = edges[among]
     forward = e[:, 0] < e[:, 1]
     key = np.minimum(e[:, 0], e[:, 1]) * n + np.maximum(e[:, 0], e[:, 1])
-    order = np.argsort(key, kind="stable")
+    order = np.argsort(key)  # the order within a segment's copies does not matter
     ks = key[order]
     start = np.nonzero(np.r_[True, ks[1:] != ks[:-1]])[0]
     two = start[np.diff(np.r_[start, len(ks)]) == 2]
@@ -208,8 +226,10 @@ def triangle_union(
         return None, 0.0
     fi = fi.copy()
     fi[o < 0] = fi[o < 0][:, ::-1]
-    used = pts[np.unique(vid[fi])]
-    size = float(np.hypot(*(used.max(axis=0) - used.min(axis=0))))
+    used = np.zeros(len(pts), dtype=bool)
+    used[vid[fi].ravel()] = True
+    lo, hi = pts[used].min(axis=0), pts[used].max(axis=0)
+    size = float(np.hypot(*(hi - lo)))
     patches = _Patches(pts, fi, vid, where, size)
     order = np.argsort(-patches.area, kind="stable")
     done = min(FIRST, len(order))
