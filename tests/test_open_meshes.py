@@ -259,3 +259,34 @@ def test_replay_draws_the_caps_dashed(tmp_path: Path) -> None:
     counts = log_to_rerun(rec, log, np.asarray(result.top))
     rec.flush()
     assert counts["cap_dashes"] > 0
+
+
+def _collision(p: np.ndarray) -> np.ndarray:
+    """A point other than the 2-D point ``p`` whose bit mix in ``point_ids`` is p's."""
+    k, s = np.uint64(0x9E3779B97F4A7C15), np.uint64(29)
+    bits = np.array([p], dtype=np.float64).view(np.uint64)[0]
+    with np.errstate(over="ignore"):
+        h1 = bits[0] * k
+        target = h1 ^ (bits[1] + (h1 >> s))
+        for x in np.linspace(1.0, 2.0, 64):
+            hx = np.array([x]).view(np.uint64)[0] * k
+            y = np.array([(target ^ hx) - (hx >> s)], dtype=np.uint64).view(np.float64)[0]
+            if np.isfinite(y) and x != p[0]:
+                return np.array([x, y])
+    raise AssertionError("no collision found")
+
+
+def test_point_ids_group_exactly_equal_points_even_on_a_collision() -> None:
+    from fcgrasp_builtin.shapes.silhouettes import point_ids
+
+    v = np.asarray(load_mesh(LINK7).vertices, dtype=np.float64)
+    v = np.concatenate([v, v[::3], [[0.0, 0.0, 0.0], [-0.0, 0.0, -0.0]]])
+    pts, ids = point_ids(v)
+    want, inv = np.unique(v + 0.0, axis=0, return_inverse=True)
+    assert len(pts) == len(want) and np.array_equal(pts[ids], v + 0.0)
+    assert len(np.unique(np.stack([ids, inv.reshape(-1)], axis=1), axis=0)) == len(want)
+    p = np.array([0.25, -1.5])
+    q = _collision(p)
+    two = np.array([p, q, p])
+    pts, ids = point_ids(two)  # one mix, two points: the lexicographic fallback decides
+    assert len(pts) == 2 and ids[0] == ids[2] != ids[1]
