@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from ._streaming import TopResult, stage_chunks, top_of
 from .api import enumerate_with, score_grasps, top_k
 from .plan import Metric, Stage
 from .shape import Shape
+from .streaming import TopResult, stage_chunks, top_of
 from .types import Contacts, Fans, Grasps
 
 __all__ = ["split_count", "sample_cuts", "cut_fans", "enumerate_cuts", "score_cuts", "top_of_cuts"]

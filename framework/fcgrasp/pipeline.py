@@ -16,7 +16,6 @@ from typing import Any
 
 from ._budget import check_memory
 from ._cuts import cut_fans, enumerate_cuts, sample_cuts, score_cuts, top_of_cuts
-from ._streaming import stage_chunks, top_of
 from .api import enumerate_with, score_grasps, top_k
 from .config import resolve_config
 from .errors import (
@@ -36,6 +35,7 @@ from .plugins import (
     problems,
 )
 from .shape import Shape
+from .streaming import stage_chunks, top_of
 from .types import Contacts, Fans, RunResult
 
 __all__ = [
