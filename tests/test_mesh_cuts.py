@@ -158,3 +158,14 @@ def test_the_cli_refuses_a_height_off_the_mesh_in_one_line(tmp_path: Path) -> No
     assert out.returncode != 0 and "Traceback" not in out.stderr
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "heights[0] = 1 is outside the mesh" in lines[0], out.stderr
+
+
+def test_a_cut_that_fails_is_named_with_its_height() -> None:
+    """Each cut is a section of its own (its close policy and errors): the error names it."""
+    cfg = _config({"file": LINK7, "normal": [1, 0, 0], "heights": [0.0], "close": "none"}, 30)
+    with pytest.raises(InputError, match=r"cut 0 at height 0: open boundary: \d+ loose end") as e:
+        run_pipeline(cfg)
+    assert "\n" not in str(e.value)
+    cfg["object"]["close"] = "caps"  # the default closes it: its caps are no contacts' place
+    res = run_pipeline(cfg)
+    assert res.cut_heights == (0.0,) and res.contact_cuts().tolist() == [0] * 30
