@@ -139,6 +139,7 @@ def test_the_batch_row_says_each_top_grasp_s_cut(tmp_path: Path) -> None:
         ({"heights": []}, r"heights: give at least one height"),
         ({"heights": [0.0, 0.0]}, r"heights: each height once"),
         ({"levels": 2, "heights": [0.0]}, r"give levels or heights, not both"),
+        ({"levels": 11}, r"contacts\.count: 30 contacts for 11 cuts: each cut needs at least 3"),
     ],
 )
 def test_bad_cuts_are_one_clear_line(obj: dict, match: str) -> None:

@@ -17,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._budget import format_bytes
+from ._cuts import check_count
 from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
-from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
+from .errors import FcgraspError, InputError, PluginError, RunFailed, RunInterrupted
 from .pipeline import build_shape, check_memory_of, run_pipeline
 from .planning import build_plan
 from .plot import check_plot_target, plot_run
@@ -204,6 +205,10 @@ def _validate(args: argparse.Namespace) -> int:
         return _validate_template(cfg, args)
     plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
     shape = build_shape(plan)  # parameters, files, polygon validity
+    try:
+        check_count(shape, plan.count)  # an object cut at several heights: 3 per cut
+    except InputError as exc:
+        raise InputError(f"{args.config}: {exc}") from None
     peak = check_memory_of(plan, force=args.ignore_memory)
     print(
         f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "

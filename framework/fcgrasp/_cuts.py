@@ -18,12 +18,21 @@ from typing import Any
 import numpy as np
 
 from .api import enumerate_with, score_grasps, top_k
+from .errors import InputError
 from .plan import Metric, Stage
 from .shape import Shape
 from .streaming import TopResult, stage_chunks, top_of
 from .types import Contacts, Fans, Grasps
 
-__all__ = ["split_count", "sample_cuts", "cut_fans", "enumerate_cuts", "score_cuts", "top_of_cuts"]
+__all__ = [
+    "check_count",
+    "split_count",
+    "sample_cuts",
+    "cut_fans",
+    "enumerate_cuts",
+    "score_cuts",
+    "top_of_cuts",
+]
 
 
 def split_count(count: int, cuts: int) -> list[int]:
@@ -32,12 +41,23 @@ def split_count(count: int, cuts: int) -> list[int]:
     return [q + (k < r) for k in range(cuts)]
 
 
+def check_count(shape: Shape, count: int) -> None:
+    """InputError unless ``count`` gives every cut of ``shape`` at least 3 contacts (a cut
+    with fewer has no grasp; ``fcgrasp validate`` and the run check it)."""
+    if shape.cuts and count < 3 * len(shape.cuts):
+        raise InputError(
+            f"contacts.count: {count} contacts for {len(shape.cuts)} cuts: each cut needs at "
+            f"least 3 (give contacts.count >= {3 * len(shape.cuts)}, or fewer cuts)"
+        )
+
+
 def sample_cuts(
     sample: Callable[[Shape, int], Contacts], shape: Shape, count: int
 ) -> tuple[Contacts, list[Contacts]]:
     """Each cut of ``shape`` sampled by ``sample(cut, n)`` with its share of ``count``; the
     contacts of all cuts as one :class:`Contacts` (cut order; loops numbered over all the
     cuts' loops, as ``shape.loops()``) and each cut's own."""
+    check_count(shape, count)
     parts = [
         sample(cut, n)
         for cut, n in zip(shape.cuts, split_count(count, len(shape.cuts)), strict=True)
