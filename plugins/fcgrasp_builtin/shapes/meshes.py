@@ -53,6 +53,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from fcgrasp import InputError, hookimpl
+from fcgrasp.api import CutStack, PolygonShape
 from fcgrasp.options import (
     Finite,
     NonNegative,
@@ -62,8 +63,6 @@ from fcgrasp.options import (
     Vec3,
     checked,
 )
-from fcgrasp.polygon import PolygonShape
-from fcgrasp.shape import CutStack
 from pydantic import AfterValidator
 
 from .outlines import OpenBoundary, choose_bodies, fill, geometry_errors, region_of
