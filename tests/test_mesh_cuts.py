@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fcgrasp import ConfigError, InputError, read_run, run_pipeline
+from fcgrasp import ConfigError, InputError, read_run, read_run_log, run_pipeline
 from fcgrasp.batch import COLUMNS
 from fcgrasp.batch._job import run_object
 from fcgrasp.config import resolve_config
@@ -25,6 +25,12 @@ DATA = Path(__file__).parent / "data"
 LINK7 = str(DATA / "pybullet-kuka_iiwa-link_7.stl")
 MUG = str(DATA / "pybullet-mug.obj")
 N = np.array([0.0, 0.0, 1.0])
+
+
+def _cut_loops(res) -> list[list[np.ndarray]]:
+    """The outline's loops of each cut of a run (the CutStack again, from its config)."""
+    obj = {k: v for k, v in res.config["object"].items() if k != "type"}
+    return [list(c.loops()) for c in make(**obj).cuts]
 
 
 def make(**params):
@@ -107,6 +113,9 @@ def test_each_top_grasp_lies_on_its_own_cutting_plane_in_the_mesh_frame(tmp_path
     top = res.top_3d()
     assert top and all(c["cut"] == cut[c["contact"]] for g in top for c in g)
     assert [g[0]["cut"] for g in top] == res.top_cuts()
+    summary = read_run_log(res.log_path).stages["object"]["summary"]
+    assert summary["cut_heights"] == list(res.cut_heights)
+    assert summary["cut_loops"] == [len(c) for c in _cut_loops(res)]
     back = read_run(res.log_path)  # the log keeps the cuts
     assert back.cut_heights == res.cut_heights
     assert back.top_3d() == top and back.top_cuts() == res.top_cuts()

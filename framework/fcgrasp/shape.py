@@ -27,6 +27,10 @@ class Shape:
     #: for a silhouette: the unit direction, in the object's frame, along which a gripper
     #: approaches (the projection's view direction); None for sections and planar objects
     approach: np.ndarray | None = None
+    #: for an outline of a mesh: the mesh's vertices (v, 3) float64 and triangles (f, 3)
+    #: int64 in its own frame (the one ``frame`` maps into), for display: the run log keeps
+    #: them (decimated when large) so that a replay shows the object in 3-D; None otherwise
+    solid: tuple[np.ndarray, np.ndarray] | None = None
     #: for an object cut at several heights (a mesh section with ``levels`` or
     #: ``heights``): the cuts, each a Shape with its own ``frame``, in height order; the
     #: run samples, enumerates and ranks each cut apart (a grasp across two planes is not
@@ -111,6 +115,7 @@ class CutStack(Shape):
         self.heights = tuple(float(h) for h in heights)
         self.name = name
         self.frame = cuts[0].frame
+        self.solid = cuts[0].solid  # the mesh every cut is cut from
         self.notes = tuple(
             f"cut {k} (height {h:.6g}): {note}"
             for k, (cut, h) in enumerate(zip(self.cuts, self.heights, strict=True))

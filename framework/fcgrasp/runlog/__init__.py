@@ -5,7 +5,9 @@ are stored in the file, so any MCAP reader with protobuf support decodes them; s
 is JSON with a JSON Schema. Every channel and schema is documented in ``docs/log-format.md``.
 
 One concern per module: :mod:`._schema` (the message and JSON-Schema tables, the topics),
-:mod:`._writer` (:class:`RunLogWriter`), :mod:`._reader` (:func:`read_run_log`, :func:`read_run`).
+:mod:`._writer` (:class:`RunLogWriter`), :mod:`._reader` (:func:`read_run_log`, :func:`read_run`),
+:mod:`._solid` (the object's mesh, decimated for display), :mod:`._foxglove` (the Foxglove
+channels).
 """
 
 from __future__ import annotations
