@@ -21,6 +21,7 @@ Several directives go in one comment, one per line. A changed flag or default fa
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import shlex
@@ -274,11 +275,79 @@ def test_the_configuration_reference_is_up_to_date():
     assert "- **`findfg`**:" in have and "- **`mesh-section`**:" in have
 
 
-@pytest.mark.parametrize("module", ["fcgrasp.api", "fcgrasp.friction", "fcgrasp.types"])
-def test_docstring_examples_run(module):
-    """The examples in the public functions' docstrings (``>>>``) give what they show."""
+def api_modules() -> list[str]:
+    """``fcgrasp`` and the modules of docs/plugins.md's plugin API table (its first column)."""
+    text = (ROOT / "docs" / "plugins.md").read_text()
+    table = text.split("## What a plugin may import")[1].split("\n## ")[0]
+    found = {"fcgrasp"}
+    for line in table.splitlines():
+        if line.startswith("| `fcgrasp"):
+            found.update(re.findall(r"`(fcgrasp[\w.]*)`", line.split("|")[1]))
+    return sorted(found)
+
+
+API_MODULES = api_modules()
+
+# Public functions with no ``>>>`` example, each with the reason.
+NO_EXAMPLE = {
+    f"fcgrasp.jit.{name}": "jit.py is being reworked (lazy imports, issue 23); examples follow"
+    for name in ("kernel", "registered", "compiles_seen", "aot_dir", "preload")
+}
+
+
+def public_functions(module: str) -> list[tuple[str, object]]:
+    """The functions a module offers: its ``__all__`` (else its names without a leading
+    underscore), defined in fcgrasp."""
+    import importlib
+    import inspect
+
+    mod = importlib.import_module(module)
+    names = getattr(mod, "__all__", None) or [n for n in vars(mod) if not n.startswith("_")]
+    out = []
+    for name in names:
+        obj = getattr(mod, name)
+        if inspect.isfunction(obj) and obj.__module__.split(".")[0] == "fcgrasp":
+            out.append((f"{module}.{name}", obj))
+    return out
+
+
+def test_every_public_function_has_an_example():
+    """Each function of ``fcgrasp.__all__`` and of the plugin-API modules shows a ``>>>``
+    example (run by test_docstring_examples_run), or is in NO_EXAMPLE with its reason."""
+    assert "fcgrasp.api" in API_MODULES and "fcgrasp.streaming" in API_MODULES
+    seen = dict(fn for m in API_MODULES for fn in public_functions(m))
+    missing = [n for n, fn in seen.items() if ">>>" not in (fn.__doc__ or "")]
+    assert sorted(set(missing) - set(NO_EXAMPLE)) == []
+    assert sorted(set(NO_EXAMPLE) - set(missing)) == [], "NO_EXAMPLE lists a function with one"
+
+
+@functools.cache
+def doctests() -> dict[str, list]:
+    """The doctests of each public module: its own functions and classes, then the functions
+    it exports from a private module (``fcgrasp.run_batch``, from ``fcgrasp.batch._runner``),
+    each under the first module (sorted) that exports it, so each runs once."""
     import doctest
     import importlib
 
-    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.ELLIPSIS)
-    assert result.attempted > 0 and result.failed == 0, result
+    finder = doctest.DocTestFinder()
+    found = {m: finder.find(importlib.import_module(m)) for m in API_MODULES}
+    names = {t.name for tests in found.values() for t in tests}
+    for m in API_MODULES:
+        for _, fn in public_functions(m):
+            name = f"{fn.__module__}.{fn.__qualname__}"
+            if name not in names:
+                names.add(name)
+                found[m] += finder.find(fn, name)
+    return {m: [t for t in tests if t.examples] for m, tests in found.items()}
+
+
+@pytest.mark.parametrize("module", API_MODULES)
+def test_docstring_examples_run(module):
+    """The examples in the public modules' docstrings (``>>>``) give what they show."""
+    import doctest
+
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    for test in doctests()[module]:
+        runner.run(test)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, result

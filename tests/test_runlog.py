@@ -14,7 +14,8 @@ import fcgrasp.runlog as runlog
 import numpy as np
 import pytest
 from fcgrasp._cli import main
-from fcgrasp.runlog import RunLogWriter, jsonable, read_run, read_run_log
+from fcgrasp.runlog import RunLogWriter, read_run, read_run_log
+from fcgrasp.runlog._schema import _jsonable
 from mcap.reader import make_reader
 from mcap.writer import Writer
 
@@ -29,19 +30,19 @@ def same_array(a: np.ndarray | None, b: np.ndarray | None) -> bool:
 
 
 def assert_same_run(got: fcgrasp.RunResult, want: fcgrasp.RunResult) -> None:
-    assert got.config == jsonable(want.config)
+    assert got.config == _jsonable(want.config)
     c, w = got.contacts, want.contacts
     assert same_array(c.points, w.points) and same_array(c.normals, w.normals)
     assert len(c.outline) == len(w.outline)
     assert all(same_array(a, b) for a, b in zip(c.outline, w.outline, strict=True))
-    assert dict(c.meta) == jsonable(dict(w.meta))
+    assert dict(c.meta) == _jsonable(dict(w.meta))
     assert same_array(got.fans.wrenches, want.fans.wrenches)
     assert got.fans.friction == want.fans.friction
     assert got.fans.contacts is not None
     g, h = got.grasps, want.grasps
     assert same_array(g.triples, h.triples) and g.n == h.n
     assert same_array(g.scores, h.scores) and same_array(g.pairs, h.pairs)
-    assert dict(g.stats) == jsonable(dict(h.stats))
+    assert dict(g.stats) == _jsonable(dict(h.stats))
     assert same_array(got.top, want.top)
     assert dict(got.timings) == dict(want.timings)
 

@@ -21,20 +21,20 @@ from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
 from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
-from .pipeline import build_shape, check_memory_of, run_pipeline
+from .pipeline import _check_memory_of, build_shape, run_pipeline
 from .planning import build_plan
-from .plot import check_plot_target, plot_run
+from .plot import _check_plot_target, plot_run
 from .plugins import (
     REGISTRIES,
-    call_contained,
-    distribution_of,
+    _call_contained,
+    _distribution_of,
+    _report_problem,
     get_plugin_manager,
     problems,
     registry,
-    report_problem,
 )
 from .progress import set_quiet
-from .runlog import check_log_target, default_log_path
+from .runlog._writer import _check_log_target, _default_log_path
 from .types import Friction, RunResult
 
 Handler = Callable[[argparse.Namespace], int]
@@ -145,16 +145,16 @@ def _run(args: argparse.Namespace) -> int:
     set_quiet(args.quiet)
     cfg = load_config(args.config)
     # the CLI always logs: --out, else log.output, else runs/<name>-<timestamp>.mcap
-    out = args.out or cfg["log"]["output"] or default_log_path(cfg["name"])
+    out = args.out or cfg["log"]["output"] or _default_log_path(cfg["name"])
     source = args.config or "default.yaml"
     try:  # before any work: a log that cannot be written is known now
-        check_log_target(out, args.force, probe=True)
+        _check_log_target(out, args.force, probe=True)
     except FcgraspError as exc:
         field = "--out" if args.out else f"{source}: log.output"
         raise FcgraspError(f"{field} {exc}") from None
     _friction_warning(cfg, source)
     if args.plot:
-        check_plot_target(args.plot, args.force)
+        _check_plot_target(args.plot, args.force)
     result = run_pipeline(
         cfg, out=str(out), force=args.force, ignore_memory=args.ignore_memory, source=source
     )
@@ -194,7 +194,7 @@ def _validate(args: argparse.Namespace) -> int:
         return _validate_template(cfg, args)
     plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
     shape = build_shape(plan)  # parameters, files, polygon validity
-    peak = check_memory_of(plan, force=args.ignore_memory)
+    peak = _check_memory_of(plan, force=args.ignore_memory)
     print(
         f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "
         f"estimated peak memory {format_bytes(peak)} before the grasps it finds)"
@@ -235,7 +235,7 @@ def _validate_template(cfg: dict, args: argparse.Namespace) -> int:
             plan = build_plan(one, f"{args.config} (for {file})")
         kinds[kind] += 1
     assert plan is not None  # match_objects matched a file at least
-    peak = check_memory_of(plan, force=args.ignore_memory)  # every object's count and closure
+    peak = _check_memory_of(plan, force=args.ignore_memory)  # every object's count and closure
     what = ", ".join(f"{n} {ext} -> {otype}" for (ext, otype), n in sorted(kinds.items()))
     print(
         f"{args.config}: ok as a batch template ({plural(len(files), 'file')}: {what}; "
@@ -281,7 +281,7 @@ def _plugins(args: argparse.Namespace) -> int:
         mine = {h.name for h in pm.get_hookcallers(plugin) or ()}
         hooks = [event for event in RUN_EVENTS if event in mine]
         if hooks:
-            dist = distribution_of(plugin)
+            dist = _distribution_of(plugin)
             where = str(name) + (f" ({dist})" if dist else "")
             print(f"  {where}  {', '.join(hooks)}")
     _LISTED.append(True)
@@ -367,12 +367,12 @@ def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
     pm = get_plugin_manager()
 
     def cli_for(plugin: str) -> dict[str, PluginCommands]:
-        dist = distribution_of(pm.get_plugin(plugin))
+        dist = _distribution_of(pm.get_plugin(plugin))
         return {"cli": PluginCommands(sub, PLUGIN_COMMANDS, plugin, dist)}
 
-    for outcome in call_contained("register_commands", cli_for, order="registration"):
+    for outcome in _call_contained("register_commands", cli_for, order="registration"):
         if outcome.error is not None:
-            report_problem(outcome.plugin, "register_commands", outcome.error)
+            _report_problem(outcome.plugin, "register_commands", outcome.error)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

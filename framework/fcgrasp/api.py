@@ -33,7 +33,6 @@ __all__ = [
     "enumerate_with",
     "resolve_metrics",
     "score_grasps",
-    "metric_context",
     "METRIC_CONTEXT",
 ]
 
@@ -122,6 +121,14 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
 
     The result's ``proven`` mark is kept only from this project's own enumerators (a
     third-party enumerator's grasps are checked again by the gated metrics).
+
+    Twelve integer contacts on the edges of a 4 x 4 square, friction mu = 1/5 (exact):
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> grasps = enumerate_grasps(fans)
+    >>> len(grasps), grasps.triples[:3].tolist(), grasps.proven
+    (64, [[0, 1, 7], [0, 1, 8], [0, 2, 6]], True)
     """
     need(fans, Fans, "fans", "enumerate_grasps")
     method = method or default_config()["closure"]["enumerator"]
@@ -150,7 +157,15 @@ def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
 
 
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
-    """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
+    """(K,) bool: force closure of each contact triple, by the registered ``tester``.
+
+    Three contacts on one edge of the square cannot close it; the first grasp found can:
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> test_grasps(fans, [[0, 1, 7], [0, 1, 2]]).tolist()
+    [True, False]
+    """
     need(fans, Fans, "fans", "test_grasps")
     t = query_triples(triples, len(fans))
     reg = lookup("testers", tester, "tester")
@@ -179,6 +194,13 @@ def rank_grasps(
     A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
     carry the ``proven`` mark (every triple is exactly known force closure), so an
     oracle-gated metric need not decide closure again; it is not a user option.
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> ranked = rank_grasps(fans, enumerate_grasps(fans), "triangle-area")
+    >>> best = top_k(ranked.scores, 2)
+    >>> ranked.triples[best].tolist(), ranked.scores[best].tolist()
+    ([[0, 3, 8], [0, 4, 8]], [6.0, 6.0])
     """
     need(fans, Fans, "fans", "rank_grasps")
     need(grasps, Grasps, "grasps", "rank_grasps")
@@ -216,7 +238,7 @@ def score_grasps(fans: Fans, grasps: Grasps, metrics: Sequence[Metric]) -> np.nd
         opts = dict(m.options)
         if grasps.proven and "proven" in inspect.signature(m.impl.impl).parameters:
             opts["proven"] = True
-        opts.update(metric_context(m.impl.impl, m.name, fans, grasps, opts))
+        opts.update(_metric_context(m.impl.impl, m.name, fans, grasps, opts))
         s = m.impl.impl(fans, grasps.triples, **opts)
         total += m.weight * checked_array(m.impl, s, np.float64, len(grasps))
     return total
@@ -237,7 +259,7 @@ def checked_array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
     return out
 
 
-def metric_context(
+def _metric_context(
     impl: Callable[..., Any], name: str, fans: Fans, grasps: Grasps, options: Mapping[str, Any]
 ) -> dict[str, Any]:
     """The context keywords ``impl`` declares (METRIC_CONTEXT), to pass beside its options."""
@@ -260,6 +282,9 @@ def top_k(scores: np.ndarray, k: int) -> np.ndarray:
 
     Selects with ``partition`` (O(K)) and sorts only the selected k, however many scores
     tie at the threshold. NaN scores rank last, tied with -inf.
+
+    >>> top_k([0.2, 0.5, 0.2, float("nan"), 0.9], 4).tolist()
+    [4, 1, 0, 2]
     """
     scores = np.asarray(scores, dtype=np.float64)
     k = max(0, min(int(k), len(scores)))

@@ -53,6 +53,13 @@ def positively_spans(w: np.ndarray) -> np.ndarray:
     """Exactly decide, for each set of m wrenches, whether it positively spans R^3.
 
     w: (K, m, 3) float64 with m in (4, 6). Returns (K,) bool.
+
+    The six wrenches +-e_x, +-e_y, +-e_z span R^3 positively; five of them do not:
+
+    >>> import numpy as np
+    >>> w = np.vstack([np.eye(3), -np.eye(3)])
+    >>> positively_spans(np.stack([w, w[[0, 1, 2, 3, 4, 2]]])).tolist()
+    [True, False]
     """
     w = np.asarray(w, dtype=np.float64)
     k, m = w.shape[0], w.shape[1]
@@ -66,7 +73,15 @@ def positively_spans(w: np.ndarray) -> np.ndarray:
 def spans_from_signs(sg: np.ndarray) -> np.ndarray:
     """The criterion of this module's docstring from exact signs: sg (K, C(m, 3)) int8, the
     signs of ``det[w_a, w_b, w_c]`` for the subsets ``combinations(range(m), 3)`` in
-    order (m in (4, 6)). Returns (K,) bool: whether each set positively spans R^3."""
+    order (m in (4, 6)). Returns (K,) bool: whether each set positively spans R^3.
+
+    >>> import numpy as np
+    >>> from itertools import combinations
+    >>> w = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [-1, -1, -1]], dtype=float)
+    >>> sg = np.array([[np.sign(np.linalg.det(w[list(c)])) for c in combinations(range(4), 3)]])
+    >>> sg.astype(int).tolist(), spans_from_signs(sg.astype(np.int8)).tolist()
+    ([[1, -1, 1, -1]], [True])
+    """
     sg = np.asarray(sg, dtype=np.int8)
     m = {4: 4, 20: 6}[sg.shape[1]]
     _, pair_idx, pair_sgn = _TABLES[m]
@@ -81,6 +96,12 @@ def exact_force_closure(wrenches: np.ndarray, triples: np.ndarray) -> np.ndarray
 
     wrenches: (n, 2, 3) float64 fan edges. triples: (K, 3) integer contact indices.
     Returns (K,) bool: True iff the six edge wrenches positively span R^3.
+
+    >>> from fcgrasp import build_fans
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> exact_force_closure(fans.wrenches, [[0, 1, 7], [0, 1, 2]]).tolist()
+    [True, False]
     """
     triples = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
     return positively_spans(np.asarray(wrenches, dtype=np.float64)[triples].reshape(-1, 6, 3))

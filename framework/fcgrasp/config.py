@@ -184,7 +184,17 @@ def resolve_config(
 
 
 def load_config(path: str | Path | None = None) -> dict[str, Any]:
-    """Read and validate a YAML config file (None: the embedded default)."""
+    """Read and validate a YAML config file (None: the embedded default).
+
+    A path that is not absolute in ``object.file`` or ``batch.objects`` is read relative
+    to the config file.
+
+    >>> cfg = load_config()
+    >>> cfg["object"], cfg["fans"]["friction"]
+    ({'type': 'ellipse', 'a': 1.0, 'b': 0.6}, '1120/6351')
+    >>> load_config(packaged_config_path())["contacts"]
+    {'sampler': 'uniform', 'count': 200, 'seed': 0}
+    """
     if path is None:
         return default_config()
     p = Path(path)

@@ -49,7 +49,7 @@ def _run_failed_as(cls: type) -> type:
         return RunFailed
 
 
-def run_failed(cause: BaseException, stage: str, *args: Any) -> RunFailed:
+def _run_failed(cause: BaseException, stage: str, *args: Any) -> RunFailed:
     """The :class:`RunFailed` for ``cause``, also an instance of the cause's class, so that
     ``except ConfigError`` (or the cause's own type) still catches a failed run."""
     cls = _run_failed_as(type(cause)) if isinstance(cause, Exception) else RunFailed
@@ -97,6 +97,19 @@ def read_input_file(
     ``what`` names the file's role in messages ("config file", "polygon file", ...): a
     missing file reads "PATH: config file not found", anything else unreadable
     "PATH: cannot read config file: REASON".
+
+    >>> import tempfile, os
+    >>> from pathlib import Path
+    >>> d = tempfile.TemporaryDirectory()
+    >>> _ = Path(d.name, "a.csv").write_text("0,0\\n")
+    >>> read_input_file(os.path.join(d.name, "a.csv"), "polygon file")
+    '0,0\\n'
+    >>> try:
+    ...     read_input_file(os.path.join(d.name, "b.csv"), "polygon file")
+    ... except InputError as exc:
+    ...     print(str(exc).replace(d.name, "DIR"))
+    DIR/b.csv: polygon file not found
+    >>> d.cleanup()
     """
     p = Path(path)
     try:

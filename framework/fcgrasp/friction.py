@@ -85,7 +85,14 @@ _ROT = _rotation_matrices()
 
 def friction_angle(friction: Friction | float | str) -> float:
     """The Coulomb half-angle alpha (radians) of a friction spec: atan(mu), or atan2(p, q)
-    for an exact "p/q"."""
+    for an exact "p/q".
+
+    >>> import math
+    >>> round(math.degrees(friction_angle(0.2)), 4), round(math.degrees(friction_angle("1/5")), 4)
+    (11.3099, 11.3099)
+    >>> round(math.degrees(friction_angle("10deg")), 4)
+    10.0
+    """
     f = Friction.parse(friction)
     if f.ratio is not None:
         return float(np.arctan2(f.ratio.numerator, f.ratio.denominator))
@@ -197,7 +204,16 @@ def _pair_angles(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
 def candidate_angles(points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Sorted candidate angles (K, 24) of triples' contacts points (K, 3, 2), normals (K, 3, 2):
     0, the pair and focus events, and pi/2 (NaN events become pi/2). Compiled
-    (:mod:`fcgrasp._friction_kernel`); :func:`candidate_angles_numpy` is the same in numpy."""
+    (:mod:`fcgrasp._friction_kernel`); :func:`candidate_angles_numpy` is the same in numpy.
+
+    The 24 candidate angles of one triple (contacts on a circle, normals to its centre):
+
+    >>> import numpy as np
+    >>> p = np.array([[[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]]])
+    >>> a = candidate_angles(p, -p)
+    >>> a.shape, float(a[0, 0]), float(a[0, -1]) == np.pi / 2
+    ((1, 24), 0.0, True)
+    """
     from ._friction_kernel import candidates
 
     out = np.empty((len(points), 24))

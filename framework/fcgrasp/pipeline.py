@@ -22,24 +22,23 @@ from .errors import (
     InputError,
     PluginError,
     RunInterrupted,
-    run_failed,
+    _run_failed,
 )
 from .events import Run, running
 from .plan import RunPlan, Stage
-from .planning import build_plan, stage_of
+from .planning import _stage_of, build_plan
 from .plugins import (
     RegistrationFailed,
+    _call_each,
     bad_result,
-    call_each,
     problems,
 )
 from .shape import Shape
-from .streaming import stage_chunks, top_of
+from .streaming import _stage_chunks, _top_of
 from .types import Contacts, Fans, RunResult
 
 __all__ = [
     "run_pipeline",
-    "check_memory_of",
     "build_shape",
     "sample_contacts",
     "build_fans_of",
@@ -57,7 +56,7 @@ def _named(source: str | None) -> Iterator[None]:
         raise InputError(f"{source}: {exc}") from exc
 
 
-def check_memory_of(plan: RunPlan, force: bool = False) -> int:
+def _check_memory_of(plan: RunPlan, force: bool = False) -> int:
     """The plan's estimated peak memory in bytes (:mod:`fcgrasp._budget`); ConfigError
     naming the config's ``contacts.count`` when it exceeds the machine's memory, unless
     ``force``."""
@@ -67,7 +66,7 @@ def check_memory_of(plan: RunPlan, force: bool = False) -> int:
 def _stage(config: Mapping[str, Any] | RunPlan, section: str, source: str | None) -> Stage:
     if isinstance(config, RunPlan):
         return getattr(config, section)  # type: ignore[no-any-return]
-    return stage_of(config, section, source)
+    return _stage_of(config, section, source)
 
 
 def build_shape(config: Mapping[str, Any] | RunPlan, source: str | None = None) -> Shape:
@@ -146,6 +145,16 @@ def run_pipeline(
 
     Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
     or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
+
+    The default ellipse with 12 contacts, logged to a temporary folder:
+
+    >>> import os, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     result = run_pipeline({"contacts": {"count": 12}}, out=os.path.join(d, "run.mcap"))
+    ...     os.listdir(d)
+    ['run.mcap']
+    >>> len(result.contacts), len(result.grasps), result.grasps.triples[result.top[0]].tolist()
+    (12, 40, [0, 5, 7])
     """
     if config is not None and not isinstance(config, Mapping):
         raise TypeError(
@@ -162,9 +171,9 @@ def run_pipeline(
     log = cfg["log"]
     force = force or bool(log["force"])
     if plan is not None:
-        check_memory_of(plan, force=ignore_memory)
+        _check_memory_of(plan, force=ignore_memory)
     run = Run(cfg, cfg["name"], out or log["output"], force)
-    run.deliver = lambda level, message: call_each(
+    run.deliver = lambda level, message: _call_each(
         run, "fcgrasp_log", run=run, level=level, message=message
     )
     timings: dict[str, float] = {}
@@ -175,7 +184,7 @@ def run_pipeline(
         """Run-event hooks before the result exists: one that raised fails the run (with
         its own error if that is a user error, e.g. a log file that exists)."""
         errors: list[Exception] = []
-        files.extend(call_each(run, name, errors, run=run, **kwargs))
+        files.extend(_call_each(run, name, errors, run=run, **kwargs))
         if errors:
             if isinstance(errors[0], FcgraspError) and not isinstance(errors[0], PluginError):
                 run.failures.pop(-len(errors))
@@ -209,9 +218,9 @@ def run_pipeline(
         k = rank["top"]
         if rank["keep"] == "top":  # chunk by chunk: only the top k are held
             at[0] = "closure"
-            chunks = stage_chunks(p.closure, fans, rank["chunk"])
+            chunks = _stage_chunks(p.closure, fans, rank["chunk"])
             with running(run), _named(source):
-                kept = top_of(fans, chunks, p.metrics, k)
+                kept = _top_of(fans, chunks, p.metrics, k)
             ranked, top = kept.grasps, kept.top
             finished("closure", ranked.replace(scores=None), kept.closure_seconds)
             at[0] = "rank"
@@ -237,14 +246,14 @@ def run_pipeline(
             approach=shape.approach,
         )
     except BaseException as exc:
-        failed = call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
+        failed = _call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
         files += failed
         log_path = run.out if run.out and str(run.out) in failed else None
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(at[0], log_path, tuple(files)) from exc
-        raise run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
+        raise _run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
     with _interrupt_held() as interrupted:  # the finished run's log is completed first
-        files += call_each(run, "fcgrasp_run_finished", run=run, result=result)
+        files += _call_each(run, "fcgrasp_run_finished", run=run, result=result)
     log_path = run.out if run.out and str(run.out) in files else None
     if interrupted:
         raise RunInterrupted("finish", log_path, tuple(files), status="finished")

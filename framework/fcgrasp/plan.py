@@ -25,7 +25,11 @@ STAGES = ("object", "contacts", "fans", "closure", "rank")
 
 
 def describe(plugin: str, distribution: str | None) -> str:
-    """``plugin 'NAME' (DIST VERSION)``, for messages about a plugin."""
+    """``plugin 'NAME' (DIST VERSION)``, for messages about a plugin.
+
+    >>> describe("findfg", "fcgrasp 0.1.0"), describe("mine", None)
+    ("plugin 'findfg' (fcgrasp 0.1.0)", "plugin 'mine'")
+    """
     return f"plugin {plugin!r}" + (f" ({distribution})" if distribution else "")
 
 

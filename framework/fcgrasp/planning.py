@@ -21,7 +21,7 @@ from .plan import Metric, RunPlan, Stage
 from .plugins import REGISTRIES, load_plugin_modules, lookup, registry
 from .types import Friction
 
-__all__ = ["build_plan", "stage_of", "metrics_of", "IMPLS", "METRIC_CONTEXT"]
+__all__ = ["build_plan", "IMPLS", "METRIC_CONTEXT"]
 
 # section -> (registry, the key naming the implementation, positional args the host passes)
 IMPLS = {
@@ -36,7 +36,7 @@ METRIC_ARGS = 2  # fans, triples
 METRIC_CONTEXT = ("grasps", "contacts")
 
 
-def stage_of(config: Mapping[str, Any], section: str, source: str | None = None) -> Stage:
+def _stage_of(config: Mapping[str, Any], section: str, source: str | None = None) -> Stage:
     """The implementation a section names and its options, checked against the option
     model of its signature (ConfigError / PluginError naming ``source`` and the field)."""
     kind, key, skip = IMPLS[section]
@@ -71,7 +71,7 @@ def metric_of(
     return Metric(name, float(weight), reg, MappingProxyType(opts))
 
 
-def metrics_of(config: Mapping[str, Any], source: str | None = None) -> tuple[Metric, ...]:
+def _metrics_of(config: Mapping[str, Any], source: str | None = None) -> tuple[Metric, ...]:
     """``rank``'s metrics, in the config's order, with their weights and checked options."""
     rank = config["rank"]
     weights = {rank["metric"]: 1.0} if rank.get("metric") else dict(rank["metrics"])
@@ -100,8 +100,8 @@ def build_plan(config: Mapping[str, Any], source: str | None = None) -> RunPlan:
     load_plugin_modules(config["plugins"])
     for kind in REGISTRIES:
         registry(kind)
-    stages = {section: stage_of(config, section, source) for section in IMPLS}
-    metrics = metrics_of(config, source)
+    stages = {section: _stage_of(config, section, source) for section in IMPLS}
+    metrics = _metrics_of(config, source)
     closure = stages["closure"]
     count = int(config["contacts"]["count"])
     memory = estimate_peak(count, closure.name, closure.impl.impl, closure.options)

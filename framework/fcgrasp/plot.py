@@ -31,7 +31,6 @@ __all__ = [
     "draw_run",
     "plot_run",
     "render_png",
-    "check_plot_target",
     "score_text",
     "PLOT_TOP",
 ]
@@ -185,7 +184,7 @@ def render_png(pic: Picture, width: float = 7.0, height: float = 4.0, dpi: int =
     return buf.getvalue()
 
 
-def check_plot_target(path: str | os.PathLike[str], force: bool = False) -> None:
+def _check_plot_target(path: str | os.PathLike[str], force: bool = False) -> None:
     """InputError unless ``path`` can become a picture: a known format (.png, .svg, .pdf),
     not a folder, not an existing file (unless ``force``)."""
     out = Path(path)
@@ -211,9 +210,21 @@ def plot_run(
 ) -> Path:
     """Draw ``run`` (a RunResult or RunLog) to ``path`` (.png, .svg or .pdf), written to a
     temporary file and renamed (an existing file is replaced); returns the path. Bad
-    arguments raise InputError before anything is drawn."""
+    arguments raise InputError before anything is drawn.
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> png = plot_run(result, os.path.join(d.name, "run.png"), top=3)
+    >>> png.name, png.read_bytes()[:4]
+    ('run.png', b'\\x89PNG')
+    >>> plot_run(fcgrasp.read_run_log(log), os.path.join(d.name, "log.svg")).name
+    'log.svg'
+    >>> d.cleanup()
+    """
     out = Path(path)
-    check_plot_target(out, force=True)
+    _check_plot_target(out, force=True)
     fig = _figure(picture_of(run, top), width, height)
     with replacing(out) as tmp:
         fig.savefig(tmp, format=out.suffix.lower()[1:], dpi=dpi)

@@ -32,16 +32,12 @@ from .plan import Registered, describe
 __all__ = [
     "Registered",
     "Outcome",
-    "call_contained",
-    "call_each",
-    "distribution_of",
     "get_plugin_manager",
     "load_plugin_modules",
     "lookup",
     "problems",
     "register_plugin",
     "registry",
-    "report_problem",
     "REGISTRIES",
 ]
 
@@ -70,7 +66,7 @@ _clashes: dict[str, dict[str, str]] = {}  # registry -> name -> the clash messag
 _problems: dict[tuple[str, str], str] = {}  # (plugin, where) -> one-line message
 
 
-def report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
+def _report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
     """Keep a plugin's failure (``where``: the hook or step) for :func:`problems`."""
     if isinstance(exc, str):
         msg = exc
@@ -111,7 +107,7 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
             try:
                 plugin = ep.load()
             except Exception as exc:
-                report_problem(
+                _report_problem(
                     ep.name,
                     "load",
                     f"{describe(ep.name, where)}: cannot load entry point {ep.value!r}: "
@@ -121,7 +117,7 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
             try:
                 register_plugin(plugin, ep.name, where)
             except PluginError as exc:
-                report_problem(ep.name, "load", exc)
+                _report_problem(ep.name, "load", exc)
 
 
 def _signature_problems(plugin: object, name: str, distribution: str | None) -> list[str]:
@@ -168,7 +164,7 @@ def register_plugin(plugin: object, name: str, distribution: str | None = None) 
     if bad:
         raise PluginError(bad[0])
     for msg in issues:
-        report_problem(name, "hooks", msg)
+        _report_problem(name, "hooks", msg)
     try:
         pm.register(plugin, name=name)
     except ValueError as exc:  # already registered under another name, or name taken
@@ -231,7 +227,7 @@ def _import(name: str, folder: str | Path | None) -> Any:
     return importlib.import_module(name)
 
 
-def distribution_of(plugin: object) -> str | None:
+def _distribution_of(plugin: object) -> str | None:
     """``"name version"`` of the distribution whose entry point registered ``plugin``."""
     get_plugin_manager()
     return _dists.get(id(plugin))
@@ -253,7 +249,7 @@ def registry(kind: str) -> dict[str, Registered]:
 
     def register_for(plugin: str) -> dict[str, Any]:
         """The ``register`` callback one plugin's hook receives (it fills ``mine[plugin]``)."""
-        dist = distribution_of(get_plugin_manager().get_plugin(plugin))
+        dist = _distribution_of(get_plugin_manager().get_plugin(plugin))
         own = mine.setdefault(plugin, {})
 
         def register(name: str, fn: Callable[..., Any], description: str = "") -> None:
@@ -271,9 +267,9 @@ def registry(kind: str) -> dict[str, Registered]:
 
         return {"register": register}
 
-    for outcome in call_contained(REGISTRIES[kind], register_for, order="registration"):
+    for outcome in _call_contained(REGISTRIES[kind], register_for, order="registration"):
         if outcome.error is not None:
-            report_problem(outcome.plugin, REGISTRIES[kind], outcome.error)
+            _report_problem(outcome.plugin, REGISTRIES[kind], outcome.error)
             continue
         for name, reg in mine.get(outcome.plugin, {}).items():
             if name in clashes:
@@ -289,7 +285,7 @@ def registry(kind: str) -> dict[str, Registered]:
             else:
                 found[name] = reg
     for name, msg in clashes.items():
-        report_problem(second[name], f"{kind}:{name}", msg)
+        _report_problem(second[name], f"{kind}:{name}", msg)
     _cache[kind] = found
     _clashes[kind] = clashes
     return found
@@ -306,7 +302,7 @@ class Outcome:
     error: Exception | None = None
 
 
-def call_contained(
+def _call_contained(
     hook: str,
     kwargs: Mapping[str, Any] | Callable[[str], Mapping[str, Any]],
     *,
@@ -333,7 +329,7 @@ def call_contained(
     for impl in impls:
         if impl.plugin_name in skip:
             continue
-        who = describe(impl.plugin_name, distribution_of(impl.plugin))
+        who = describe(impl.plugin_name, _distribution_of(impl.plugin))
         alone = pm.subset_hook_caller(hook, [p for p in plugins if p is not impl.plugin])
         args = kwargs(impl.plugin_name) if callable(kwargs) else kwargs
         try:
@@ -400,17 +396,17 @@ def _files(value: Any) -> list[str]:
     return [str(v) for v in value]
 
 
-def call_each(
+def _call_each(
     run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
 ) -> list[str]:
-    """Call every implementation of run-event hook ``name`` (:func:`call_contained`): one
+    """Call every implementation of run-event hook ``name`` (:func:`_call_contained`): one
     that raises is recorded in ``run.failures`` (naming its plugin and distribution; the
     exception in ``errors``) and is not called again for this hook in this run, and the
     others are still called. Returns the files they wrote."""
     failed = run.state.setdefault("events.failed", set())
     skip = {plugin for hook, plugin in failed if hook == name}
     files: list[str] = []
-    for outcome in call_contained(name, kwargs, skip=skip):
+    for outcome in _call_contained(name, kwargs, skip=skip):
         if outcome.error is None:
             files += _files(outcome.value)
             continue

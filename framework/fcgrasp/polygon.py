@@ -35,7 +35,13 @@ CORNER_POLICIES = ("none", "bisector")
 
 
 def orient_points(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Exact sign (int8) of the orientation of the 2-D points a, b, c (..., 2): +1 left turn."""
+    """Exact sign (int8) of the orientation of the 2-D points a, b, c (..., 2): +1 left turn.
+
+    >>> import numpy as np
+    >>> a, b = np.array([[0, 0], [0, 0], [0, 0]]), np.array([[1, 0], [1, 0], [1, 0]])
+    >>> orient_points(a, b, np.array([[0, 1], [0, -1], [2, 0]])).tolist()
+    [1, -1, 0]
+    """
 
     def h(p: np.ndarray) -> np.ndarray:
         p = np.asarray(p, dtype=np.float64)
@@ -51,7 +57,13 @@ def _on_segment(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def segments_intersect(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """(m,) bool: do the closed segments ab and cd (m, 2) share a point? Exact."""
+    """(m,) bool: do the closed segments ab and cd (m, 2) share a point? Exact.
+
+    >>> import numpy as np
+    >>> a, b = np.array([[0, 0], [0, 0]]), np.array([[2, 2], [1, 0]])
+    >>> segments_intersect(a, b, np.array([[0, 2], [0, 1]]), np.array([[2, 0], [1, 1]])).tolist()
+    [True, False]
+    """
     o1, o2 = orient_points(a, b, c), orient_points(a, b, d)
     o3, o4 = orient_points(c, d, a), orient_points(c, d, b)
     proper = (o1 * o2 < 0) & (o3 * o4 < 0)
@@ -122,7 +134,15 @@ def _is_ccw(loop: np.ndarray) -> bool:
 
 
 def nest_loops(loops: Sequence[np.ndarray]) -> np.ndarray:
-    """Depth (L,) int64 of each of disjoint simple loops: how many other loops contain it."""
+    """Depth (L,) int64 of each of disjoint simple loops: how many other loops contain it.
+
+    A square with a square hole, and a square apart:
+
+    >>> import numpy as np
+    >>> sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> nest_loops([6 * sq, 2 * sq + 2, 6 * sq + 10]).tolist()
+    [0, 1, 0]
+    """
     depth = np.zeros(len(loops), dtype=np.int64)
     lo = np.array([v.min(axis=0) for v in loops])
     hi = np.array([v.max(axis=0) for v in loops])

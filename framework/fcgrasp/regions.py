@@ -46,7 +46,15 @@ def _require_loops(contacts: Contacts | None) -> Contacts:
 
 
 def loop_neighbours(contacts: Contacts) -> tuple[np.ndarray, np.ndarray]:
-    """(next, prev) (n,) int64: each contact's neighbours along its loop (cyclic)."""
+    """(next, prev) (n,) int64: each contact's neighbours along its loop (cyclic).
+
+    >>> from fcgrasp import Contacts
+    >>> c = Contacts([[0, 0], [1, 0], [1, 1], [0, 1]], [[1, 1], [-1, 1], [-1, -1], [1, -1]],
+    ...              loop=[0, 0, 0, 0], order=[0, 1, 2, 3])
+    >>> nxt, prev = loop_neighbours(c)
+    >>> nxt.tolist(), prev.tolist()
+    ([1, 2, 3, 0], [3, 0, 1, 2])
+    """
     c = _require_loops(contacts)
     n = len(c)
     key = np.lexsort((c.order, c.loop))  # canonical order: loop by loop, along each loop
@@ -64,7 +72,17 @@ def loop_neighbours(contacts: Contacts) -> tuple[np.ndarray, np.ndarray]:
 
 def region_windows(contacts: Contacts, triple: np.ndarray, r: int) -> list[np.ndarray]:
     """The three windows of a grasp at radius r: contact indices along each finger's loop
-    from r steps back to r steps ahead, in loop order (fewer where the loop is shorter)."""
+    from r steps back to r steps ahead, in loop order (fewer where the loop is shorter).
+
+    Twelve contacts on the edges of a square, one loop, in loop order:
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> from fcgrasp import Contacts
+    >>> import numpy as np
+    >>> c = Contacts(*lattice_square(4), loop=np.zeros(12, int), order=np.arange(12))
+    >>> [w.tolist() for w in region_windows(c, [0, 4, 8], 1)]
+    [[11, 0, 1], [3, 4, 5], [7, 8, 9]]
+    """
     nxt, prv = loop_neighbours(contacts)
     out = []
     for c in np.asarray(triple, dtype=np.int64).tolist():
@@ -83,7 +101,18 @@ def windows_of(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The windows of many grasps at once: grasp g's three windows at radius radii[g]
     (negative: 0), as flat contact indices (each window in loop order, as
-    :func:`region_windows`) and the (3 K,) window sizes."""
+    :func:`region_windows`) and the (3 K,) window sizes.
+
+    Twelve contacts on the edges of a square, one loop, in loop order:
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> from fcgrasp import Contacts
+    >>> import numpy as np
+    >>> c = Contacts(*lattice_square(4), loop=np.zeros(12, int), order=np.arange(12))
+    >>> flat, sizes = windows_of(c, np.array([[0, 4, 8], [1, 5, 9]]), np.array([1, 0]))
+    >>> flat.tolist(), sizes.tolist()
+    ([11, 0, 1, 3, 4, 5, 7, 8, 9, 1, 5, 9], [3, 3, 3, 1, 1, 1])
+    """
     c = _require_loops(contacts)
     n = len(c)
     key = np.lexsort((c.order, c.loop))
@@ -152,7 +181,18 @@ def contact_regions(
 ) -> np.ndarray:
     """icr (K,) int64 of each of ``triples`` (K, 3), given every force-closure triple of the
     contacts in ``closure`` (M, 3): the largest r <= max_steps whose windows are disjoint
-    and all of whose window triples are in ``closure``; -1 where the triple is not."""
+    and all of whose window triples are in ``closure``; -1 where the triple is not.
+
+    Twelve contacts on the edges of a square, one loop, in loop order:
+
+    >>> from fcgrasp import Contacts, build_fans, enumerate_grasps
+    >>> from fcgrasp.testing import lattice_square
+    >>> import numpy as np
+    >>> c = Contacts(*lattice_square(4), loop=np.zeros(12, int), order=np.arange(12))
+    >>> closure = enumerate_grasps(build_fans(c, "1/5")).triples
+    >>> contact_regions(c, closure, np.array([[0, 4, 8], [0, 1, 2]])).tolist()
+    [0, -1]
+    """
     c = _require_loops(contacts)
     n = len(c)
     if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer):

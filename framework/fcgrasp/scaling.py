@@ -38,7 +38,12 @@ def _exponents(top: np.ndarray) -> np.ndarray:
 def normalised(w: np.ndarray, what: str = "wrenches") -> np.ndarray:
     """``w`` (any shape, float64, finite) times one power of two, its largest |component|
     in [1/2, 1); exact. Raises :class:`InputError` (one line naming ``what``) when the
-    scaling would lose bits, i.e. the set's non-zero components span more than ~2**1021."""
+    scaling would lose bits, i.e. the set's non-zero components span more than ~2**1021.
+
+    >>> import numpy as np
+    >>> normalised(np.array([3.0, -12.0, 0.5])).tolist()
+    [0.1875, -0.75, 0.03125]
+    """
     w = np.asarray(w, dtype=np.float64)
     if w.size == 0:
         return w
@@ -57,7 +62,13 @@ def normalised(w: np.ndarray, what: str = "wrenches") -> np.ndarray:
 def normalised_rows(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each set ``w[i]`` (K, ...) times its own power of two, its largest |component| in
     [1/2, 1). Returns (scaled, exact): ``exact[i]`` is False where the scaling lost bits
-    (the set's range exceeds ~2**1021); those rows must be decided another way."""
+    (the set's range exceeds ~2**1021); those rows must be decided another way.
+
+    >>> import numpy as np
+    >>> scaled, exact = normalised_rows(np.array([[3.0, -12.0], [1e-300, 1e300]]))
+    >>> scaled[0].tolist(), exact.tolist()
+    ([0.1875, -0.75], [True, False])
+    """
     w = np.asarray(w, dtype=np.float64)
     if w.shape[0] == 0:
         return w.copy(), np.ones(0, dtype=bool)

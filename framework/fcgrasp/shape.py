@@ -96,7 +96,16 @@ def cap_pieces(
     """For drawing an outline whose caps (``Shape.caps``: arc-length intervals over the
     loops in order) are not material: the material as open polylines (m, 2) (a loop
     without caps closed back to its start), and the cap edges as dashes, segments (2, 2)
-    of length ``dash / 2`` every ``dash`` along each cap edge."""
+    of length ``dash / 2`` every ``dash`` along each cap edge.
+
+    A square of side 4 whose bottom edge (arc length 0 to 4) is a cap:
+
+    >>> import numpy as np
+    >>> sq = np.array([[0, 0], [4, 0], [4, 4], [0, 4], [0, 0]], dtype=float)
+    >>> material, dashes = cap_pieces((sq,), np.array([[0.0, 4.0]]), dash=2.0)
+    >>> [m.tolist() for m in material], len(dashes), dashes[0].tolist()
+    ([[[4.0, 0.0], [4.0, 4.0], [0.0, 4.0], [0.0, 0.0], [0.0, 0.0]]], 2, [[0.0, 0.0], [1.0, 0.0]])
+    """
     caps = np.asarray(caps, dtype=np.float64).reshape(-1, 2)
     material: list[np.ndarray] = []
     dashes: list[np.ndarray] = []
@@ -134,7 +143,13 @@ def cap_pieces(
 
 def loops_centroid(loops: tuple[np.ndarray, ...]) -> np.ndarray:
     """Area centroid (2,) of the region bounded by closed polylines (m, 2), outer boundary
-    counter-clockwise and holes clockwise; NaN when the signed area is zero."""
+    counter-clockwise and holes clockwise; NaN when the signed area is zero.
+
+    >>> import numpy as np
+    >>> sq = np.array([[0, 0], [2, 0], [2, 2], [0, 2], [0, 0]], dtype=float)
+    >>> loops_centroid((sq,)).tolist()
+    [1.0, 1.0]
+    """
     area, moment = 0.0, np.zeros(2)
     for loop in loops:
         x, y = loop[:, 0], loop[:, 1]

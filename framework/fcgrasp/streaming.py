@@ -37,7 +37,7 @@ from .plan import Metric, Registered, Stage
 from .plugins import lookup
 from .types import Fans, Grasps
 
-__all__ = ["iter_grasps", "rank_top", "stage_chunks", "top_of", "TopResult"]
+__all__ = ["iter_grasps", "rank_top", "TopResult"]
 
 
 def iter_grasps(
@@ -47,6 +47,16 @@ def iter_grasps(
 
     Each chunk is a :class:`Grasps` whose ``stats`` are the whole run's (``stats["unique"]``
     is the total count K). Chained, the chunks are exactly ``enumerate_grasps(fans, method)``.
+
+    >>> from fcgrasp import build_fans, enumerate_grasps
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> chunks = list(iter_grasps(fans, chunk=50))
+    >>> [len(c) for c in chunks], chunks[0].stats["unique"]
+    ([50, 14], 64)
+    >>> whole = enumerate_grasps(fans).triples.tolist()
+    >>> [t for c in chunks for t in c.triples.tolist()] == whole
+    True
     """
     need(fans, Fans, "fans", "iter_grasps")
     method = method or default_config()["closure"]["enumerator"]
@@ -64,7 +74,7 @@ def iter_grasps(
     yield from _stream(reg, fans, chunk, options)
 
 
-def stage_chunks(stage: Stage, fans: Fans, chunk: int) -> Iterator[Grasps]:
+def _stage_chunks(stage: Stage, fans: Fans, chunk: int) -> Iterator[Grasps]:
     """:func:`iter_grasps` of a run plan's closure stage (its options checked)."""
     if not isinstance(stage.impl.impl, ChunkedEnumerator):
         yield from _slices(enumerate_with(stage.impl, fans, stage.options), chunk)
@@ -131,12 +141,19 @@ def rank_top(
     is the whole set's. When the (single) metric's function has an ``upper_bound``
     attribute (``epsilon`` has), a full set of kept rows prunes each later chunk: only rows
     whose proven bound exceeds the lowest kept score are scored (``stats["scored"]``).
+
+    >>> from fcgrasp import build_fans
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> kept = rank_top(fans, iter_grasps(fans, chunk=50), "triangle-area", top=2)
+    >>> kept.grasps.triples[kept.top].tolist(), kept.grasps.stats["unique"]
+    ([[0, 3, 8], [0, 4, 8]], 64)
     """
     need(fans, Fans, "fans", "rank_top")
-    return top_of(fans, chunks, resolve_metrics(metric, options), top)
+    return _top_of(fans, chunks, resolve_metrics(metric, options), top)
 
 
-def top_of(
+def _top_of(
     fans: Fans, chunks: Iterator[Grasps], metrics: Sequence[Metric], top: int = 10
 ) -> TopResult:
     """:func:`rank_top` with the ranking's metrics resolved (a run plan's)."""

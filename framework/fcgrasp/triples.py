@@ -35,6 +35,9 @@ def triples_in_chunks(n: int, chunk: int = 1 << 18) -> Iterator[np.ndarray]:
 
     Whole blocks of one first index are batched until a chunk holds about ``chunk`` rows,
     so memory stays bounded by the chunk (or one block, C(n-1, 2) rows, if larger).
+
+    >>> [c.tolist() for c in triples_in_chunks(4, chunk=2)]
+    [[[0, 1, 2], [0, 1, 3], [0, 2, 3]], [[1, 2, 3]]]
     """
     rows: list[np.ndarray] = []
     size = 0
@@ -55,7 +58,11 @@ def triples_in_chunks(n: int, chunk: int = 1 << 18) -> Iterator[np.ndarray]:
 
 
 def all_triples(n: int) -> np.ndarray:
-    """All C(n, 3) triples i < j < k in lexicographic order, (C(n, 3), 3) int64."""
+    """All C(n, 3) triples i < j < k in lexicographic order, (C(n, 3), 3) int64.
+
+    >>> all_triples(4).tolist()
+    [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]
+    """
     chunks = list(triples_in_chunks(n, chunk=1 << 62))
     return chunks[0] if chunks else np.zeros((0, 3), dtype=np.int64)
 
@@ -64,6 +71,12 @@ def sample_triples(n: int, count: int, seed: int) -> np.ndarray:
     """``count`` distinct triples i < j < k of range(n), drawn uniformly (seeded), sorted.
 
     All C(n, 3) triples when ``count`` reaches that. Returns (count, 3) int64.
+
+    >>> t = sample_triples(100, 3, seed=0)
+    >>> t.shape, bool((t[:, 0] < t[:, 1]).all() and (t[:, 1] < t[:, 2]).all())
+    ((3, 3), True)
+    >>> len(sample_triples(4, 10, seed=0))
+    4
     """
     total = n * (n - 1) * (n - 2) // 6
     if count >= total:
@@ -84,13 +97,21 @@ def triple_keys(triples: np.ndarray, n: int) -> np.ndarray:
 
     Keys of sorted rows sort like the rows, so set operations on triples are ``np.isin``
     and ``np.unique`` on keys.
+
+    >>> triple_keys([[0, 1, 2], [1, 2, 3]], 4).tolist()
+    [6, 27]
     """
     t = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
     return (t[:, 0] * n + t[:, 1]) * n + t[:, 2]
 
 
 def unique_rows(rows: np.ndarray) -> np.ndarray:
-    """Unique rows of a (K, c) int64 array in lexicographic order."""
+    """Unique rows of a (K, c) int64 array in lexicographic order.
+
+    >>> import numpy as np
+    >>> unique_rows(np.array([[1, 2, 3], [0, 1, 2], [1, 2, 3]])).tolist()
+    [[0, 1, 2], [1, 2, 3]]
+    """
     rows = np.ascontiguousarray(rows, dtype=np.int64)
     if len(rows) == 0:
         return rows.reshape(0, rows.shape[1] if rows.ndim == 2 else 3)
@@ -98,7 +119,12 @@ def unique_rows(rows: np.ndarray) -> np.ndarray:
 
 
 def sorted_unique(a: np.ndarray) -> np.ndarray:
-    """np.unique of a 1-D integer array by sort + neighbour test (much faster for ints)."""
+    """np.unique of a 1-D integer array by sort + neighbour test (much faster for ints).
+
+    >>> import numpy as np
+    >>> sorted_unique(np.array([5, 1, 5, 3, 1])).tolist()
+    [1, 3, 5]
+    """
     a = np.sort(a)
     if len(a) < 2:
         return a

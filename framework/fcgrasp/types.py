@@ -265,6 +265,9 @@ def index_dtype(n: int) -> np.dtype:
     differences and comparisons of indices never wrap; it is still a quarter of int64 for
     every n a planar grasp set can have in memory. Index arithmetic that may exceed n
     (``2 * i + 1``, ``i * n + j``) should cast to int64 first.
+
+    >>> index_dtype(100), index_dtype(2**15 + 1), index_dtype(2**31 + 1)
+    (dtype('int16'), dtype('int32'), dtype('int64'))
     """
     for dt in (np.int16, np.int32):
         if n - 1 <= np.iinfo(dt).max:
@@ -414,7 +417,14 @@ class Grasps:
 
 def to_frame(frame: np.ndarray, points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, ...]:
     """Plane points (m, 2) and unit normals (m, 2) in the 3-D frame of ``frame`` (4x4, see
-    ``Shape.frame``): points (m, 3) and unit normals (m, 3)."""
+    ``Shape.frame``): points (m, 3) and unit normals (m, 3).
+
+    >>> import numpy as np
+    >>> frame = np.eye(4)[[0, 2, 1, 3]]
+    >>> pts, nrm = to_frame(frame, np.array([[1.0, 2.0]]), np.array([[0.0, 1.0]]))
+    >>> pts.tolist(), nrm.tolist()
+    ([[1.0, 0.0, 2.0]], [[0.0, 0.0, 1.0]])
+    """
     frame = np.asarray(frame, dtype=np.float64)
     p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     n = np.asarray(normals, dtype=np.float64).reshape(-1, 2)

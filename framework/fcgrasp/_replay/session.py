@@ -132,6 +132,16 @@ def replay(
 
     Bad input raises InputError before anything is written. An existing ``save`` file is
     kept unless ``force``; the ``.rrd`` is written to a temporary file and renamed.
+    Returns how many entities each view logged.
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> counts = replay(log, save=os.path.join(d.name, "run.rrd"))
+    >>> counts["contacts"], counts["ranked"], sorted(os.listdir(d.name))
+    (12, 40, ['run.mcap', 'run.rrd'])
+    >>> d.cleanup()
     """
     if sum([save is not None, bool(spawn), bool(serve_web)]) != 1:
         raise InputError("replay: choose exactly one of --save OUT.rrd, --spawn, --serve-web")

@@ -85,6 +85,19 @@ def run_batch(
     :class:`fcgrasp.ConfigError` / :class:`fcgrasp.PluginError` before any object runs; a
     bad object only fails its row. On KeyboardInterrupt the running jobs are stopped, the
     summary holds every finished row, and the interrupt is raised again.
+
+    One polygon file (a CSV of vertices) in a temporary folder, through one worker:
+
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> d = tempfile.TemporaryDirectory()
+    >>> _ = Path(d.name, "square.csv").write_text("0,0\\n4,0\\n4,4\\n0,4\\n")
+    >>> cfg = {"contacts": {"sampler": "lattice", "count": 12}, "fans": {"friction": "1/5"}}
+    >>> out = os.path.join(d.name, "out")
+    >>> batch = run_batch(cfg, [d.name], out, workers=1, show_progress=False)
+    >>> batch.ok, batch.failed, batch.rows[0]["K"], sorted(os.listdir(out))
+    (1, 0, 64, ['logs', 'summary.parquet', 'summary.png'])
+    >>> d.cleanup()
     """
     folder = None  # where the config's plugins: modules may live
     if config is None or isinstance(config, (str, os.PathLike)):

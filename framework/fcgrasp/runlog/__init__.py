@@ -20,9 +20,8 @@ from ._schema import (
     PROFILE,
     READABLE_VERSIONS,
     TOPICS,
-    jsonable,
 )
-from ._writer import RunLogWriter, check_log_target, default_log_path
+from ._writer import RunLogWriter
 
 __all__ = [
     "FORMAT",
@@ -33,9 +32,6 @@ __all__ = [
     "READABLE_VERSIONS",
     "RunLog",
     "RunLogWriter",
-    "check_log_target",
-    "default_log_path",
-    "jsonable",
     "read_run",
     "read_run_log",
     "_JSON_SCHEMAS",

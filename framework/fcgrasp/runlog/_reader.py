@@ -145,7 +145,17 @@ def _iter_messages(path: Path) -> Iterator[tuple[str, bytes]]:
 
 
 def read_run_log(path: str | Path) -> RunLog:
-    """Read an fcgrasp run log, complete or not (see :class:`RunLog`)."""
+    """Read an fcgrasp run log, complete or not (see :class:`RunLog`).
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> run = read_run_log(log)
+    >>> run.status, run.info["name"], len(run.contacts), run.stages["closure"]["summary"]
+    ('finished', 'default', 12, {'type': 'Grasps', 'count': 40, 'pairs': 2})
+    >>> d.cleanup()
+    """
     path = Path(path)
     info: dict[str, Any] | None = None
     status: dict[str, Any] | None = None
@@ -269,5 +279,14 @@ def read_run(path: str | Path) -> RunResult:
     config, contacts, fans, grasps (triples, n, scores, pairs, stats), top and timings.
 
     Raises InputError naming the file if it is not a complete fcgrasp run log.
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> same = read_run(log)
+    >>> same.grasps.triples.tolist() == result.grasps.triples.tolist(), same.top[:3].tolist()
+    (True, [10, 21, 12])
+    >>> d.cleanup()
     """
     return read_run_log(path).result()

@@ -25,7 +25,6 @@ __all__ = [
     "TOPICS",
     "PB",
     "PB_SCHEMA",
-    "jsonable",
     "proto_text",
 ]
 
@@ -257,7 +256,7 @@ TOPICS: dict[str, tuple[str, str]] = {
 }
 
 
-def jsonable(obj: Any) -> Any:
+def _jsonable(obj: Any) -> Any:
     """``obj`` as plain JSON values: numpy scalars and arrays become Python numbers and lists,
     Fractions "p/q" strings, non-finite floats the strings "NaN", "Infinity", "-Infinity",
     anything else unknown its ``str``."""
@@ -272,11 +271,11 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, Fraction):
         return f"{obj.numerator}/{obj.denominator}"
     if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
+        return _jsonable(obj.tolist())
     if isinstance(obj, Mapping):
-        return {str(k): jsonable(v) for k, v in obj.items()}
+        return {str(k): _jsonable(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple | set | frozenset):
-        return [jsonable(v) for v in obj]
+        return [_jsonable(v) for v in obj]
     return str(obj)
 
 

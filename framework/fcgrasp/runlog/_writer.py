@@ -27,9 +27,18 @@ from ..errors import FcgraspError
 from ..plot import picture_of
 from ..types import Contacts, Fans, Grasps
 from . import _foxglove as fg
-from ._schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
+from ._schema import (
+    _JSON_SCHEMAS,
+    FORMAT,
+    FORMAT_VERSION,
+    PB,
+    PB_SCHEMA,
+    PROFILE,
+    TOPICS,
+    _jsonable,
+)
 
-__all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
+__all__ = ["RunLogWriter", "CHUNK_ROWS"]
 
 CHUNK_ROWS = 1 << 20  # rows per bulk message: bounds message size for millions of grasps
 
@@ -44,7 +53,7 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def default_log_path(name: str, directory: str | Path = "runs") -> Path:
+def _default_log_path(name: str, directory: str | Path = "runs") -> Path:
     """``runs/<name>-<UTC timestamp>.mcap``; a numeric suffix if that file already exists."""
     safe = re.sub(r"[^A-Za-z0-9._-]+", "_", name) or "run"
     stem = f"{safe}-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime())}"
@@ -64,7 +73,7 @@ def _chunks(total: int) -> Iterator[tuple[int, int]]:
     yield from ((s, min(s + CHUNK_ROWS, total)) for s in range(0, max(total, 1), CHUNK_ROWS))
 
 
-def check_log_target(path: str | Path, force: bool = False, probe: bool = False) -> None:
+def _check_log_target(path: str | Path, force: bool = False, probe: bool = False) -> None:
     """FcgraspError unless ``path`` can become a log file: not a folder, not an existing file
     (unless ``force``); ``probe`` also creates and removes a temporary file beside it."""
     path = Path(path)
@@ -109,7 +118,7 @@ class RunLogWriter:
     def __init__(self, path: str | Path, force: bool = False) -> None:
         self.path = Path(path)
         self.force = force
-        check_log_target(self.path, force)
+        _check_log_target(self.path, force)
         try:
             self._file, self.tmp = temp_beside(self.path)
         except OSError as exc:
@@ -163,7 +172,7 @@ class RunLogWriter:
 
     def _write(self, topic: str, message: Any) -> None:
         if topic in TOPICS and TOPICS[topic][0] == "json":
-            data = json.dumps(jsonable(message), separators=(",", ":")).encode()
+            data = json.dumps(_jsonable(message), separators=(",", ":")).encode()
         else:
             data = message.SerializeToString()
         self._time = max(self._time + 1, time.time_ns())  # strictly increasing log times
@@ -209,7 +218,7 @@ class RunLogWriter:
             points=c.points.ravel().tolist(),
             normals=c.normals.ravel().tolist(),
             has_outline=c.outline is not None,
-            meta_json=json.dumps(jsonable(c.meta)),
+            meta_json=json.dumps(_jsonable(c.meta)),
             has_loops=c.loop is not None,
         )
         if c.loop is not None:
