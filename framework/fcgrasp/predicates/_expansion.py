@@ -344,6 +344,10 @@ def to_exact_ints(v: np.ndarray) -> np.ndarray:
     v: (..., d) float64, finite. Returns an object array of the same shape holding Python
     ints, with ``ints[..., :] = v[..., :] * 2**s`` for one integer s per vector, so every
     determinant of such vectors keeps its exact sign.
+
+    >>> import numpy as np
+    >>> to_exact_ints(np.array([[0.5, 1.25, -3.0]])).tolist()
+    [[4503599627370496, 11258999068426240, -27021597764222976]]
     """
     v = np.asarray(v, dtype=np.float64)
     if not np.isfinite(v).all():

@@ -34,6 +34,14 @@ def quotient_interval(
     ``u |q|`` of q, and ``fl(q) -+ r`` within ``u (|fl(q)| + r)`` of the real end point;
     the term ``2**-50 |fl(q)|`` (8u) plus the relative widening ``1 + 2**-40`` of the
     radius cover these roundings and those of the radius formula (a handful of u each).
+
+    1/3 with exact inputs; a denominator 0.1 +- 0.1 could be zero: no bound.
+
+    >>> import numpy as np
+    >>> num, num_err = np.array([1.0, 1.0]), np.array([0.0, 0.1])
+    >>> lo, hi = quotient_interval(num, num_err, np.array([3.0, 0.1]), np.array([0.0, 0.1]))
+    >>> bool(lo[0] <= 1 / 3 <= hi[0]), float(lo[1]), float(hi[1])
+    (True, -inf, inf)
     """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         aden = np.abs(den)
@@ -62,6 +70,13 @@ def enclosure_keys(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarr
     wider enclosure, +inf above every finite hi). So ``hi_key[a] < lo_key[b]`` proves
     a < b, a hi key never equals a lo key, and two enclosures [lo_key, hi_key] that meet
     are exactly the pairs whose order is not proven.
+
+    >>> import numpy as np
+    >>> lo_key, hi_key = enclosure_keys(np.array([1.0, 2.0, 2.5]), np.array([1.5, 2.0, 3.0]))
+    >>> bool(hi_key[0] < lo_key[1]), bool(hi_key[1] < lo_key[2])
+    (True, True)
+    >>> (lo_key % 2).tolist(), (hi_key % 2).tolist()
+    ([0, 0, 0], [1, 1, 1])
     """
     return _monotone_bits(lo) & np.int64(-2), _monotone_bits(hi) | np.int64(1)
 
@@ -208,6 +223,17 @@ def sort_by_exact_key(
     exact_checks): tie[p] is True where the key of order[p] equals that of order[p - 1]
     (within one range), exact_checks the comparisons decided past the float filter.
     O(g log g) comparisons per range of g points (a merge sort in compiled code).
+
+    Four points sorted by the key with fixed vector e_z (``[e_z u v]`` is the 2-D cross
+    product of u and v), sides +1: by angle, the two points on the x axis tie.
+
+    >>> import numpy as np
+    >>> table = np.array([[0.0, 0, 1], [1, 1, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0]])
+    >>> order, tie, checks = sort_by_exact_key(
+    ...     table, [1, 2, 3, 4], [0], [4], [0], np.ones(5, np.int8), 1
+    ... )
+    >>> order.tolist(), tie.tolist()
+    ([3, 1, 2, 4], [False, False, False, True])
     """
     table = np.ascontiguousarray(table, dtype=np.float64).reshape(-1, 3)
     order = np.array(order, dtype=np.int64)

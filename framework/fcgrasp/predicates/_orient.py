@@ -86,6 +86,12 @@ def orient3d_filtered(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.n
 
     a, b, c: (..., 3) float64 arrays, broadcast against each other.
     Returns (det, certain), both of the broadcast shape without the last axis.
+
+    >>> import numpy as np
+    >>> a, b = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    >>> det, certain = orient3d_filtered(a, b, np.array([[0.0, 0.0, 2.0], [1.0, 1.0, 0.0]]))
+    >>> det.tolist(), certain.tolist()
+    ([2.0, 0.0], [True, True])
     """
     a, b, c = (np.asarray(x, dtype=np.float64) for x in (a, b, c))
     det, perm = _det3_float(a, b, c)
@@ -109,6 +115,12 @@ def orient3d_rows_bound(
     The cofactors ``b_r x c_r`` are formed once per row and dotted
     with every v (a matrix product, in any summation order: a length-3 dot product with
     exact or rounded cofactors stays within 4u of the permanent, inside the 8u bound).
+
+    >>> import numpy as np
+    >>> b, c = np.array([[1.0, 0, 0]]), np.array([[0.0, 1, 0]])
+    >>> det, err = orient3d_rows_bound(b, c, np.array([[0.0, 0, 3], [0.1, 0.2, -0.3]]))
+    >>> det.tolist(), bool((np.abs(det) > err).all())
+    ([[3.0, -0.3]], True)
     """
     b, c, v = (np.asarray(x, dtype=np.float64) for x in (b, c, v))
     cof = np.stack(
@@ -144,6 +156,12 @@ def exact_orient3d(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
 
     The compiled expansion stage decides every row whose components lie in its range; the
     others (if any) go to Python integers.
+
+    >>> import numpy as np
+    >>> a = np.array([[1.0, 0, 0], [1, 2, 3]])
+    >>> b, c = np.array([[0.0, 1, 0], [4, 5, 6]]), np.array([[0.0, 0, 1], [7, 8, 9]])
+    >>> exact_orient3d(a, b, c).tolist()
+    [1, 0]
     """
     a, b, c = (
         np.ascontiguousarray(np.asarray(x, dtype=np.float64).reshape(-1, 3)) for x in (a, b, c)
@@ -172,6 +190,17 @@ def orient3d(
     a, b, c: (..., 3) float64 arrays, broadcast against each other.
     Returns an int8 array of -1, 0, +1 of the broadcast shape without the last axis; with
     ``return_uncertain=True`` also the number of entries decided by the exact stage.
+
+    The doubles nearest 0.1, ..., 0.9 have determinant +4.16e-18 exactly; the float
+    cross-then-dot product gets its sign wrong, orient3d does not:
+
+    >>> import numpy as np
+    >>> a, b = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    >>> orient3d(a, b, np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0], [1.0, 1.0, 0.0]])).tolist()
+    [1, -1, 0]
+    >>> m = np.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6], [0.7, 0.8, 0.9]])
+    >>> bool(np.cross(m[0], m[1]) @ m[2] < 0), int(orient3d(*m))
+    (True, 1)
     """
     a, b, c = (np.asarray(x, dtype=np.float64) for x in (a, b, c))
     if max(a.ndim, b.ndim, c.ndim) == 1:  # three single vectors: a batch of one
@@ -201,6 +230,11 @@ def orient3d_subsets(w: np.ndarray, subsets: np.ndarray) -> np.ndarray:
     stage runs on contiguous (K,) columns, and a first filter uses the per-set bound
     ``perm <= 6 M^3`` (M the largest |component| of the set) so that only the entries it
     leaves uncertain need their permanent; the still uncertain go to the exact stage.
+
+    >>> import numpy as np
+    >>> w = np.array([[[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0]]])
+    >>> orient3d_subsets(w, np.array([[0, 1, 2], [0, 1, 3], [1, 0, 2]])).tolist()
+    [[1, 0, -1]]
     """
     w = np.asarray(w, dtype=np.float64)
     subsets = np.asarray(subsets, dtype=np.int64).reshape(-1, 3)
@@ -251,6 +285,11 @@ def orient3d_indexed(
     signs of that shape. One compiled pass per entry: the gather, the float filter of
     :func:`orient3d` (which rows are integers is decided once per table row), and for the
     entries it leaves the exact expansion stage.
+
+    >>> import numpy as np
+    >>> table = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> orient3d_indexed(table, [0, 1, 0], [1, 0, 1], [2, 2, 0]).tolist()
+    [1, -1, 0]
     """
     return orient3d_indexed_counted(table, ia, ib, ic)[0]
 
@@ -258,7 +297,14 @@ def orient3d_indexed(
 def orient3d_indexed_counted(
     table: np.ndarray, ia: np.ndarray, ib: np.ndarray, ic: np.ndarray
 ) -> tuple[np.ndarray, int]:
-    """:func:`orient3d_indexed` and the number of entries decided past the float filter."""
+    """:func:`orient3d_indexed` and the number of entries decided past the float filter.
+
+    >>> import numpy as np
+    >>> table = np.array([[1.0, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> signs, past_filter = orient3d_indexed_counted(table, [0], [1], [2])
+    >>> signs.tolist(), past_filter
+    ([1], 0)
+    """
     table = np.ascontiguousarray(table, dtype=np.float64).reshape(-1, 3)
     ia, ib, ic = np.broadcast_arrays(*(np.asarray(x, dtype=np.int64) for x in (ia, ib, ic)))
     shape = ia.shape
@@ -282,13 +328,24 @@ def orient3d_indexed_counted(
 
 
 def exact_orient2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Exact sign of ``a0 b1 - a1 b0`` for (m, 2) float64 rows."""
+    """Exact sign of ``a0 b1 - a1 b0`` for (m, 2) float64 rows.
+
+    >>> import numpy as np
+    >>> a, b = np.array([[1.0, 0.0], [3.0, 1.0]]), np.array([[0.0, 1.0], [6.0, 2.0]])
+    >>> exact_orient2d(a, b).tolist()
+    [1, 0]
+    """
     a, b = (to_exact_ints(np.asarray(x, dtype=np.float64).reshape(-1, 2)) for x in (a, b))
     return _sign_obj(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
 
 
 def orient2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Exact sign of the 2-D cross product ``a0 b1 - a1 b0``; a, b: (..., 2) float64."""
+    """Exact sign of the 2-D cross product ``a0 b1 - a1 b0``; a, b: (..., 2) float64.
+
+    >>> import numpy as np
+    >>> orient2d(np.array([[1.0, 0.0], [1.0, 0.0]]), np.array([[0.0, 1.0], [2.0, 0.0]])).tolist()
+    [1, 0]
+    """
     a, b = (np.asarray(x, dtype=np.float64) for x in (a, b))
     if max(a.ndim, b.ndim) == 1:  # two single vectors: a batch of one
         return orient2d(a[None], b[None])[0]
