@@ -291,7 +291,7 @@ API_MODULES = api_modules()
 # Public functions with no ``>>>`` example, each with the reason.
 NO_EXAMPLE = {
     f"fcgrasp.jit.{name}": "jit.py is being reworked (lazy imports, issue 23); examples follow"
-    for name in ("kernel", "registered", "compiles_seen", "aot_dir", "preload")
+    for name in ("kernel", "registered", "compiles_seen", "aot_dir", "build_aot", "preload")
 }
 
 

@@ -47,6 +47,16 @@ def call_with_options(
 
     ``field`` names the config section (e.g. "closure") and ``name`` the implementation,
     so a message reads "closure.foo: unknown option of 'bruteforce' ...".
+
+    >>> def scale(x, factor: float = 1.0):
+    ...     return x * factor
+    >>> call_with_options(scale, "rank", "scale", 3, factor=2)
+    6.0
+    >>> try:
+    ...     call_with_options(scale, "rank", "scale", 3, factr=2)
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, exc)
+    ConfigError rank.factr: unknown option of 'scale' (accepted: factor)
     """
     return fn(*args, **validate_options(fn, len(args), options, field, name))
 
@@ -138,7 +148,14 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
 
 def enumerate_with(reg: Registered, fans: Fans, options: Mapping[str, Any]) -> Grasps:
     """The grasps of enumerator ``reg`` with its checked ``options`` (a run plan's closure
-    stage), checked against ``fans`` (:func:`checked_grasps`)."""
+    stage), checked against ``fans`` (:func:`checked_grasps`).
+
+    >>> from fcgrasp.plugins import lookup
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> len(enumerate_with(lookup("enumerators", "findfg", "closure.enumerator"), fans, {}))
+    64
+    """
     return checked_grasps(reg, fans, reg.impl(fans, **options))
 
 
@@ -214,7 +231,16 @@ def resolve_metrics(
     metric: str | Mapping[str, float], options: Mapping[str, Mapping[str, Any]] | None = None
 ) -> tuple[Metric, ...]:
     """A metric name or ``{name: weight}`` with per-metric options, as the ranking's
-    :class:`~fcgrasp.plan.Metric` list (what a run plan holds): weights and options checked."""
+    :class:`~fcgrasp.plan.Metric` list (what a run plan holds): weights and options checked.
+
+    >>> [(m.name, m.weight) for m in resolve_metrics({"epsilon": 1, "triangle-area": 0.5})]
+    [('epsilon', 1.0), ('triangle-area', 0.5)]
+    >>> try:
+    ...     resolve_metrics({"epsilon": float("inf")})
+    ... except ConfigError as exc:
+    ...     print(exc)
+    rank.metrics.epsilon: expected a finite number, got float inf
+    """
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     try:
         weights = _WEIGHTS.validate_python(weights)
@@ -232,6 +258,14 @@ def score_grasps(fans: Fans, grasps: Grasps, metrics: Sequence[Metric]) -> np.nd
 
     A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
     carry the ``proven`` mark; one declaring :data:`METRIC_CONTEXT` keywords gets them.
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> grasps = enumerate_grasps(fans)
+    >>> s = score_grasps(fans, grasps, resolve_metrics({"triangle-area": 2.0}))
+    >>> area = rank_grasps(fans, grasps, "triangle-area").scores
+    >>> s[:3].tolist(), s.tolist() == (2 * area).tolist()
+    ([4.0, 4.0, 8.0], True)
     """
     total = np.zeros(len(grasps))
     for m in metrics:

@@ -41,7 +41,12 @@ __all__ = ["load_config", "resolve_config", "default_config", "packaged_config_p
 
 
 def packaged_config_path(name: str = "default.yaml") -> Path:
-    """Path of a config shipped inside the fcgrasp package (``default.yaml``, ``gallery/...``)."""
+    """Path of a config shipped inside the fcgrasp package (``default.yaml``, ``gallery/...``).
+
+    >>> path = packaged_config_path()
+    >>> path.name, path.is_file()
+    ('default.yaml', True)
+    """
     return Path(str(resources.files("fcgrasp.configs").joinpath(name)))
 
 
@@ -131,7 +136,14 @@ def _default() -> dict[str, Any]:
 
 def default_config() -> dict[str, Any]:
     """The embedded default config (``configs/default.yaml``), resolved: the one place every
-    default of the pipeline lives."""
+    default of the pipeline lives.
+
+    >>> cfg = default_config()
+    >>> sorted(cfg)
+    ['batch', 'closure', 'contacts', 'fans', 'log', 'name', 'object', 'plugins', 'rank']
+    >>> cfg["closure"]
+    {'enumerator': 'findfg'}
+    """
     return copy.deepcopy(_default())
 
 
@@ -170,6 +182,15 @@ def resolve_config(
 
     ``base`` defaults to the embedded default config; pass None to check ``data`` on its
     own. Raises ConfigError naming ``source`` and the full field.
+
+    >>> cfg = resolve_config({"contacts": {"count": 50}})
+    >>> cfg["contacts"], cfg["object"]["type"]
+    ({'sampler': 'uniform', 'count': 50, 'seed': 0}, 'ellipse')
+    >>> try:
+    ...     resolve_config({"contacts": {"count": -1}}, source="my.yaml")
+    ... except ConfigError as exc:
+    ...     print(exc)
+    my.yaml: contacts.count: must be >= 3, got int -1
     """
     if data is None:
         data = {}

@@ -58,13 +58,29 @@ _current: ContextVar[Run | None] = ContextVar("fcgrasp_current_run", default=Non
 
 
 def current_run() -> Run | None:
-    """The :class:`fcgrasp.Run` whose stages are executing, or None."""
+    """The :class:`fcgrasp.Run` whose stages are executing, or None.
+
+    >>> print(current_run())
+    None
+    >>> with running(Run(config={}, name="demo")) as run:
+    ...     current_run() is run, current_run().name
+    (True, 'demo')
+    """
     return _current.get()
 
 
 @contextmanager
 def running(run: Run) -> Iterator[Run]:
-    """Make ``run`` the current run for the duration of the ``with`` block."""
+    """Make ``run`` the current run for the duration of the ``with`` block.
+
+    >>> got = []
+    >>> run = Run(config={}, name="demo", deliver=lambda level, msg: got.append((level, msg)))
+    >>> with running(run):
+    ...     log("info", "hello  from   a plugin")
+    True
+    >>> got, current_run() is None
+    ([('info', 'hello from a plugin')], True)
+    """
     token = _current.set(run)
     try:
         yield run
@@ -77,6 +93,14 @@ def log(level: str, message: str) -> bool:
 
     An implementation that raises does not fail the stage that logged: it is recorded in
     the run's failures (the log of a finished run says so, and the CLI exits 2).
+
+    >>> log("info", "nobody listens")
+    False
+    >>> run = Run(config={}, name="demo", deliver=lambda level, msg: print(level, msg))
+    >>> with running(run):
+    ...     log("warning", "mesh has 2 holes")
+    warning mesh has 2 holes
+    True
     """
     if level not in LEVELS:
         raise PluginError(f"fcgrasp.events.log: level {level!r} is not one of {', '.join(LEVELS)}")

@@ -318,7 +318,15 @@ _MISMATCH = ("_type", "literal_error", "_parsing", "is_instance_of")
 def format_validation_error(
     exc: ValidationError, data: Any, *, source: str, prefix: str = "", known: Any = None
 ) -> str:
-    """One line: ``SOURCE: PREFIX.FIELD: what is wrong, got ...`` for the first error."""
+    """One line: ``SOURCE: PREFIX.FIELD: what is wrong, got ...`` for the first error.
+
+    >>> from pydantic import TypeAdapter, ValidationError
+    >>> try:
+    ...     TypeAdapter(Positive).validate_python(-2)
+    ... except ValidationError as exc:
+    ...     print(format_validation_error(exc, -2, source="my.yaml", prefix="contacts.count"))
+    my.yaml: contacts.count: must be > 0, got int -2
+    """
     errs = exc.errors(include_url=False)
     err = errs[0]
     field = _path(tuple(err["loc"]), data, err["type"] == "missing")
@@ -344,7 +352,14 @@ def format_validation_error(
 
 
 def validate_sections(data: Mapping[str, Any], source: str) -> PipelineConfig:
-    """Check a merged config mapping against :class:`PipelineConfig` (ConfigError)."""
+    """Check a merged config mapping against :class:`PipelineConfig` (ConfigError).
+
+    >>> from fcgrasp.config import default_config
+    >>> cfg = default_config()
+    >>> validate_sections({**cfg, "contacts": {**cfg["contacts"], "count": 2}}, "my.yaml")
+    Traceback (most recent call last):
+    fcgrasp.errors.ConfigError: my.yaml: contacts.count: must be >= 3, got int 2
+    """
     try:
         return PipelineConfig.model_validate(data)
     except ValidationError as exc:
@@ -443,7 +458,16 @@ def validate_options(
     source: str | None = None,
 ) -> dict[str, Any]:
     """``options`` checked against ``fn``'s option model: the validated values of the given
-    keys (defaults are left to the function). ConfigError ``SOURCE: FIELD.KEY: ...``."""
+    keys (defaults are left to the function). ConfigError ``SOURCE: FIELD.KEY: ...``.
+
+    >>> def sampler(shape, count: Positive = 10, seed: int = 0):
+    ...     return count
+    >>> validate_options(sampler, 1, {"count": 12}, "contacts", "mine")
+    {'count': 12.0}
+    >>> validate_options(sampler, 1, {"cont": 12}, "contacts", "mine", source="my.yaml")
+    Traceback (most recent call last):
+    fcgrasp.errors.ConfigError: my.yaml: contacts.cont: unknown option of 'mine' (accepted: ...)
+    """
     model = options_model(fn, skip)
     where = f"{source}: " if source else ""
     if model.model_config.get("extra") == "forbid":
@@ -467,7 +491,17 @@ def validate_options(
 def checked(section: str, skip: int = 0) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Decorate an implementation so that direct Python calls check its options too, against
     the same model the pipeline uses (``section`` names them in messages; the first
-    ``skip`` parameters are not checked)."""
+    ``skip`` parameters are not checked).
+
+    >>> @checked("rank")
+    ... def area(fans, triples, scale: Positive = 1.0):
+    ...     return scale
+    >>> area(None, None, scale=2)
+    2.0
+    >>> area(None, None, scale=-1)
+    Traceback (most recent call last):
+    fcgrasp.errors.ConfigError: rank.scale: must be > 0, got int -1
+    """
 
     def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
         sig = inspect.signature(fn)

@@ -71,7 +71,13 @@ def _stage(config: Mapping[str, Any] | RunPlan, section: str, source: str | None
 
 def build_shape(config: Mapping[str, Any] | RunPlan, source: str | None = None) -> Shape:
     """The object stage: the registered shape ``object.type`` built from its parameters
-    (``config``: a resolved config, or its plan)."""
+    (``config``: a resolved config, or its plan).
+
+    >>> from fcgrasp import load_config
+    >>> shape = build_shape(load_config())
+    >>> type(shape).__name__, len(shape.loops()), round(shape.perimeter, 4)
+    ('ParametricShape', 1, 5.1054)
+    """
     stage = _stage(config, "object", source)
     source = config.source if isinstance(config, RunPlan) else source
     with _named(source):
@@ -88,7 +94,14 @@ def sample_contacts(
     source: str | None = None,
 ) -> Contacts:
     """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the
-    config's; ``config``: a resolved config, or its plan)."""
+    config's; ``config``: a resolved config, or its plan).
+
+    >>> from fcgrasp import load_config
+    >>> cfg = load_config()
+    >>> contacts = sample_contacts(cfg, build_shape(cfg), count=8)
+    >>> len(contacts), contacts.points[0].tolist(), contacts.normals[0].tolist()
+    (8, [1.0, 0.0], [-1.0, -0.0])
+    """
     stage = _stage(config, "contacts", source)
     sec = config.config["contacts"] if isinstance(config, RunPlan) else config["contacts"]
     n = int(count if count is not None else sec["count"])
@@ -99,7 +112,15 @@ def sample_contacts(
 
 
 def build_fans_of(plan: RunPlan, contacts: Contacts) -> Fans:
-    """The fans stage: ``fans.builder`` on the contacts with the plan's parsed friction."""
+    """The fans stage: ``fans.builder`` on the contacts with the plan's parsed friction.
+
+    >>> from fcgrasp import load_config
+    >>> from fcgrasp.planning import build_plan
+    >>> plan = build_plan(load_config())
+    >>> fans = build_fans_of(plan, sample_contacts(plan, build_shape(plan), count=8))
+    >>> fans.wrenches.shape, fans.friction.text
+    ((8, 2, 3), '1120/6351')
+    """
     stage = plan.fans
     fans = stage.impl.impl(contacts, plan.friction, **stage.options)
     if not isinstance(fans, Fans):

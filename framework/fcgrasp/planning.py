@@ -96,6 +96,11 @@ def build_plan(config: Mapping[str, Any], source: str | None = None) -> RunPlan:
     Every registry is built first, so that each broken plugin is known (a problem) before
     a run starts, whether or not the config uses it. The memory estimate is not checked
     here: running (and ``fcgrasp validate``) refuses a plan that cannot fit, unless forced.
+
+    >>> from fcgrasp import load_config
+    >>> plan = build_plan(load_config())
+    >>> plan.closure.impl.name, plan.friction.text, [m.name for m in plan.metrics]
+    ('findfg', '1120/6351', ['epsilon'])
     """
     load_plugin_modules(config["plugins"])
     for kind in REGISTRIES:

@@ -78,6 +78,11 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
     ``top`` (a RunResult, a RunLog); ``outline`` and ``config`` are used when present.
 
     rows: the grasp rows to draw, best first (default: the first ``top`` of ``run.top``).
+
+    >>> from fcgrasp import run_pipeline
+    >>> pic = picture_of(run_pipeline({"contacts": {"count": 12}}), top=3)
+    >>> pic.name, pic.metric, pic.triples.tolist(), pic.total, pic.cones.shape
+    ('default', 'epsilon', [[0, 5, 7], [1, 6, 11], [0, 6, 7]], 40, (12, 2, 2))
     """
     if top < 0:
         raise InputError(f"plot: top must be >= 0, got {top}")
@@ -104,7 +109,11 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
 
 
 def score_text(s: float) -> str:
-    """A score as the pictures print it."""
+    """A score as the pictures print it.
+
+    >>> score_text(0.30000000000000004), score_text(6.0), score_text(1.5e-07), score_text(123456.0)
+    ('0.3000', '6.0000', '1.5e-07', '1.235e+05')
+    """
     return f"{s:.4f}" if 1e-3 <= abs(s) < 1e4 else f"{s:.4g}"
 
 
@@ -117,7 +126,18 @@ def _extent(pic: Picture) -> float:
 
 
 def draw_run(ax: Any, pic: Picture) -> None:
-    """Draw ``pic`` on the matplotlib Axes ``ax`` (equal aspect, no axes frame)."""
+    """Draw ``pic`` on the matplotlib Axes ``ax`` (equal aspect, no axes frame).
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from fcgrasp import run_pipeline
+    >>> fig, ax = plt.subplots()
+    >>> draw_run(ax, picture_of(run_pipeline({"contacts": {"count": 12}}), top=2))
+    >>> len(ax.lines) > 0, ax.get_aspect()
+    (True, 1.0)
+    >>> plt.close(fig)
+    """
     from matplotlib.patches import Polygon
 
     size = _extent(pic)
@@ -178,7 +198,13 @@ def _figure(pic: Picture, width: float, height: float) -> Any:
 
 
 def render_png(pic: Picture, width: float = 7.0, height: float = 4.0, dpi: int = 100) -> bytes:
-    """``pic`` as PNG bytes (the run log's picture)."""
+    """``pic`` as PNG bytes (the run log's picture).
+
+    >>> from fcgrasp import run_pipeline
+    >>> png = render_png(picture_of(run_pipeline({"contacts": {"count": 12}})), dpi=50)
+    >>> png[:4]
+    b'\\x89PNG'
+    """
     buf = io.BytesIO()
     _figure(pic, width, height).savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()

@@ -80,12 +80,21 @@ def _report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
 
 
 def problems() -> list[str]:
-    """One line per plugin failure met so far, each naming the plugin."""
+    """One line per plugin failure met so far, each naming the plugin.
+
+    >>> problems()
+    []
+    """
     return [msg for _, msg in sorted(_problems.items())]
 
 
 def get_plugin_manager() -> pluggy.PluginManager:
-    """The process-wide plugin manager, with every loadable ``fcgrasp`` entry point."""
+    """The process-wide plugin manager, with every loadable ``fcgrasp`` entry point.
+
+    >>> pm = get_plugin_manager()
+    >>> "builtin_findfg" in {name for name, _ in pm.list_name_plugin()}
+    True
+    """
     global _pm
     if _pm is None:
         pm = pluggy.PluginManager("fcgrasp")
@@ -157,6 +166,18 @@ def register_plugin(plugin: object, name: str, distribution: str | None = None) 
     A hook implementation with arguments its hook does not have rejects the whole plugin
     (PluginError, one line naming it); a function marked as a hook under an unknown hook
     name is kept as a problem and the rest of the plugin registered.
+
+    >>> from fcgrasp import hookimpl
+    >>> class Doubles:
+    ...     @hookimpl
+    ...     def register_metrics(self, register):
+    ...         register("doubles", lambda fans, triples: [2.0] * len(triples), "all twos")
+    >>> register_plugin(Doubles(), "doubles-plugin")
+    >>> registry("metrics")["doubles"].plugin
+    'doubles-plugin'
+    >>> reset()  # forget the plugin again (a fresh manager from the entry points)
+    >>> "doubles" in registry("metrics")
+    False
     """
     pm = get_plugin_manager()
     issues = _signature_problems(plugin, name, distribution)
@@ -187,6 +208,21 @@ def load_plugin_modules(
     ``folder`` (the config file's folder) is searched first; ``source`` (the config file)
     starts every message, e.g. ``lab.yaml: plugins[0]: cannot import module 'x': ...``.
     Unlike an entry point, a module a config asks for must load: any problem is an error.
+
+    >>> import sys, tempfile
+    >>> from pathlib import Path
+    >>> d = tempfile.TemporaryDirectory()
+    >>> _ = Path(d.name, "my_metric.py").write_text(
+    ...     "from fcgrasp import hookimpl\\n"
+    ...     "@hookimpl\\n"
+    ...     "def register_metrics(register):\\n"
+    ...     "    register('ones', lambda fans, triples: [1.0] * len(triples), 'all ones')\\n"
+    ... )
+    >>> load_plugin_modules(["my_metric"], folder=d.name)
+    >>> registry("metrics")["ones"].description
+    'all ones'
+    >>> d.cleanup()
+    >>> del sys.modules["my_metric"]; reset()  # forget it again
     """
     pm = get_plugin_manager()
     for i, name in enumerate(names):
@@ -239,6 +275,11 @@ def registry(kind: str) -> dict[str, Registered]:
     A name two plugins register is left out (it is an error at :func:`lookup`), and a
     plugin whose hook raises, or calls ``register`` wrongly, contributes nothing to this
     registry; both are kept as :func:`problems`.
+
+    >>> sorted(registry("enumerators"))
+    ['bruteforce', 'dense-float', 'findfg', 'findfg-no-case-b']
+    >>> registry("testers")["exact"].distribution.split()[0]
+    'fcgrasp'
     """
     if kind in _cache:
         return _cache[kind]
@@ -356,7 +397,16 @@ def registration_problems(kind: str) -> list[str]:
 def lookup(kind: str, name: str, field: str, source: str | None = None) -> Registered:
     """The implementation ``name`` of ``kind``, or a PluginError listing the available names
     (prefixed with ``source``, the config file, when given); a :class:`RegistrationFailed`
-    naming the broken plugins when a plugin's ``register_<kind>`` hook failed."""
+    naming the broken plugins when a plugin's ``register_<kind>`` hook failed.
+
+    >>> lookup("enumerators", "findfg", "closure.enumerator").where
+    "plugin 'builtin_findfg' (fcgrasp 0.1.0)"
+    >>> try:
+    ...     lookup("enumerators", "fndfg", "closure.enumerator", source="my.yaml")
+    ... except PluginError as exc:
+    ...     print(exc)
+    my.yaml: closure.enumerator: unknown enumerator 'fndfg' (available: bruteforce, ...)
+    """
     reg = registry(kind)
     if name not in reg:
         if name in _clashes.get(kind, {}):

@@ -32,6 +32,10 @@ def star_contacts(n: int, a: float, k: int, seed: int) -> tuple[np.ndarray, np.n
     """n random contacts on the star r = 1 + a cos(k theta), with unit inward normals.
 
     Returns points (n, 2) and normals (n, 2); for a < 1 / (1 + k^2) the star is convex.
+
+    >>> p, n = star_contacts(5, 0.1, 3, seed=0)
+    >>> p.shape, n.shape, np.allclose(np.linalg.norm(n, axis=1), 1)
+    ((5, 2), (5, 2), True)
     """
     rng = np.random.default_rng(seed)
     th = np.sort(rng.uniform(0, 2 * np.pi, n))
@@ -50,12 +54,23 @@ def lattice_polygon_contacts(vertices: np.ndarray, step: int = 1) -> tuple[np.nd
     with the edge's primitive integer inward normal (the edge direction turned +90 degrees,
     divided by the gcd). Corners get no contact. Returns float64 arrays (m, 2), (m, 2).
     The same implementation as the ``lattice`` sampler (:class:`fcgrasp.polygon.PolygonShape`).
+
+    >>> p, n = lattice_polygon_contacts(np.array([[0, 0], [4, 0], [0, 4]]), step=2)
+    >>> p.tolist(), n.tolist()
+    ([[2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], [[0.0, 1.0], [-1.0, -1.0], [1.0, 0.0]])
     """
     return PolygonShape([vertices], source="lattice polygon").lattice_contacts(step=step)
 
 
 def lattice_square(side: int, step: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """Integer contacts on the edges of the square [0, side]^2 (corners excluded)."""
+    """Integer contacts on the edges of the square [0, side]^2 (corners excluded).
+
+    >>> p, n = lattice_square(2)
+    >>> p.tolist()
+    [[1.0, 0.0], [2.0, 1.0], [1.0, 2.0], [0.0, 1.0]]
+    >>> n.tolist()
+    [[0.0, 1.0], [-1.0, 0.0], [0.0, -1.0], [1.0, 0.0]]
+    """
     sq = np.array([[0, 0], [side, 0], [side, side], [0, side]])
     return lattice_polygon_contacts(sq, step)
 
@@ -67,6 +82,10 @@ def random_lattice_polygon(
 
     Star-shaped about its vertex centroid (vertices sorted by angle), so possibly
     non-convex; collinear or repeated vertices are dropped. Returns (m, 2) int64, m >= 3.
+
+    >>> v = random_lattice_polygon(np.random.default_rng(0), size=6, max_vertices=5)
+    >>> v.dtype, len(v) >= 3, bool((v >= 0).all() and (v <= 6).all())
+    (dtype('int64'), True, True)
     """
     while True:
         m = int(rng.integers(3, max_vertices + 1))
@@ -126,6 +145,15 @@ def friction_boundary_cases(
 
     Returns (fans, triples (K, 3), offset (K,)): raw-wrench ``Fans`` of three contacts per
     case, each case's triple (3c, 3c + 1, 3c + 2) and its d. ``exact`` gives the answers.
+
+    Two closure triples of a star-shaped object, each put just inside and just outside
+    its friction boundary (offsets 0 and 1e-9): the exact tester tells them apart.
+
+    >>> p, n = star_contacts(40, 0.3, 5, seed=3)
+    >>> t = closure_triples(p, n, 2, seed=0)
+    >>> fans, triples, offset = friction_boundary_cases(p, n, t, offsets=(0.0, 1e-9))
+    >>> len(triples), offset[:4].tolist(), test_grasps(fans, triples)[:4].tolist()
+    (8, [0.0, 0.0, 1e-09, 1e-09], [True, False, True, False])
     """
     pts, nrm = np.asarray(points, dtype=np.float64), np.asarray(normals, dtype=np.float64)
     one = np.array([[0, 1, 2]])
@@ -156,7 +184,13 @@ def closure_triples(
     points: np.ndarray, normals: np.ndarray, k: int, seed: int, friction: float = 1.0
 ) -> np.ndarray:
     """k distinct random force-closure triples (exact test) of the contacts at ``friction``,
-    (k, 3) int64, drawn with ``numpy.random.default_rng(seed)``."""
+    (k, 3) int64, drawn with ``numpy.random.default_rng(seed)``.
+
+    >>> p, n = lattice_square(4)
+    >>> t = closure_triples(p, n, 3, seed=0, friction=0.2)
+    >>> t.shape, test_grasps(build_fans(p, n, 0.2), t).tolist()
+    ((3, 3), [True, True, True])
+    """
     fans = build_fans(points, normals, friction)
     tri = all_triples(len(fans))
     fc = tri[test_grasps(fans, tri, "exact")]
@@ -169,6 +203,10 @@ def boundary_test_cases() -> tuple[Fans, np.ndarray, np.ndarray]:
     through :func:`friction_boundary_cases`, in one raw-wrench ``Fans``.
 
     Returns (fans, triples (K, 3), offset (K,)) as :func:`friction_boundary_cases` does.
+
+    >>> fans, triples, offset = boundary_test_cases()
+    >>> triples.shape, sorted(set(offset.tolist()))[:3]
+    ((544, 3), [0.0, 1e-14, 1e-12])
     """
     parts = []
     for (p, n), k, seed in ((star_contacts(40, 0.3, 5, seed=3), 24, 2), (lattice_square(8), 12, 4)):

@@ -67,6 +67,21 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
     ``task``: ``object`` (the file), ``config`` (its resolved pipeline config), ``log``
     (the MCAP path), ``max_file_mb`` (None: no limit), ``plugin_folder`` (the config
     file's folder, searched first for its ``plugins:`` modules, or None).
+
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> from fcgrasp.config import resolve_config
+    >>> d = tempfile.TemporaryDirectory()
+    >>> csv = Path(d.name, "square.csv")
+    >>> _ = csv.write_text("0,0\\n4,0\\n4,4\\n0,4\\n")
+    >>> from fcgrasp.batch import object_config
+    >>> template = resolve_config({"contacts": {"sampler": "lattice", "count": 12}})
+    >>> log = os.path.join(d.name, "square.mcap")
+    >>> task = {"object": str(csv), "config": object_config(template, str(csv), log), "log": log}
+    >>> row = run_object(task)
+    >>> row["status"], row["n"], row["K"], row["top"][:2]
+    ('ok', 12, 64, [[0, 2, 7], [1, 6, 8]])
+    >>> d.cleanup()
     """
     set_quiet(True)
     t0 = time.perf_counter()

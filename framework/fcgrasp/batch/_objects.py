@@ -33,7 +33,11 @@ __all__ = ["file_types", "reads", "match_objects", "object_config", "log_name"]
 
 
 def reads() -> dict[str, frozenset[str]]:
-    """Every registered file source -> the extensions it reads (lower case, with the dot)."""
+    """Every registered file source -> the extensions it reads (lower case, with the dot).
+
+    >>> sorted(reads()["polygon"]), sorted(reads()["vector"])
+    (['.csv'], ['.dxf', '.svg'])
+    """
     return {
         name: frozenset(str(e).lower() for e in reg.impl.extensions)
         for name, reg in registry("shapes").items()
@@ -43,7 +47,11 @@ def reads() -> dict[str, frozenset[str]]:
 
 def file_types() -> dict[str, str]:
     """File extension -> the shape source a batch gives such a file by default: the first
-    registered source reading it whose ``batch_default`` is true."""
+    registered source reading it whose ``batch_default`` is true.
+
+    >>> file_types()[".stl"], file_types()[".csv"], file_types()[".svg"]
+    ('mesh-section', 'polygon', 'vector')
+    """
     out: dict[str, str] = {}
     for name, reg in registry("shapes").items():
         if isinstance(reg.impl, FileSource) and reg.impl.batch_default:
@@ -58,6 +66,22 @@ def match_objects(patterns: Iterable[str], field: str = "--objects") -> list[str
     A pattern is a glob (``**`` recurses), a file, or a directory (every file in it, at any
     depth, whose extension a registered source reads). A pattern that matches nothing is an
     error naming it: a typo should not quietly shrink a data set.
+
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> d = tempfile.TemporaryDirectory()
+    >>> for name in ("a.csv", "b.csv", "notes.txt"):
+    ...     _ = Path(d.name, name).write_text("0,0\\n4,0\\n4,4\\n0,4\\n")
+    >>> [os.path.basename(f) for f in match_objects([d.name])]
+    ['a.csv', 'b.csv']
+    >>> [os.path.basename(f) for f in match_objects([os.path.join(d.name, "*.csv"), d.name])]
+    ['a.csv', 'b.csv']
+    >>> try:
+    ...     match_objects([os.path.join(d.name, "*.stl")])
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, str(exc).replace(d.name, "DIR"))
+    ConfigError --objects: no file matches 'DIR/*.stl'
+    >>> d.cleanup()
     """
     found: dict[str, None] = {}
     known = file_types()
@@ -134,7 +158,13 @@ def object_config(
     template: Mapping[str, Any], file: str, log: str, source: str = "config"
 ) -> dict[str, Any]:
     """The whole pipeline config of one object: the (resolved) template with its object
-    replaced, named after the file and logging to ``log``; validated like any config."""
+    replaced, named after the file and logging to ``log``; validated like any config.
+
+    >>> from fcgrasp.config import default_config
+    >>> cfg = object_config(default_config(), "/data/can.stl", "/out/logs/can.mcap")
+    >>> cfg["name"], cfg["object"], cfg["log"]["output"]
+    ('default-can', {'type': 'mesh-section', 'file': '/data/can.stl'}, '/out/logs/can.mcap')
+    """
     data = {k: copy.deepcopy(v) for k, v in template.items() if k != "batch"}
     data["object"] = object_section(template["object"], file, source)
     data["name"] = f"{template['name']}-{Path(file).stem}"

@@ -43,7 +43,18 @@ def _span(values: list[float]) -> tuple[float, float]:
 
 
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
-    """Histograms of K and best score over the ok rows, written (atomically) to ``path``."""
+    """Histograms of K and best score over the ok rows, written (atomically) to ``path``.
+
+    >>> import os, tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> rows = [{"object": "a.stl", "status": "ok", "K": 120, "best_score": 0.12},
+    ...         {"object": "b.stl", "status": "ok", "K": 480, "best_score": 0.05},
+    ...         {"object": "c.stl", "status": "failed", "K": None, "best_score": None}]
+    >>> png = plot_summary(rows, os.path.join(d.name, "summary.png"))
+    >>> png.name, png.read_bytes()[:4]
+    ('summary.png', b'\\x89PNG')
+    >>> d.cleanup()
+    """
     fig = summary_figure(rows)
     out = Path(path)
     with replacing(out) as tmp:

@@ -48,7 +48,23 @@ OPTIONAL = ("top_3d",)
 
 
 def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
-    """The rows of a summary file, as dicts (one clear error if it is not one)."""
+    """The rows of a summary file, as dicts (one clear error if it is not one).
+
+    >>> import os, tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(d.name, "summary.parquet")
+    >>> summary = Summary(path)
+    >>> summary.add({"object": "a.stl", "status": "ok", "n": 100, "K": 120, "best_score": 0.12})
+    >>> summary.write()
+    >>> [(r["object"], r["status"], r["K"]) for r in read_summary(path)]
+    [('a.stl', 'ok', 120)]
+    >>> try:
+    ...     read_summary(os.path.join(d.name, "nothing.parquet"))
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, str(exc).replace(d.name, "DIR"))
+    ConfigError DIR/nothing.parquet: cannot read the batch summary: DIR/nothing.parquet
+    >>> d.cleanup()
+    """
     p = Path(path)
     try:
         table = pq.read_table(p)
