@@ -144,7 +144,7 @@ def run_keep(
 
 
 def _plot(points: list[dict[str, Any]], path: Path, top: int) -> str | None:
-    """Time and peak RSS against n, one line per mode (log-log)."""
+    """Time and peak RSS against n, one line per mode (log-log), to ``path``."""
     try:
         import matplotlib
 
@@ -152,6 +152,19 @@ def _plot(points: list[dict[str, Any]], path: Path, top: int) -> str | None:
         import matplotlib.pyplot as plt
     except ImportError:
         return None
+    fig = keep_figure(points, top)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path.name
+
+
+def keep_figure(points: list[dict[str, Any]], top: int) -> Any:
+    """The figure of :func:`_plot`. The n axes are labelled at the measured n in plain
+    numbers (log axes label 3, 4, 6 x 10^2 with minor labels that run into each other)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4.2))
     for mode, style in (("all", "o-"), ("top", "s--")):
         pts = sorted((p for p in points if p["mode"] == mode), key=lambda p: p["n"])
@@ -162,18 +175,23 @@ def _plot(points: list[dict[str, Any]], path: Path, top: int) -> str | None:
         a.plot(n, [p["total_s"] for p in pts], style, label=f"{label}, total")
         a.plot(n, [p["rank_s"] for p in pts], style, alpha=0.45, label=f"{label}, rank stage")
         b.plot(n, [p["peak_rss_bytes"] / 2**20 for p in pts], style, label=label)
+    b.axhline(4 * 1024, color="grey", lw=0.8, ls=":", label="4 GiB (the n = 2000 target)")
+    plain = FuncFormatter(lambda v, _: f"{v:,.0f}")
+    ns = sorted({p["n"] for p in points})
     for ax, ylabel in ((a, "seconds"), (b, "peak RSS (MiB)")):
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.set_xticks(ns)
+        ax.xaxis.set_major_formatter(plain)
+        ax.xaxis.set_minor_formatter(NullFormatter())
         ax.set_xlabel("contacts n")
         ax.set_ylabel(ylabel)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
-    b.axhline(4 * 1024, color="grey", lw=0.8, ls=":")
+    b.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    b.yaxis.set_major_formatter(plain)
+    b.yaxis.set_minor_formatter(NullFormatter())
     a.set_title("time (default object, epsilon)")
     b.set_title("peak resident memory of the run's process")
     fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path.name
+    return fig

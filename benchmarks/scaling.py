@@ -235,9 +235,21 @@ def _plot(points: list[Point], low_friction: str, label: str, path: Path) -> str
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from matplotlib.ticker import NullFormatter, ScalarFormatter
     except ImportError:
         return None
+    fig = scaling_figure(points, low_friction, label)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path.name
+
+
+def scaling_figure(points: list[Point], low_friction: str, label: str) -> Any:
+    """The figure of :func:`_plot` (``label``: the object's, for the n axis)."""
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for m, f in dict.fromkeys((p.method, p.friction) for p in points):
         c = _curve(points, m, f)
@@ -255,8 +267,8 @@ def _plot(points: list[Point], low_friction: str, label: str, path: Path) -> str
             )
     ns = [p.n for p in points]
     if min(ns) <= FIG_5_6_CROSSOVER <= max(ns):
-        label = "crossover n ~ 220 (chapter)"
-        ax.axvline(FIG_5_6_CROSSOVER, color="grey", ls=":", lw=1, label=label)
+        crossover = "crossover n ~ 220 (chapter)"
+        ax.axvline(FIG_5_6_CROSSOVER, color="grey", ls=":", lw=1, label=crossover)
     if any(p.timing.extrapolated for p in points):
         ax.plot([], [], "o", mfc="white", color="black", label="extrapolated from a sample")
     ax.set_xscale("log")
@@ -272,8 +284,5 @@ def _plot(points: list[Point], low_friction: str, label: str, path: Path) -> str
     ax.set_title("fcgrasp bench scaling (the chapter's Figure 5.6)")
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path.name
+    return fig

@@ -12,6 +12,7 @@ Inputs: the gallery's real meshes, the real SVGs and the kuka iiwa link in tests
 from __future__ import annotations
 
 import sys
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -53,11 +54,31 @@ def draw_outline(ax, shape, title: str) -> None:
     ax.set_title(title, fontsize=9)
 
 
+def fit_titles(fig, axes, gap: float = 12.0) -> None:
+    """Break the titles of side-by-side axes into 2, 3, ... balanced lines until no two
+    come within ``gap`` pixels (an equal-aspect panel of a tall object is narrower than
+    its title)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    texts = [" ".join(ax.title.get_text().split()) for ax in axes]
+    for lines in range(1, 6):
+        for ax, text in zip(axes, texts, strict=True):
+            width = max(12, -(-len(text) // lines) + 2)
+            ax.set_title(textwrap.fill(text, width), fontsize=ax.title.get_fontsize())
+        canvas.draw()
+        r = canvas.get_renderer()
+        boxes = [ax.title.get_window_extent(r).padded(gap / 2) for ax in axes]
+        if not any(a.overlaps(b) for a, b in zip(boxes, boxes[1:], strict=False)):
+            return
+
+
 def finish(fig, axes, out: Path) -> Path:
     for ax in axes:
         ax.set_aspect("equal")
         ax.set_axis_off()
     fig.tight_layout()
+    fit_titles(fig, axes)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=100, bbox_inches="tight")
     plt.close(fig)

@@ -109,11 +109,16 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
 
 
 def score_text(s: float) -> str:
-    """A score as the pictures print it.
+    """A score as the pictures print it: 4 decimals, no float noise; a whole number (the
+    area of an integer triangle) without decimals.
 
-    >>> score_text(0.30000000000000004), score_text(6.0), score_text(1.5e-07), score_text(123456.0)
-    ('0.3000', '6.0000', '1.5e-07', '1.235e+05')
+    >>> score_text(0.30000000000000004), score_text(1.5e-07), score_text(0.1683412)
+    ('0.3000', '1.5e-07', '0.1683')
+    >>> score_text(6.0), score_text(1180.0), score_text(2.5e7)
+    ('6', '1180', '2.5e+07')
     """
+    if float(s).is_integer() and abs(s) < 1e6:
+        return f"{s:.0f}"
     return f"{s:.4f}" if 1e-3 <= abs(s) < 1e4 else f"{s:.4g}"
 
 
