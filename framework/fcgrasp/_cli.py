@@ -261,7 +261,7 @@ def _plugins(args: argparse.Namespace) -> int:
             (
                 name,
                 reg.plugin + (f" ({reg.distribution})" if reg.distribution else ""),
-                reg.description,
+                reg.description.replace("``", ""),  # a docstring's line, read in a terminal
             )
             for name, reg in sorted(registry(kind).items())
         ]
