@@ -13,3 +13,12 @@ def test_plugins_prints_descriptions_without_rst_markup(capsys) -> None:
     line = next(x for x in out.splitlines() if x.strip().startswith("bruteforce "))
     assert "registered tester" in line
     assert "``" not in out
+
+
+def test_the_run_summary_writes_large_counts_with_thousands_separators(tmp_path, capsys) -> None:
+    """K and C(n,3) read as the docs write them (167,802), not as 167802."""
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("contacts: {count: 20}\nrank: {top: 2}\n")
+    assert main(["run", str(cfg), "--out", str(tmp_path / "c.mcap")]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first.startswith("run c: n = 20 contacts, K = ") and first.endswith("C(n,3) = 1,140")

@@ -105,6 +105,8 @@ def test_whole_scores_print_without_decimals() -> None:
     legend = [t.get_text() for ax in fig.axes if ax.get_legend() for t in ax.get_legend().texts]
     assert legend and all(t.endswith("triangle-area 8") for t in legend), legend
     assert text_overlaps(fig) == []
+    big = _figure(Picture(**{**pic.__dict__, "total": 167802}), 7.0, 4.0)
+    assert "top 2 of K = 167,802" in big.axes[0].get_title()  # as the docs write K
 
 
 def test_the_benchmark_pictures_redraw_from_the_tables_of_the_docs(tmp_path) -> None:

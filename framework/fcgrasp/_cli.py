@@ -119,7 +119,8 @@ def summary(result: RunResult) -> str:
     lines = [
         f"run {result.config.get('name', 'run')}: n = {n} contacts, "
         f"K = {plural(g.stats['unique'] if kept else len(g), 'force-closure grasp')} of "
-        f"C(n,3) = {n * (n - 1) * (n - 2) // 6}" + (f" ({len(g)} kept: keep top)" if kept else ""),
+        f"C(n,3) = {n * (n - 1) * (n - 2) // 6:,}"
+        + (f" ({len(g):,} kept: keep top)" if kept else ""),
     ]
     lines += [f"object: {note}" for note in result.object_notes]
     if g.pairs is not None:
@@ -246,8 +247,8 @@ def _validate_template(cfg: dict, args: argparse.Namespace) -> int:
 
 
 def plural(n: int, word: str) -> str:
-    """``1 file``, ``2 files``."""
-    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+    """``1 file``, ``2 files``, ``63,232 grasps``."""
+    return f"{n} {word}" if n == 1 else f"{n:,} {word}s"
 
 
 @command("plugins")

@@ -34,7 +34,7 @@ def render_preview(pic: Picture, width: int = 700, height: int = 400) -> bytes:
     font = ImageFont.load_default(size=11 * k)
     title = ImageFont.load_default(size=13 * k)
     n = 0 if pic.points is None else len(pic.points)
-    shown = f"top {len(pic.triples)} of K = {pic.total}" if pic.total else "no grasps"
+    shown = f"top {len(pic.triples)} of K = {pic.total:,}" if pic.total else "no grasps"
     draw.text((12 * k, 8 * k), f"{pic.name}: n = {n} contacts, {shown}", fill="black", font=title)
     # the object fills the left 62 % under the title; y upward, as in the --plot picture
     box = np.array([12.0 * k, 34.0 * k, 0.62 * w, h - 12.0 * k])

@@ -189,7 +189,7 @@ def draw_run(ax: Any, pic: Picture) -> None:
             fontsize=8,
             frameon=False,
         )
-    shown = f"top {len(pic.triples)} of K = {pic.total}" if pic.total else "no grasps"
+    shown = f"top {len(pic.triples)} of K = {pic.total:,}" if pic.total else "no grasps"
     n = 0 if pic.points is None else len(pic.points)
     ax.set_title(f"{pic.name}: n = {n} contacts, {shown}", fontsize=10)
 
