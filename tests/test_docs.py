@@ -276,13 +276,16 @@ def test_the_configuration_reference_is_up_to_date():
 
 
 def api_modules() -> list[str]:
-    """``fcgrasp`` and the modules of docs/plugins.md's plugin API table (its first column)."""
+    """``fcgrasp`` and the public modules docs/plugins.md's plugin API section names: its
+    table's, those commands may use, and those the names of ``fcgrasp.api`` come from."""
+    import importlib.util
+
     text = (ROOT / "docs" / "plugins.md").read_text()
-    table = text.split("## What a plugin may import")[1].split("\n## ")[0]
+    section = text.split("## What a plugin may import")[1].split("Everything else is internal")[0]
     found = {"fcgrasp"}
-    for line in table.splitlines():
-        if line.startswith("| `fcgrasp"):
-            found.update(re.findall(r"`(fcgrasp[\w.]*)`", line.split("|")[1]))
+    for name in re.findall(r"`(fcgrasp\.[a-z]\w*)`", section):
+        if importlib.util.find_spec(name) is not None:
+            found.add(name)
     return sorted(found)
 
 
@@ -315,7 +318,12 @@ def test_every_public_function_has_an_example():
     """Each function of ``fcgrasp.__all__`` and of the plugin-API modules shows a ``>>>``
     example (run by test_docstring_examples_run), or is in NO_EXAMPLE with its reason."""
     assert "fcgrasp.api" in API_MODULES and "fcgrasp.streaming" in API_MODULES
-    seen = dict(fn for m in API_MODULES for fn in public_functions(m))
+    seen = {
+        f"{fn.__module__}.{fn.__qualname__}": fn
+        for m in API_MODULES
+        for _, fn in public_functions(m)
+    }
+    assert "fcgrasp.batch._runner.run_batch" in seen and len(seen) > 100
     missing = [n for n, fn in seen.items() if ">>>" not in (fn.__doc__ or "")]
     assert sorted(set(missing) - set(NO_EXAMPLE)) == []
     assert sorted(set(NO_EXAMPLE) - set(missing)) == [], "NO_EXAMPLE lists a function with one"

@@ -163,6 +163,21 @@ def build_fans_for(
     builder: str | None = None,
     **options: Any,
 ) -> Fans:
+    """The fans of ``contacts`` by the registered fan builder ``builder`` (default: the
+    default config's) with its keyword ``options`` checked: :func:`build_fans` for an
+    implementation that holds :class:`Contacts` already.
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> contacts = Contacts(*lattice_square(4))
+    >>> fans = build_fans_for(contacts, "10deg", "coulomb")
+    >>> fans.wrenches.shape, fans.friction.text, round(fans.friction.half_angle_degrees, 6)
+    ((12, 2, 3), '10deg', 10.0)
+    >>> try:
+    ...     build_fans_for(contacts, 0.2, "columb")
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, exc)
+    PluginError fans.builder: unknown fan builder 'columb' (available: coulomb)
+    """
     builder = builder or default_config()["fans"]["builder"]
     reg = lookup("fan_builders", builder, "fans.builder")
     fans = call_with_options(
