@@ -125,7 +125,16 @@ class Timing:
         }
 
 
+def fmt_mib(nbytes: float) -> str:
+    """Bytes as the reports write memory: ``1,332 MiB``."""
+    return f"{nbytes / 2**20:,.0f} MiB"
+
+
 def fmt_seconds(s: float) -> str:
+    """Seconds in the unit that keeps 3-4 digits; nothing measured (an exact stage that
+    did not run) reads ``0 s``, not ``0 ns``."""
+    if s == 0:
+        return "0 s"
     if s < 1e-6:
         return f"{s * 1e9:.0f} ns"
     if s < 1e-3:

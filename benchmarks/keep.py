@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .harness import Settings, fmt_seconds, run_child, say
+from .harness import Settings, fmt_mib, fmt_seconds, run_child, say
 from .report import Report, Table
 
 __all__ = ["run_keep"]
@@ -119,13 +119,13 @@ def run_keep(
                     fmt_seconds(p["closure_s"]),
                     fmt_seconds(p["rank_s"]),
                     f"{fmt_seconds(p['total_s'])} [r={len(runs)}]",
-                    f"{p['peak_rss_bytes'] / 2**20:,.0f} MiB",
+                    fmt_mib(p["peak_rss_bytes"]),
                 ]
             )
             if mode == "top" and n == big_n:
                 report.target(
                     f"n = {big_n}, keep: top, top {top}: peak resident memory",
-                    f"{p['peak_rss_bytes'] / 2**20:,.0f} MiB (ru_maxrss of the child); "
+                    f"{fmt_mib(p['peak_rss_bytes'])} (ru_maxrss of the child); "
                     f"K = {p['K']:,}, time {fmt_seconds(p['total_s'])} "
                     f"(closure {fmt_seconds(p['closure_s'])}, rank {fmt_seconds(p['rank_s'])})",
                     "<= 4 GiB",

@@ -37,6 +37,7 @@ from .defaults import LOW_FRICTION
 from .harness import (
     Settings,
     count_missing,
+    fmt_mib,
     fmt_seconds,
     is_registered,
     run_child,
@@ -209,7 +210,7 @@ def _against_write(report: Report, t: Table, child: Any, n: int, what: str) -> N
             "default",
             str(n),
             f"{fmt_seconds(med)} [r={len(secs)}]; output write {fmt_seconds(wmed)}; "
-            f"ratio {ratio:.1f}; peak RSS {peak / 2**20:.0f} MiB",
+            f"ratio {ratio:.1f}; peak RSS {fmt_mib(peak)}",
             f"{child.result['K']:,}",
         ]
     )
@@ -251,8 +252,8 @@ def _large(
             "findfg in a fresh process (peak RSS of that process)",
             "default",
             str(n),
-            f"{fmt_seconds(med)} [r={len(secs)}]; peak RSS {peak / 2**20:.0f} MiB "
-            f"(after imports {child.result['rss_before_kib'] / 1024:.0f} MiB)",
+            f"{fmt_seconds(med)} [r={len(secs)}]; peak RSS {fmt_mib(peak)} "
+            f"(after imports {fmt_mib(child.result['rss_before_kib'] * 1024)})",
             f"{child.result['K']:,}",
         ]
     )
@@ -273,7 +274,7 @@ def _large(
     )
     report.target(
         f"findfg n = {n} peak resident memory",
-        f"{peak / 2**20:.0f} MiB (ru_maxrss of the child)",
+        f"{fmt_mib(peak)} (ru_maxrss of the child)",
         "<= 2 GiB",
         peak <= 2 * GIB,
     )
@@ -293,8 +294,8 @@ def _huge(
     peak = child.peak_rss_bytes
     report.target(
         f"findfg n = {n} dense peak resident memory",
-        f"{peak / 2**20:.0f} MiB (ru_maxrss of the child; the triples alone "
-        f"{6 * child.result['K'] / 2**20:.0f} MiB)",
+        f"{fmt_mib(peak)} (ru_maxrss of the child; the triples alone "
+        f"{fmt_mib(6 * child.result['K'])})",
         "<= 1.6 GiB",
         peak <= 1.6 * GIB,
     )
@@ -307,7 +308,7 @@ def _huge(
             "findfg streamed with iter_grasps (fresh process)",
             "default",
             str(n),
-            f"{fmt_seconds(child.result['seconds'][0])}; peak RSS {peak / 2**20:.0f} MiB",
+            f"{fmt_seconds(child.result['seconds'][0])}; peak RSS {fmt_mib(peak)}",
             f"{child.result['K']:,}",
         ]
     )
@@ -322,7 +323,7 @@ def _huge(
     )
     report.target(
         f"findfg n = {n} streamed peak resident memory",
-        f"{peak / 2**20:.0f} MiB (ru_maxrss of the child)",
+        f"{fmt_mib(peak)} (ru_maxrss of the child)",
         "< 1 GiB",
         peak < GIB,
     )
