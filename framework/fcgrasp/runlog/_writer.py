@@ -37,6 +37,7 @@ from ._schema import (
     TOPICS,
     _jsonable,
 )
+from ._solid import mesh_message_fields
 
 __all__ = ["RunLogWriter", "CHUNK_ROWS"]
 
@@ -325,6 +326,8 @@ class RunLogWriter:
                 summary["caps"] = np.asarray(caps, dtype=np.float64).tolist()
                 summary["cap_fraction"] = 1.0 - result.material_length / result.perimeter
             self.log_outline(result.loops())
+            if getattr(result, "solid", None) is not None:
+                self._write("/fcgrasp/mesh", PB["Mesh"](**mesh_message_fields(result.solid)))
         elif isinstance(result, Contacts):
             summary["count"] = len(result)
             self.log_contacts(result)
