@@ -32,16 +32,12 @@ from .plan import Registered, describe
 __all__ = [
     "Registered",
     "Outcome",
-    "call_contained",
-    "call_each",
-    "distribution_of",
     "get_plugin_manager",
     "load_plugin_modules",
     "lookup",
     "problems",
     "register_plugin",
     "registry",
-    "report_problem",
     "REGISTRIES",
 ]
 
@@ -70,7 +66,7 @@ _clashes: dict[str, dict[str, str]] = {}  # registry -> name -> the clash messag
 _problems: dict[tuple[str, str], str] = {}  # (plugin, where) -> one-line message
 
 
-def report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
+def _report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
     """Keep a plugin's failure (``where``: the hook or step) for :func:`problems`."""
     if isinstance(exc, str):
         msg = exc
@@ -84,12 +80,21 @@ def report_problem(plugin: str, where: str, exc: BaseException | str) -> None:
 
 
 def problems() -> list[str]:
-    """One line per plugin failure met so far, each naming the plugin."""
+    """One line per plugin failure met so far, each naming the plugin.
+
+    >>> problems()
+    []
+    """
     return [msg for _, msg in sorted(_problems.items())]
 
 
 def get_plugin_manager() -> pluggy.PluginManager:
-    """The process-wide plugin manager, with every loadable ``fcgrasp`` entry point."""
+    """The process-wide plugin manager, with every loadable ``fcgrasp`` entry point.
+
+    >>> pm = get_plugin_manager()
+    >>> "builtin_findfg" in {name for name, _ in pm.list_name_plugin()}
+    True
+    """
     global _pm
     if _pm is None:
         pm = pluggy.PluginManager("fcgrasp")
@@ -111,7 +116,7 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
             try:
                 plugin = ep.load()
             except Exception as exc:
-                report_problem(
+                _report_problem(
                     ep.name,
                     "load",
                     f"{describe(ep.name, where)}: cannot load entry point {ep.value!r}: "
@@ -121,7 +126,7 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
             try:
                 register_plugin(plugin, ep.name, where)
             except PluginError as exc:
-                report_problem(ep.name, "load", exc)
+                _report_problem(ep.name, "load", exc)
 
 
 def _signature_problems(plugin: object, name: str, distribution: str | None) -> list[str]:
@@ -161,6 +166,18 @@ def register_plugin(plugin: object, name: str, distribution: str | None = None) 
     A hook implementation with arguments its hook does not have rejects the whole plugin
     (PluginError, one line naming it); a function marked as a hook under an unknown hook
     name is kept as a problem and the rest of the plugin registered.
+
+    >>> from fcgrasp import hookimpl
+    >>> class Doubles:
+    ...     @hookimpl
+    ...     def register_metrics(self, register):
+    ...         register("doubles", lambda fans, triples: [2.0] * len(triples), "all twos")
+    >>> register_plugin(Doubles(), "doubles-plugin")
+    >>> registry("metrics")["doubles"].plugin
+    'doubles-plugin'
+    >>> reset()  # forget the plugin again (a fresh manager from the entry points)
+    >>> "doubles" in registry("metrics")
+    False
     """
     pm = get_plugin_manager()
     issues = _signature_problems(plugin, name, distribution)
@@ -168,7 +185,7 @@ def register_plugin(plugin: object, name: str, distribution: str | None = None) 
     if bad:
         raise PluginError(bad[0])
     for msg in issues:
-        report_problem(name, "hooks", msg)
+        _report_problem(name, "hooks", msg)
     try:
         pm.register(plugin, name=name)
     except ValueError as exc:  # already registered under another name, or name taken
@@ -191,6 +208,21 @@ def load_plugin_modules(
     ``folder`` (the config file's folder) is searched first; ``source`` (the config file)
     starts every message, e.g. ``lab.yaml: plugins[0]: cannot import module 'x': ...``.
     Unlike an entry point, a module a config asks for must load: any problem is an error.
+
+    >>> import sys, tempfile
+    >>> from pathlib import Path
+    >>> d = tempfile.TemporaryDirectory()
+    >>> _ = Path(d.name, "my_metric.py").write_text(
+    ...     "from fcgrasp import hookimpl\\n"
+    ...     "@hookimpl\\n"
+    ...     "def register_metrics(register):\\n"
+    ...     "    register('ones', lambda fans, triples: [1.0] * len(triples), 'all ones')\\n"
+    ... )
+    >>> load_plugin_modules(["my_metric"], folder=d.name)
+    >>> registry("metrics")["ones"].description
+    'all ones'
+    >>> d.cleanup()
+    >>> del sys.modules["my_metric"]; reset()  # forget it again
     """
     pm = get_plugin_manager()
     for i, name in enumerate(names):
@@ -231,7 +263,7 @@ def _import(name: str, folder: str | Path | None) -> Any:
     return importlib.import_module(name)
 
 
-def distribution_of(plugin: object) -> str | None:
+def _distribution_of(plugin: object) -> str | None:
     """``"name version"`` of the distribution whose entry point registered ``plugin``."""
     get_plugin_manager()
     return _dists.get(id(plugin))
@@ -243,6 +275,11 @@ def registry(kind: str) -> dict[str, Registered]:
     A name two plugins register is left out (it is an error at :func:`lookup`), and a
     plugin whose hook raises, or calls ``register`` wrongly, contributes nothing to this
     registry; both are kept as :func:`problems`.
+
+    >>> sorted(registry("enumerators"))
+    ['bruteforce', 'dense-float', 'findfg', 'findfg-no-case-b']
+    >>> registry("testers")["exact"].distribution.split()[0]
+    'fcgrasp'
     """
     if kind in _cache:
         return _cache[kind]
@@ -253,7 +290,7 @@ def registry(kind: str) -> dict[str, Registered]:
 
     def register_for(plugin: str) -> dict[str, Any]:
         """The ``register`` callback one plugin's hook receives (it fills ``mine[plugin]``)."""
-        dist = distribution_of(get_plugin_manager().get_plugin(plugin))
+        dist = _distribution_of(get_plugin_manager().get_plugin(plugin))
         own = mine.setdefault(plugin, {})
 
         def register(name: str, fn: Callable[..., Any], description: str = "") -> None:
@@ -271,9 +308,9 @@ def registry(kind: str) -> dict[str, Registered]:
 
         return {"register": register}
 
-    for outcome in call_contained(REGISTRIES[kind], register_for, order="registration"):
+    for outcome in _call_contained(REGISTRIES[kind], register_for, order="registration"):
         if outcome.error is not None:
-            report_problem(outcome.plugin, REGISTRIES[kind], outcome.error)
+            _report_problem(outcome.plugin, REGISTRIES[kind], outcome.error)
             continue
         for name, reg in mine.get(outcome.plugin, {}).items():
             if name in clashes:
@@ -289,7 +326,7 @@ def registry(kind: str) -> dict[str, Registered]:
             else:
                 found[name] = reg
     for name, msg in clashes.items():
-        report_problem(second[name], f"{kind}:{name}", msg)
+        _report_problem(second[name], f"{kind}:{name}", msg)
     _cache[kind] = found
     _clashes[kind] = clashes
     return found
@@ -306,7 +343,7 @@ class Outcome:
     error: Exception | None = None
 
 
-def call_contained(
+def _call_contained(
     hook: str,
     kwargs: Mapping[str, Any] | Callable[[str], Mapping[str, Any]],
     *,
@@ -333,7 +370,7 @@ def call_contained(
     for impl in impls:
         if impl.plugin_name in skip:
             continue
-        who = describe(impl.plugin_name, distribution_of(impl.plugin))
+        who = describe(impl.plugin_name, _distribution_of(impl.plugin))
         alone = pm.subset_hook_caller(hook, [p for p in plugins if p is not impl.plugin])
         args = kwargs(impl.plugin_name) if callable(kwargs) else kwargs
         try:
@@ -360,7 +397,16 @@ def registration_problems(kind: str) -> list[str]:
 def lookup(kind: str, name: str, field: str, source: str | None = None) -> Registered:
     """The implementation ``name`` of ``kind``, or a PluginError listing the available names
     (prefixed with ``source``, the config file, when given); a :class:`RegistrationFailed`
-    naming the broken plugins when a plugin's ``register_<kind>`` hook failed."""
+    naming the broken plugins when a plugin's ``register_<kind>`` hook failed.
+
+    >>> lookup("enumerators", "findfg", "closure.enumerator").where
+    "plugin 'builtin_findfg' (fcgrasp 0.1.0)"
+    >>> try:
+    ...     lookup("enumerators", "fndfg", "closure.enumerator", source="my.yaml")
+    ... except PluginError as exc:
+    ...     print(exc)
+    my.yaml: closure.enumerator: unknown enumerator 'fndfg' (available: bruteforce, ...)
+    """
     reg = registry(kind)
     if name not in reg:
         if name in _clashes.get(kind, {}):
@@ -400,17 +446,17 @@ def _files(value: Any) -> list[str]:
     return [str(v) for v in value]
 
 
-def call_each(
+def _call_each(
     run: Run, name: str, /, errors: list[Exception] | None = None, **kwargs: Any
 ) -> list[str]:
-    """Call every implementation of run-event hook ``name`` (:func:`call_contained`): one
+    """Call every implementation of run-event hook ``name`` (:func:`_call_contained`): one
     that raises is recorded in ``run.failures`` (naming its plugin and distribution; the
     exception in ``errors``) and is not called again for this hook in this run, and the
     others are still called. Returns the files they wrote."""
     failed = run.state.setdefault("events.failed", set())
     skip = {plugin for hook, plugin in failed if hook == name}
     files: list[str] = []
-    for outcome in call_contained(name, kwargs, skip=skip):
+    for outcome in _call_contained(name, kwargs, skip=skip):
         if outcome.error is None:
             files += _files(outcome.value)
             continue
