@@ -55,8 +55,11 @@ def test_settled_decides_unsure_rows_on_the_raw_wrenches() -> None:
     w = np.stack([np.vstack([e, -e]), np.vstack([e, -e[:2], e[0]])])  # closure, not closure
     wrong = _common.FloatDecision(closure=np.array([False, True]), unsure=np.array([True, True]))
     assert _common.settled(w, wrong).tolist() == [True, False]
-    kept = _common.FloatDecision(closure=np.array([False, True]), unsure=np.array([False, False]))
-    assert _common.settled(w, kept).tolist() == [False, True]  # sure rows are the float answer
+    sure = _common.FloatDecision(closure=np.array([False, True]), unsure=np.array([False, False]))
+    # sure rows keep the float answer only with a certificate; these have none: exact sign
+    assert _common.settled(w, sure).tolist() == [True, False]
+    right = _common.FloatDecision(closure=np.array([True, False]), unsure=np.array([False, False]))
+    assert _common.settled(w, right).tolist() == [True, False]
     assert _common.in_band(np.array([0.0, 1e-7, -1e-7, 1e-5, np.nan]), 1e-6).tolist() == [
         True,
         True,

@@ -8,6 +8,13 @@ For three contacts S holds six wrenches, so the test needs the exact signs of th
 C(6, 3) = 20 determinants of its triples. Given that some determinant is non-zero (S spans
 R^3), a pair whose four determinants are all zero is exactly a parallel pair (a x b = 0,
 skipped): were a x b != 0, all six wrenches would lie in the plane of a and b.
+
+Certificates (docs/testers.md, "Certificates"). A float tester's answer is accepted only
+when one of these exact checks confirms it, as a filtered predicate accepts its float
+value: :func:`holds_origin` (four wrenches whose tetrahedron holds the origin strictly:
+closure), :func:`separates` (a direction c with ``c . w >= 0`` for every wrench: not
+closure) and :func:`pair_separates` (the same with ``c = +-(w_a x w_b)``, decided as
+signs of ``[w_a w_b w_i]``). Each is a sufficient condition, decided exactly.
 """
 
 from __future__ import annotations
@@ -16,9 +23,16 @@ from itertools import combinations
 
 import numpy as np
 
-from .predicates import orient3d_subsets
+from .predicates import dot_sign, orient3d, orient3d_subsets
 
-__all__ = ["exact_force_closure", "positively_spans", "spans_from_signs"]
+__all__ = [
+    "exact_force_closure",
+    "holds_origin",
+    "pair_separates",
+    "positively_spans",
+    "separates",
+    "spans_from_signs",
+]
 
 # Chunk of triples evaluated at once: bounds memory to a few tens of MB.
 _CHUNK = 8192
@@ -84,3 +98,57 @@ def exact_force_closure(wrenches: np.ndarray, triples: np.ndarray) -> np.ndarray
     """
     triples = np.asarray(triples, dtype=np.int64).reshape(-1, 3)
     return positively_spans(np.asarray(wrenches, dtype=np.float64)[triples].reshape(-1, 6, 3))
+
+
+def holds_origin(w: np.ndarray, tetra: np.ndarray) -> np.ndarray:
+    """Exactly, whether the four wrenches ``w[k, tetra[k]]`` positively span R^3.
+
+    w: (K, m, 3) float64; tetra: (K, 4) indices into m (rows with an index < 0 get False).
+    Why it proves closure: for four vectors a, b, c, d of R^3, ``[b c d] a - [a c d] b +
+    [a b d] c - [a b c] d = 0``, so the origin is a strictly positive combination of them,
+    and they span R^3, iff ``[b c d], -[a c d], [a b d], -[a b c]`` are non-zero and of one
+    sign (four exact orientations). A set holding such four positively spans R^3.
+    """
+    w = np.asarray(w, dtype=np.float64)
+    tetra = np.asarray(tetra, dtype=np.int64).reshape(-1, 4)
+    ok = (tetra >= 0).all(axis=1)
+    out = np.zeros(len(tetra), dtype=bool)
+    if not ok.any():
+        return out
+    rows = np.flatnonzero(ok)
+    a, b, c, d = (w[rows, tetra[rows, i]] for i in range(4))
+    s = np.stack([orient3d(b, c, d), -orient3d(a, c, d), orient3d(a, b, d), -orient3d(a, b, c)])
+    out[rows] = (s != 0).all(axis=0) & (s == s[0]).all(axis=0)
+    return out
+
+
+def separates(w: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """Exactly, whether ``direction[k]`` (non-zero) has ``direction[k] . w[k, i] >= 0`` for
+    every wrench i: then the set lies in a closed half-space through the origin, which is
+    not interior to its hull, so the set does not positively span R^3.
+
+    w: (K, m, 3) float64; direction: (K, 3) float64 (rows zero or not finite get False).
+    """
+    w = np.asarray(w, dtype=np.float64)
+    c = np.asarray(direction, dtype=np.float64).reshape(-1, 3)
+    ok = np.isfinite(c).all(axis=1) & (c != 0).any(axis=1)
+    out = np.zeros(len(c), dtype=bool)
+    if ok.any():
+        rows = np.flatnonzero(ok)
+        out[rows] = (dot_sign(c[rows, None, :], w[rows]) >= 0).all(axis=1)
+    return out
+
+
+def pair_separates(w: np.ndarray, pair: np.ndarray, side: np.ndarray) -> np.ndarray:
+    """Exactly, whether ``c = side (w_a x w_b)`` separates (:func:`separates`) for the pair
+    ``(a, b) = pair[k]``: ``side [w_a w_b w_i] >= 0`` for every other i, one of them
+    non-zero (then ``w_a x w_b != 0``; ``c . w_a = c . w_b = 0``). Needs no rounded c.
+
+    w: (K, m, 3) float64; pair: (K, 2) indices into m; side: (K,) +1 or -1.
+    """
+    w = np.asarray(w, dtype=np.float64)
+    pair = np.asarray(pair, dtype=np.int64).reshape(-1, 2)
+    rows = np.arange(w.shape[0])
+    a, b = w[rows, pair[:, 0]], w[rows, pair[:, 1]]
+    sg = orient3d(a[:, None], b[:, None], w) * np.asarray(side, dtype=np.int8).reshape(-1, 1)
+    return (sg >= 0).all(axis=1) & (sg > 0).any(axis=1)

@@ -19,6 +19,7 @@ from __future__ import annotations
 from ._expansion import ORIENT3D_BOUND, to_exact_ints
 from ._keys import enclosure_keys, quotient_interval, sort_by_exact_key
 from ._orient import (
+    dot_sign,
     exact_orient2d,
     exact_orient3d,
     orient2d,
@@ -45,4 +46,5 @@ __all__ = [
     "quotient_interval",
     "enclosure_keys",
     "ORIENT3D_BOUND",
+    "dot_sign",
 ]

@@ -43,6 +43,7 @@ __all__ = [
     "orient3d_rows_bound",
     "orient3d_indexed",
     "orient3d_indexed_counted",
+    "dot_sign",
 ]
 
 
@@ -301,4 +302,33 @@ def orient2d(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         shape = det.shape + (2,)
         idx = np.nonzero(unsure)
         sign[idx] = exact_orient2d(np.broadcast_to(a, shape)[idx], np.broadcast_to(b, shape)[idx])
+    return sign
+
+
+def dot_sign(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Exact sign of the dot product ``a . b`` of (..., 3) float64 vectors, broadcast.
+
+    Why: a certificate "every wrench w has c . w >= 0" (all of them in a closed half-space,
+    so the origin is not interior to their hull) is only a proof when each sign is exact.
+    Float first: ``fl(a0 b0 + a1 b1 + a2 b2)`` is within ``3u P / (1 - 3u)`` of the exact
+    value (``P = sum |a_i b_i|``, Higham, Accuracy and Stability, 3.1); the filter takes
+    ``8u P`` plus the absolute ``2**-1000`` for underflow (each product loses at most
+    2**-1075). Entries it leaves (and any non-finite product) go to Python integers, each
+    vector scaled by its own power of two (``to_exact_ints``: positive scalings keep the
+    sign). Inputs must be finite. Returns int8 -1, 0, +1 of the broadcast shape.
+    """
+    a, b = (np.asarray(x, dtype=np.float64) for x in (a, b))
+    if max(a.ndim, b.ndim) == 1:  # two single vectors: a batch of one
+        return dot_sign(a[None], b[None])[0]
+    a, b = np.broadcast_arrays(a, b)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):  # left to the exact stage
+        p0, p1, p2 = a[..., 0] * b[..., 0], a[..., 1] * b[..., 1], a[..., 2] * b[..., 2]
+        dot = p0 + p1 + p2
+        perm = np.abs(p0) + np.abs(p1) + np.abs(p2)
+    certain = (np.abs(dot) > ORIENT3D_BOUND * perm + _ABS_TINY) & np.isfinite(perm)
+    sign = np.where(certain, np.sign(np.where(certain, dot, 0.0)), 0).astype(np.int8)
+    idx = np.nonzero(~certain)
+    if len(idx[0]):
+        x, y = to_exact_ints(a[idx]), to_exact_ints(b[idx])
+        sign[idx] = _sign_obj(x[:, 0] * y[:, 0] + x[:, 1] * y[:, 1] + x[:, 2] * y[:, 2])
     return sign

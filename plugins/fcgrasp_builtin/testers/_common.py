@@ -1,24 +1,28 @@
 """Helpers shared by the baseline testers: gathering a batch's wrenches, chunking, scale,
-and the settling of each float method's undecided rows.
+and the settling of each float method's answers.
 
 None of these decides force closure by a float method; each tester applies its own method
-and tolerance. What they share is the rule for a float method's tolerance band: a row whose
-float margin lies within ``BAND`` of the method's threshold is not answered by the float
-method (a float tolerance answers "not closure" there, measured wrong for origins inside by
-up to 1e-9) but by the exact sign (``fcgrasp.closure.positively_spans``) of its raw
-wrenches, the way a filtered predicate settles what its filter cannot (docs/testers.md,
-"Tolerance bands").
+and tolerance. What they share is how a float answer becomes a proven one, the way a
+filtered predicate accepts its float value (docs/testers.md, "Certificates"): a row whose
+float margin lies within ``BAND`` of the method's threshold gets the exact sign
+(``fcgrasp.closure.positively_spans``) of its raw wrenches; every other row keeps the float
+answer only when an exact check of a certificate confirms it (four wrenches holding the
+origin for "closure", a direction with every wrench on one side for "not closure"), and
+otherwise gets the exact sign too. No row is ever answered by the float guess alone.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 from fcgrasp import Fans
-from fcgrasp.closure import positively_spans
+from fcgrasp.closure import holds_origin, pair_separates, positively_spans, separates
 from fcgrasp.scaling import normalised_rows
+
+from ._certify import best_pairs, best_tetrahedra
 
 # Triples per vectorised block: bounds each tester's temporaries to a few tens of MB.
 BLOCK = 4096
@@ -31,28 +35,86 @@ def triple_wrenches(fans: Fans, triples: np.ndarray) -> np.ndarray:
 
 
 class FloatDecision(NamedTuple):
-    """A float method's answer for a batch of wrench sets, and where it cannot give one.
+    """A float method's answer for a batch of wrench sets, where it cannot give one, and
+    the certificates its method found for the others.
 
     closure: (k,) bool, the float method's answer (margin above its tolerance).
     unsure: (k,) bool, rows whose margin lies within the method's band of its threshold;
         their ``closure`` is not used (``settled`` decides them exactly).
+    direction: optional (k, 3) float, for rows answered "not closure": a direction c in
+        the space of the raw wrenches given to the method with ``c . w >= 0`` for all six
+        (NaN where the method has none).
+    tetra: optional (k, 4) int, for rows answered "closure": four of the six wrenches
+        whose tetrahedron holds the origin (-1 where the method has none).
+    ``settled`` checks both exactly; rows without one get a certificate chosen in float
+    (``_certify``), and rows whose certificate fails get the exact sign.
     """
 
     closure: np.ndarray
     unsure: np.ndarray
+    direction: np.ndarray | None = None
+    tetra: np.ndarray | None = None
+
+
+#: Rows seen by ``settled`` since the last ``TALLY.clear()``, for the measurements of
+#: docs/testers.md: "rows"; "band" (unsure, exact sign); "native" and "chosen" (float
+#: answer certified by the method's own certificate or by one of ``_certify``); "exact"
+#: (certificate failed: exact sign); "overruled" (of those, the float answer was wrong).
+TALLY: Counter[str] = Counter()
 
 
 def settled(w: np.ndarray, decision: FloatDecision) -> np.ndarray:
     """(k, 6, 3) raw wrenches and their float decision -> (k,) bool force closure.
 
     Rows the float method is unsure of get the exact sign of their raw wrenches (never of
-    the conditioned ones, whose rounding may move the origin across the boundary).
+    the conditioned ones, whose rounding may move the origin across the boundary). Every
+    other row keeps its float answer only if a certificate for it holds exactly on the raw
+    wrenches (``fcgrasp.closure.holds_origin``, ``separates``, ``pair_separates``); the
+    method's own certificate when it gave one, else one chosen in float by ``_certify``.
+    A row whose certificate fails gets the exact sign: answers are ``exact``'s by
+    construction, whatever the float method's error.
     """
+    w = np.asarray(w, dtype=np.float64)
     out = np.array(decision.closure, dtype=bool)
-    unsure = np.asarray(decision.unsure, dtype=bool)
-    if unsure.any():
-        out[unsure] = positively_spans(w[unsure])
+    band = np.array(decision.unsure, dtype=bool)
+    exact = band.copy()
+    TALLY["rows"] += len(out)
+    TALLY["band"] += int(band.sum())
+    rows = np.flatnonzero(~exact & out)
+    if len(rows):
+        tet = np.full((len(rows), 4), -1, dtype=np.int64)
+        if decision.tetra is not None:
+            tet = np.asarray(decision.tetra, dtype=np.int64)[rows].copy()
+        own = (tet >= 0).all(axis=1)
+        if not own.all():
+            tet[~own] = best_tetrahedra(w[rows[~own]])
+        ok = holds_origin(w[rows], tet)
+        _count(ok, own)
+        exact[rows[~ok]] = True
+    rows = np.flatnonzero(~exact & ~out)
+    if len(rows):
+        ok = np.zeros(len(rows), dtype=bool)
+        own = np.zeros(len(rows), dtype=bool)
+        if decision.direction is not None:
+            d = np.asarray(decision.direction, dtype=np.float64)[rows]
+            own = np.isfinite(d).all(axis=1)
+            ok[own] = separates(w[rows[own]], d[own])
+        if not own.all():
+            pair, side = best_pairs(w[rows[~own]])
+            ok[~own] = pair_separates(w[rows[~own]], pair, side)
+        _count(ok, own)
+        exact[rows[~ok]] = True
+    if exact.any():
+        float_answer = out.copy()
+        out[exact] = positively_spans(w[exact])
+        TALLY["overruled"] += int((exact & ~band & (float_answer != out)).sum())
     return out
+
+
+def _count(ok: np.ndarray, own: np.ndarray) -> None:
+    TALLY["native"] += int((ok & own).sum())
+    TALLY["chosen"] += int((ok & ~own).sum())
+    TALLY["exact"] += int((~ok).sum())
 
 
 def blockwise(
@@ -169,8 +231,51 @@ def band_for(w: np.ndarray, band: float) -> np.ndarray:
 def conditioned_with_band(w: np.ndarray, band: float) -> tuple[np.ndarray, np.ndarray]:
     """(K, 6, 3) raw wrenches -> (``conditioned(w)``, ``band_for(w, band)``), the shear
     computed once for both."""
+    cond = condition(w, band)
+    return cond.w, cond.band
+
+
+class Conditioned(NamedTuple):
+    """A batch ``conditioned`` for a float method, with what maps its answers back.
+
+    w: (K, 6, 3) conditioned wrenches; band: (K,) ``band_for``; centroid: (K, 2) the
+    torque origin c; length: (K,) the characteristic length L of ``torque_normalised``.
+    """
+
+    w: np.ndarray
+    band: np.ndarray
+    centroid: np.ndarray
+    length: np.ndarray
+
+    def raw_direction(self, u: np.ndarray) -> np.ndarray:
+        """(K, 3) directions u in the conditioned space -> (K, 3) directions c in the raw
+        space with ``c . w = u . w'`` up to a positive factor per row, w' the conditioned
+        image of w: a separating direction found on the conditioned set, to be checked
+        exactly on the raw wrenches (the conditioning is linear: w' = 2^k (f_x, f_y,
+        (tau - c_x f_y + c_y f_x) / L))."""
+        u = np.asarray(u, dtype=np.float64)
+        cx, cy = self.centroid[:, 0], self.centroid[:, 1]
+        big = self.length >= 1  # divide by L, else multiply by it: keeps c finite
+        inv = np.where(big, 1.0 / self.length, 1.0)
+        mul = np.where(big, 1.0, self.length)
+        return np.stack(
+            [
+                u[:, 0] * mul + u[:, 2] * cy * inv,
+                u[:, 1] * mul - u[:, 2] * cx * inv,
+                u[:, 2] * inv,
+            ],
+            axis=1,
+        )
+
+
+def condition(w: np.ndarray, band: float) -> Conditioned:
+    """(K, 6, 3) raw wrenches -> their ``Conditioned`` batch, with ``band_for(w, band)``."""
     c, tau_c = _centroid_shear(w)
-    return _with_torque(w, tau_c), _band(w, c, tau_c, band)
+    out = w.copy()
+    out[..., 2] = tau_c
+    length = characteristic_length(out)
+    out[..., 2] /= length[:, None]
+    return Conditioned(normalised_rows(out)[0], _band(w, c, tau_c, band), c, length)
 
 
 def _band(w: np.ndarray, c: np.ndarray, tau_c: np.ndarray, band: float) -> np.ndarray:
@@ -188,9 +293,13 @@ def torque_normalised(w: np.ndarray) -> np.ndarray:
     L = max |tau| / max |f| makes forces and torques of one magnitude, as users of
     distance-based tests do; a positive scaling of one axis never changes force closure.
     """
+    out = w.copy()
+    out[..., 2] /= characteristic_length(w)[:, None]
+    return out
+
+
+def characteristic_length(w: np.ndarray) -> np.ndarray:
+    """(K, m, 3) wrenches -> (K,) L = max |tau| / max |f| (1 where either is 0)."""
     f = np.sqrt((w[..., :2] ** 2).sum(axis=-1)).max(axis=-1)
     t = np.abs(w[..., 2]).max(axis=-1)
-    length = np.where((f > 0) & (t > 0), t / np.where(f > 0, f, 1.0), 1.0)
-    out = w.copy()
-    out[..., 2] /= length[:, None]
-    return out
+    return np.where((f > 0) & (t > 0), t / np.where(f > 0, f, 1.0), 1.0)

@@ -59,8 +59,9 @@ def _block_diag(a: np.ndarray) -> sparse.csr_matrix:
     return sparse.csr_matrix((a[keep], (rows[keep], cols[keep])), shape=(b * r, b * v))
 
 
-def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, np.ndarray]:
-    """Solve LPs ``s`` stacked: (status (), (B,) per-block optimal values if optimal)."""
+def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Solve LPs ``s`` stacked: (status (), (B,) per-block optimal values and (B, v)
+    solutions if optimal, else NaN)."""
     c = lps.c[s]
     b, v = c.shape
     a_ub, a_eq = lps.a_ub[s], lps.a_eq[s]
@@ -76,8 +77,9 @@ def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, np.ndarray]:
         method="highs",
     )
     if res.status != OPTIMAL:
-        return np.int64(res.status), np.full(b, np.nan)
-    return np.int64(OPTIMAL), (c * res.x.reshape(b, v)).sum(axis=1)
+        return np.int64(res.status), np.full(b, np.nan), np.full((b, v), np.nan)
+    x = res.x.reshape(b, v)
+    return np.int64(OPTIMAL), (c * x).sum(axis=1), x
 
 
 def solve_blocks(lps: BlockLPs, batch: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -87,16 +89,24 @@ def solve_blocks(lps: BlockLPs, batch: int | None = None) -> tuple[np.ndarray, n
     3 = unbounded, ...; value (K,) float: each LP's optimal ``c.x``, NaN unless optimal).
     A stacked call that is not optimal is retried on its halves, down to single LPs.
     """
+    return solve_blocks_x(lps, batch)[:2]
+
+
+def solve_blocks_x(
+    lps: BlockLPs, batch: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``solve_blocks`` and each LP's optimal solution x, (K, v) (NaN unless optimal)."""
     k, batch = len(lps), batch or BATCH
     status = np.zeros(k, dtype=np.int64)
     value = np.full(k, np.nan)
+    sol = np.full((k, lps.c.shape[1]), np.nan)
     todo = [slice(s, min(s + batch, k)) for s in range(0, k, batch)]
     while todo:
         s = todo.pop()
-        st, val = _stacked(lps, s)
+        st, val, x = _stacked(lps, s)
         if st == OPTIMAL or s.stop - s.start == 1:
-            status[s], value[s] = st, val
+            status[s], value[s], sol[s] = st, val, x
         else:  # some block is infeasible/unbounded (or HiGHS failed): find it by halving
             mid = (s.start + s.stop) // 2
             todo += [slice(s.start, mid), slice(mid, s.stop)]
-    return status, value
+    return status, value, sol

@@ -29,7 +29,7 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
+from ._common import FloatDecision, blockwise, condition, in_band
 
 TOL = 1e-10
 BAND = 1e-6
@@ -38,21 +38,36 @@ BAND = 1e-6
 def hull_margin(w: np.ndarray) -> float:
     """(6, 3) wrenches -> ``-max b / s`` over the Qhull facets ``n . x + b <= 0``: positive
     iff the origin is strictly inside every facet; NaN when Qhull cannot build a 3-D hull."""
+    return hull_facet(w)[0]
+
+
+def hull_facet(w: np.ndarray) -> tuple[float, np.ndarray]:
+    """``hull_margin`` and the unit outward normal n of the facet with the largest offset
+    b (NaN when there is no hull): with b >= 0, every point has ``-n . x >= b >= 0``, the
+    certificate of "not closure"."""
     from scipy.spatial import ConvexHull, QhullError  # when a test runs, not on registering
 
     try:
         hull = ConvexHull(w)
     except QhullError:
-        return float("nan")
+        return float("nan"), np.full(3, np.nan)
     scale = float(np.sqrt((w * w).sum(axis=1)).max())
-    return float(-hull.equations[:, 3].max() / scale)
+    top = int(np.argmax(hull.equations[:, 3]))
+    return float(-hull.equations[top, 3] / scale), hull.equations[top, :3]
 
 
 def bm_decision(w: np.ndarray) -> FloatDecision:
-    """(K, 6, 3) raw wrenches -> the hull's answer, and the rows within its band."""
-    wc, band = conditioned_with_band(w, BAND)
-    margin = np.array([hull_margin(x) for x in wc], dtype=np.float64)
-    return FloatDecision(closure=margin > TOL, unsure=in_band(margin, band))
+    """(K, 6, 3) raw wrenches -> the hull's answer, the rows within its band, and for "not
+    closure" the outermost facet's inner normal, mapped back to the raw wrenches."""
+    cond = condition(w, BAND)
+    margin = np.full(len(w), np.nan)
+    inner = np.full((len(w), 3), np.nan)
+    for k, x in enumerate(cond.w):
+        margin[k], normal = hull_facet(x)
+        inner[k] = -normal
+    closure = margin > TOL
+    inner[closure] = np.nan
+    return FloatDecision(closure, in_band(margin, cond.band), cond.raw_direction(inner))
 
 
 def bm(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -46,7 +46,7 @@ from itertools import combinations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned_with_band, in_band, scale_of
+from ._common import FloatDecision, blockwise, condition, in_band, scale_of
 from ._gjk import gjk_distance
 
 TOL = 1e-10
@@ -81,6 +81,13 @@ def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
     Positive when the origin is inside every facet, negative outside, -inf for a flat hull.
     tol: (K,) absolute tolerance for a point to count as on a plane.
     """
+    return nearest_facet(w, tol)[0]
+
+
+def nearest_facet(w: np.ndarray, tol: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``penetration_depth`` and the (K, 3) unit outward normal of the facet giving it
+    (NaN for a flat hull): with the origin outside it, minus that normal has every point
+    on its positive side, the certificate of "not closure"."""
     a, b, c = (w[:, _PLANES[:, k]] for k in range(3))  # (K, 20, 3)
     nrm = np.cross(b - a, c - a)
     nn = np.linalg.norm(nrm, axis=-1, keepdims=True)
@@ -94,8 +101,13 @@ def penetration_depth(w: np.ndarray, tol: np.ndarray) -> np.ndarray:
     facet = plane & (below | above) & ~flat
     # Outward normal: away from the points. The origin's depth is the offset a . n_out.
     offset = (nrm * a).sum(axis=-1)
-    depth = np.where(facet, np.where(below, offset, -offset), np.inf).min(axis=1)
-    return np.where(facet.any(axis=1), depth, -np.inf)
+    depths = np.where(facet, np.where(below, offset, -offset), np.inf)
+    best = np.argmin(depths, axis=1)
+    rows = np.arange(len(w))
+    normal = np.where(below[rows, best, None], nrm[rows, best], -nrm[rows, best])
+    has = facet.any(axis=1)
+    depth = np.where(has, depths[rows, best], -np.inf)
+    return depth, np.where(has[:, None], normal, np.nan)
 
 
 def gjk_decision(w: np.ndarray) -> FloatDecision:
@@ -103,9 +115,12 @@ def gjk_decision(w: np.ndarray) -> FloatDecision:
 
     ``closure`` is the float method's own answer; ``unsure`` marks the rows whose deciding
     margin (distance outside, distance to the faces of GJK's tetrahedron inside, or
-    penetration depth) is within ``BAND`` of its threshold (the module docstring).
+    penetration depth) is within ``BAND`` of its threshold (the module docstring). The
+    certificates: GJK's closest point (outside) or the nearest facet's inner normal (origin
+    outside it), mapped back to the raw wrenches; GJK's final tetrahedron (inside).
     """
-    w, band = conditioned_with_band(w, BAND)
+    cond = condition(w, BAND)
+    w, band = cond.w, cond.band
     s = scale_of(w)
     tol = TOL * s
     res = gjk_distance(w, np.zeros((len(w), 3)), tol)
@@ -114,16 +129,19 @@ def gjk_decision(w: np.ndarray) -> FloatDecision:
     inside = tetra & (res.min_weight > WEIGHT_TOL)
     # Outside by less than the band (touching rows are decided below, by their own margin).
     unsure = ~touching & in_band(res.dist, band * s)
+    tetra = np.where(inside[:, None], res.simplex, -1)
+    direction = np.where(touching[:, None], np.nan, res.v)
     if inside.any():
         y = np.take_along_axis(w[inside], res.simplex[inside][..., None], axis=1)
         unsure[inside] = in_band(tetrahedron_depth(y), (band * s)[inside])
     rest = touching & ~inside
     if rest.any():
-        depth = penetration_depth(w[rest], tol[rest])
+        depth, normal = nearest_facet(w[rest], tol[rest])
         inside[rest] = depth > tol[rest]
         # A hull flat within tolerance (depth -inf) with the origin on it is undecided too.
         unsure[rest] = in_band(depth, (band * s)[rest]) | np.isneginf(depth)
-    return FloatDecision(inside, unsure)
+        direction[rest] = -normal
+    return FloatDecision(inside, unsure, cond.raw_direction(direction), tetra)
 
 
 def gjk(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -44,8 +44,8 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
-from ._lp import OPTIMAL, BlockLPs, solve_blocks
+from ._common import FloatDecision, blockwise, condition, in_band
+from ._lp import OPTIMAL, BlockLPs, solve_blocks_x
 
 TOL = 1e-9
 BAND = 1e-5
@@ -53,10 +53,18 @@ BAND = 1e-5
 
 def liu_exit(w: np.ndarray) -> np.ndarray:
     """(K, m, 3) wrenches -> (K,) z*, Liu's ray exit (NaN: rank < 3 or no LP optimum)."""
+    return liu_exit_x(w)[0]
+
+
+def liu_exit_x(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``liu_exit`` and the optimal x (K, 3) (NaN where none). With z* > 1, x has
+    ``w_i . x <= 1 + c . x = 1 - z* < 0`` for every i: -x is the "not closure"
+    certificate."""
     k, m, _ = w.shape
     c = w.mean(axis=1)
     a = w - c[:, None]
     z = np.full(k, np.nan)
+    xs = np.full((k, 3), np.nan)
     full = np.nonzero(np.linalg.matrix_rank(a) == 3)[0]
     free = np.full(3, np.inf)
     lps = BlockLPs(  # minimise c . x = -(d . x)
@@ -68,16 +76,20 @@ def liu_exit(w: np.ndarray) -> np.ndarray:
         lower=-free,
         upper=free,
     )
-    status, value = solve_blocks(lps)
+    status, value, x = solve_blocks_x(lps)
     z[full] = np.where(status == OPTIMAL, -value, np.nan)
-    return z
+    xs[full] = x
+    return z, xs
 
 
 def liu_decision(w: np.ndarray) -> FloatDecision:
-    """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
-    wc, band = conditioned_with_band(w, BAND)
-    z = liu_exit(wc)
-    return FloatDecision(closure=np.isfinite(z) & (z < 1 - TOL), unsure=in_band(1 - z, band))
+    """(K, 6, 3) raw wrenches -> the LP's answer, the rows within its band, and for "not
+    closure" the LP's -x, mapped back to the raw wrenches."""
+    cond = condition(w, BAND)
+    z, x = liu_exit_x(cond.w)
+    closure = np.isfinite(z) & (z < 1 - TOL)
+    direction = cond.raw_direction(np.where(closure[:, None], np.nan, -x))
+    return FloatDecision(closure, in_band(1 - z, cond.band), direction)
 
 
 def liu(fans: Fans, triples: np.ndarray) -> np.ndarray:

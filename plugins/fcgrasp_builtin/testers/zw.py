@@ -43,8 +43,8 @@ import numpy as np
 from fcgrasp import Fans
 from fcgrasp.errors import InputError
 
-from ._common import FloatDecision, blockwise, conditioned_with_band, in_band, scale_of
-from ._gjk import gjk_distance
+from ._common import FloatDecision, blockwise, condition, in_band, scale_of
+from ._gjk import GJKResult, gjk_distance
 
 TOL = 1e-10
 DEPTH_TOL = 1e-9
@@ -84,6 +84,12 @@ def ray_exit(w: np.ndarray, q: np.ndarray, tol: np.ndarray) -> np.ndarray:
 def q_depth(w: np.ndarray) -> np.ndarray:
     """(K, 6, 3) ``conditioned`` wrenches -> (K,) ``-d_Q(0, conv W)`` in units of s; <= 0
     when outside."""
+    return _q_depth(w)[0]
+
+
+def _q_depth(w: np.ndarray) -> tuple[np.ndarray, GJKResult]:
+    """``q_depth`` and the GJK result from the origin it started from (its closest point
+    outside, its final simplex inside: the rows' certificates)."""
     s = scale_of(w)
     tol = TOL * s
     out = gjk_distance(w, np.zeros((len(w), 3)), tol)
@@ -96,18 +102,23 @@ def q_depth(w: np.ndarray) -> np.ndarray:
         q = np.tile(_AXES, (k, 1)) * np.repeat(si, 6)[:, None]
         t = ray_exit(rays, q, np.repeat(ti, 6))
         depth[inside] = t.reshape(k, 6).min(axis=1)
-    return depth
+    return depth, out
 
 
 def zw_decision(w: np.ndarray) -> FloatDecision:
     """(K, 6, 3) wrenches -> negative Q distance from the origin to conv(W), and its band.
 
     ``closure`` is the float method's own answer (``-d_Q > DEPTH_TOL``); ``unsure`` marks the
-    rows whose ``-d_Q`` (the GJK distance, negated, outside) is within ``BAND`` of 0.
+    rows whose ``-d_Q`` (the GJK distance, negated, outside) is within ``BAND`` of 0. The
+    certificates: GJK's closest point outside (mapped back to the raw wrenches), GJK's
+    final tetrahedron inside (when it ended with four points).
     """
-    wc, band = conditioned_with_band(w, BAND)
-    depth = q_depth(wc)
-    return FloatDecision(depth > DEPTH_TOL, in_band(depth, band))
+    cond = condition(w, BAND)
+    depth, res = _q_depth(cond.w)
+    closure = depth > DEPTH_TOL
+    tetra = np.where((closure & (res.size == 4))[:, None], res.simplex, -1)
+    direction = np.where(closure[:, None], np.nan, res.v)
+    return FloatDecision(closure, in_band(depth, cond.band), cond.raw_direction(direction), tetra)
 
 
 def zw(fans: Fans, triples: np.ndarray) -> np.ndarray:
