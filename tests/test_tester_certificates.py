@@ -179,8 +179,8 @@ def test_issue_reproducer_without_the_scaling(monkeypatch) -> None:
 @pytest.mark.parametrize("tester", BASELINES)
 def test_certificates_confirm_generic_and_lattice_rows(tester: str) -> None:
     """The filter is worth having: on generic curved contacts every row outside the band
-    is certified (none goes to the exact sign), and GJK's, Qhull's and Liu's LP's own
-    certificates are the ones used where they exist."""
+    is certified (none goes to the exact sign), and the methods' own certificates (GJK's,
+    Qhull's, the LPs', nsc's force gap) are the ones used where they exist."""
     p, n = star_contacts(60, 0.3, 5, seed=3)
     fans = fcgrasp.build_fans(p, n, "1120/6351")
     tri = all_triples(60)[:: 7 if tester != "bm" else 41]
@@ -190,7 +190,7 @@ def test_certificates_confirm_generic_and_lattice_rows(tester: str) -> None:
     assert t["rows"] == len(tri) and t["exact"] == 0, dict(t)
     if tester in ("gjk", "zw"):
         assert t["native"] == len(tri) - t["band"], dict(t)
-    if tester in ("bm", "liu"):  # their own certificate for "not closure" rows
+    if tester in ("bm", "liu", "lp", "nsc"):  # their own certificates for "not closure"
         assert t["native"] > 0.5 * len(tri), dict(t)
     lat = lattice_square(8)
     fans = fcgrasp.build_fans(*lat, "1120/6351")

@@ -147,9 +147,10 @@ def band_cases() -> list[tuple[str, fcgrasp.Fans, np.ndarray]]:
 
 def band() -> None:
     """Per tester and input: rows settled by the exact sign (in the band), rows whose float
-    answer alone is unlike exact's, and of those any outside the band (a band too narrow).
-    The shipped tester (band rows settled) is run too: any answer of it unlike exact's is
-    printed as WRONG."""
+    answer alone is unlike exact's, and rows outside the band whose certificate failed
+    (exact sign too; ``_common.TALLY``); "OUTSIDE" counts float answers unlike exact's
+    outside the band (each one's certificate must fail). The shipped tester is run too: any
+    answer of it unlike exact's is printed as WRONG."""
     import importlib
 
     from fcgrasp_builtin.testers import _common
@@ -158,26 +159,28 @@ def band() -> None:
         t: getattr(importlib.import_module(f"fcgrasp_builtin.testers.{t}"), f"{t}_decision")
         for t in TESTERS
     }
-    total = {t: [0, 0, 0, 0] for t in TESTERS}
+    total = {t: [0, 0, 0, 0, 0] for t in TESTERS}
     for name, fans, tri in band_cases():
         ex = fcgrasp.test_grasps(fans, tri, "exact")
         row = []
         for t in TESTERS:
             step = SLOW_STEP if t in SLOW and len(tri) > 5000 else 1
             sel, want = tri[::step], ex[::step]
+            _common.TALLY.clear()
             try:
                 got = fcgrasp.test_grasps(fans, sel, t)  # also the tester's domain checks
             except fcgrasp.InputError:
                 row.append("refused")
                 continue
+            failed = _common.TALLY["exact"]
             d = kernels[t](_common.triple_wrenches(fans, sel))
             wrong = d.closure != want
             u, wr, out = int(d.unsure.sum()), int(wrong.sum()), int((wrong & ~d.unsure).sum())
-            for k, v in enumerate((len(sel), u, wr, out)):
+            for k, v in enumerate((len(sel), u, wr, out, failed)):
                 total[t][k] += v
             bad = int((got != want).sum())
             row.append(
-                f"{u} / {wr}"
+                f"{u} / {wr} / {failed}"
                 + (f" / {out} OUTSIDE" if out else "")
                 + (f" / {bad} WRONG" if bad else "")
                 + ("" if step == 1 else f" (1/{step})")
@@ -187,7 +190,8 @@ def band() -> None:
     print(
         "| total | | | "
         + " | ".join(
-            f"{v[1]} / {v[2]}" + (f" / {v[3]} OUTSIDE" if v[3] else "") for v in total.values()
+            f"{v[1]} / {v[2]} / {v[4]}" + (f" / {v[3]} OUTSIDE" if v[3] else "")
+            for v in total.values()
         )
         + " |"
     )

@@ -117,7 +117,9 @@ def holds_origin(w: np.ndarray, tetra: np.ndarray) -> np.ndarray:
         return out
     rows = np.flatnonzero(ok)
     a, b, c, d = (w[rows, tetra[rows, i]] for i in range(4))
-    s = np.stack([orient3d(b, c, d), -orient3d(a, c, d), orient3d(a, b, d), -orient3d(a, b, c)])
+    # one call for the four orientations [b c d], [a c d], [a b d], [a b c]
+    s = orient3d(np.stack([b, a, a, a]), np.stack([c, c, b, b]), np.stack([d, d, d, c]))
+    s = s * np.array([1, -1, 1, -1], dtype=np.int8)[:, None]
     out[rows] = (s != 0).all(axis=0) & (s == s[0]).all(axis=0)
     return out
 
@@ -144,11 +146,15 @@ def pair_separates(w: np.ndarray, pair: np.ndarray, side: np.ndarray) -> np.ndar
     ``(a, b) = pair[k]``: ``side [w_a w_b w_i] >= 0`` for every other i, one of them
     non-zero (then ``w_a x w_b != 0``; ``c . w_a = c . w_b = 0``). Needs no rounded c.
 
-    w: (K, m, 3) float64; pair: (K, 2) indices into m; side: (K,) +1 or -1.
+    w: (K, m, 3) float64; pair: (K, 2) distinct indices into m; side: (K,) +1 or -1.
     """
     w = np.asarray(w, dtype=np.float64)
     pair = np.asarray(pair, dtype=np.int64).reshape(-1, 2)
-    rows = np.arange(w.shape[0])
+    k, m = w.shape[0], w.shape[1]
+    rows = np.arange(k)
     a, b = w[rows, pair[:, 0]], w[rows, pair[:, 1]]
-    sg = orient3d(a[:, None], b[:, None], w) * np.asarray(side, dtype=np.int8).reshape(-1, 1)
+    keep = np.ones((k, m), dtype=bool)
+    keep[rows, pair[:, 0]] = keep[rows, pair[:, 1]] = False  # [a b a] = [a b b] = 0
+    others = w[keep].reshape(k, m - 2, 3)
+    sg = orient3d(a[:, None], b[:, None], others) * np.asarray(side, dtype=np.int8).reshape(-1, 1)
     return (sg >= 0).all(axis=1) & (sg > 0).any(axis=1)

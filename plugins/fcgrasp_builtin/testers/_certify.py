@@ -6,10 +6,13 @@ for "not closure"; docs/testers.md, "Certificates"). Where a tester's own method
 no certificate (GJK's final tetrahedron, its closest point, a hull facet, an LP's
 solution), one is chosen here, in float, from the 20 determinants of the six wrenches:
 
-* "closure": among the C(6, 4) = 15 tetrahedra, the one whose least barycentric weight
-  (relative to its largest) is the largest;
-* "not closure": among the 15 pairs (a, b) and both sides, the plane through the origin,
-  w_a and w_b that leaves the other four wrenches farthest on one side.
+* "closure": among the C(6, 4) = 15 tetrahedra, one whose four float barycentric weights
+  have one sign;
+* "not closure": among the 15 pairs (a, b) and both sides, a plane through the origin,
+  w_a and w_b with the other four wrenches on one side in float.
+
+The first that fits is taken: a float weight or determinant that is wrong only near 0
+makes the exact check fail, and comparisons are cheaper than ranking by margins.
 
 Nothing here decides: a poor choice only makes the exact check fail, and the row then
 gets the exact sign.
@@ -41,29 +44,36 @@ _PAIR_SGN = np.array(
 
 
 def float_dets(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K, 20) float ``det[w_a, w_b, w_c]`` over ``combinations(6, 3)``."""
-    a, b, c = (w[:, _SUBSETS[:, k]] for k in range(3))
-    return (c * np.cross(a, b)).sum(axis=-1)
-
-
-def _relative_min(x: np.ndarray) -> np.ndarray:
-    """(..., r) -> (...): the least entry over the largest |entry| (NaN-safe: -inf)."""
-    top = np.abs(x).max(axis=-1)
-    out = x.min(axis=-1) / np.where(top > 0, top, 1.0)
-    return np.where(np.isfinite(out) & (top > 0), out, -np.inf)
+    """(K, 6, 3) wrenches -> (20, K) float ``det[w_a, w_b, w_c]`` over ``combinations(6, 3)``
+    (the layout of ``fcgrasp.predicates.orient3d_subsets``'s float stage: contiguous columns,
+    each cross product formed once)."""
+    cols = np.ascontiguousarray(np.asarray(w, dtype=np.float64).transpose(1, 2, 0))
+    out = np.empty((len(_SUBSETS), cols.shape[2]))
+    crosses: dict[tuple[int, int], tuple[np.ndarray, ...]] = {}
+    for s, (ia, ib, ic) in enumerate(_TRIPLES):
+        if (ia, ib) not in crosses:
+            a, b = cols[ia], cols[ib]
+            crosses[ia, ib] = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                               a[0] * b[1] - a[1] * b[0])  # fmt: skip
+        x, c = crosses[ia, ib], cols[ic]
+        out[s] = c[0] * x[0] + c[1] * x[1] + c[2] * x[2]
+    return out
 
 
 def best_tetrahedra(w: np.ndarray) -> np.ndarray:
-    """(K, 6, 3) wrenches -> (K, 4) the tetrahedron most likely to hold the origin."""
-    lam = float_dets(w)[:, _TETRA_IDX] * _TETRA_SGN  # (K, 15, 4)
-    score = np.maximum(_relative_min(lam), _relative_min(-lam))
-    return _TETRAS[np.argmax(score, axis=1)]
+    """(K, 6, 3) wrenches -> (K, 4) a tetrahedron whose float barycentric weights are all
+    of one sign (the first of the 15; the first tetrahedron where none is)."""
+    lam = float_dets(w)[_TETRA_IDX] * _TETRA_SGN[None, :, None]  # (15, 4, K)
+    ok = (lam > 0).all(axis=1) | (lam < 0).all(axis=1)  # (15, K)
+    return _TETRAS[np.argmax(ok, axis=0)]
 
 
 def best_pairs(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(K, 6, 3) wrenches -> ((K, 2) pairs, (K,) sides): the plane through the origin and
-    two wrenches most likely to leave the other four on the side ``side``."""
-    t = float_dets(w)[:, _PAIR_IDX] * _PAIR_SGN  # (K, 15, 4): [a b i]
-    score = np.stack([_relative_min(t), _relative_min(-t)], axis=-1).reshape(len(w), -1)
-    best = np.argmax(score, axis=1)
-    return _PAIRS[best // 2], np.where(best % 2 == 0, 1, -1).astype(np.int8)
+    """(K, 6, 3) wrenches -> ((K, 2) pairs, (K,) sides): a plane through the origin and two
+    wrenches with the float ``side [a b i]`` of the four others all >= 0, one > 0 (the
+    first of the 30; the first pair where none is)."""
+    t = float_dets(w)[_PAIR_IDX] * _PAIR_SGN[..., None]  # (15, 4, K): [a b i]
+    some = (t != 0).any(axis=1)
+    ok = np.concatenate([(t >= 0).all(axis=1) & some, (t <= 0).all(axis=1) & some])  # (30, K)
+    best = np.argmax(ok, axis=0)
+    return _PAIRS[best % 15], np.where(best < 15, 1, -1).astype(np.int8)

@@ -59,9 +59,9 @@ def _block_diag(a: np.ndarray) -> sparse.csr_matrix:
     return sparse.csr_matrix((a[keep], (rows[keep], cols[keep])), shape=(b * r, b * v))
 
 
-def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Solve LPs ``s`` stacked: (status (), (B,) per-block optimal values and (B, v)
-    solutions if optimal, else NaN)."""
+def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, ...]:
+    """Solve LPs ``s`` stacked: (status (), (B,) per-block optimal values, (B, v)
+    solutions and (B, e) equality duals if optimal, else NaN)."""
     c = lps.c[s]
     b, v = c.shape
     a_ub, a_eq = lps.a_ub[s], lps.a_eq[s]
@@ -76,10 +76,13 @@ def _stacked(lps: BlockLPs, s: slice) -> tuple[np.ndarray, np.ndarray, np.ndarra
         bounds=np.stack([np.tile(lps.lower, b), np.tile(lps.upper, b)], axis=1),
         method="highs",
     )
+    e = a_eq.shape[1]
     if res.status != OPTIMAL:
-        return np.int64(res.status), np.full(b, np.nan), np.full((b, v), np.nan)
+        nan = np.full
+        return np.int64(res.status), nan(b, np.nan), nan((b, v), np.nan), nan((b, e), np.nan)
     x = res.x.reshape(b, v)
-    return np.int64(OPTIMAL), (c * x).sum(axis=1), x
+    duals = res.eqlin.marginals.reshape(b, e) if e else np.zeros((b, 0))
+    return np.int64(OPTIMAL), (c * x).sum(axis=1), x, duals
 
 
 def solve_blocks(lps: BlockLPs, batch: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -92,21 +95,22 @@ def solve_blocks(lps: BlockLPs, batch: int | None = None) -> tuple[np.ndarray, n
     return solve_blocks_x(lps, batch)[:2]
 
 
-def solve_blocks_x(
-    lps: BlockLPs, batch: int | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``solve_blocks`` and each LP's optimal solution x, (K, v) (NaN unless optimal)."""
+def solve_blocks_x(lps: BlockLPs, batch: int | None = None) -> tuple[np.ndarray, ...]:
+    """``solve_blocks``, each LP's optimal solution x (K, v) and the duals y (K, e) of its
+    equality rows (HiGHS's marginals: ``c = A_eq^T y + A_ub^T z`` with z <= 0 at an
+    optimum; NaN unless optimal)."""
     k, batch = len(lps), batch or BATCH
     status = np.zeros(k, dtype=np.int64)
     value = np.full(k, np.nan)
     sol = np.full((k, lps.c.shape[1]), np.nan)
+    duals = np.full((k, lps.a_eq.shape[1]), np.nan)
     todo = [slice(s, min(s + batch, k)) for s in range(0, k, batch)]
     while todo:
         s = todo.pop()
-        st, val, x = _stacked(lps, s)
+        st, val, x, y = _stacked(lps, s)
         if st == OPTIMAL or s.stop - s.start == 1:
-            status[s], value[s], sol[s] = st, val, x
+            status[s], value[s], sol[s], duals[s] = st, val, x, y
         else:  # some block is infeasible/unbounded (or HiGHS failed): find it by halving
             mid = (s.start + s.stop) // 2
             todo += [slice(s.start, mid), slice(mid, s.stop)]
-    return status, value, sol
+    return status, value, sol, duals

@@ -17,6 +17,11 @@ by itself.
 The band is widened where the conditioning's own rounding could move a margin by more
 (a frame origin far from the contacts: ``_common.band_for``).
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when it holds exactly on the raw wrenches: for "not closure" the inner normal of
+the facet with the largest offset, mapped back; for "closure" a tetrahedron chosen by
+``_certify``; else the exact sign.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 

@@ -32,6 +32,11 @@ How often each path (and the band) decides: docs/testers.md (``measure_testers.p
 The band is widened where the conditioning's own rounding could move a margin by more
 (a frame origin far from the contacts: ``_common.band_for``).
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when it holds exactly on the raw wrenches: GJK's final tetrahedron for "closure"
+(one chosen by ``_certify`` where the penetration depth decided), GJK's closest point or
+the nearest facet's inner normal, mapped back, for "not closure"; else the exact sign.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 

@@ -31,6 +31,11 @@ on it.
 The band is widened where the conditioning's own rounding could move a margin by more
 (a frame origin far from the contacts: ``_common.band_for``).
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when it holds exactly on the raw wrenches: for "not closure" the LP's -x*
+(``w_i . x* <= 1 - z*``), mapped back; for "closure" a tetrahedron chosen by ``_certify``;
+else the exact sign.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -76,7 +81,7 @@ def liu_exit_x(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lower=-free,
         upper=free,
     )
-    status, value, x = solve_blocks_x(lps)
+    status, value, x, _ = solve_blocks_x(lps)
     z[full] = np.where(status == OPTIMAL, -value, np.nan)
     xs[full] = x
     return z, xs

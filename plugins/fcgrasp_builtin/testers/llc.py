@@ -40,6 +40,11 @@ estimated as eps R / (sin s), R the contact points' largest distance from the fr
 origin, s their least separation, sin the least sine between a contact's edge forces, and
 divided by the least ray norm for the rays' values.
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when a certificate chosen by ``_certify`` (a tetrahedron holding the origin, a
+plane through the origin and two wrenches with the others on one side) holds exactly;
+else the exact sign.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 

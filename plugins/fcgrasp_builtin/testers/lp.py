@@ -27,6 +27,11 @@ The LPs of a batch are solved ``_lp.BATCH`` at a time as one block-diagonal HiGH
 The band is widened where the conditioning's own rounding could move a margin by more
 (a frame origin far from the contacts: ``_common.band_for``).
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when it holds exactly on the raw wrenches: for "not closure" -y, y the duals of
+the rows ``sum(l_i w_i) = 0`` (``w_i . y <= t*``), mapped back; for "closure" a
+tetrahedron chosen by ``_certify``; else the exact sign.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
@@ -40,8 +45,8 @@ from __future__ import annotations
 import numpy as np
 from fcgrasp import Fans
 
-from ._common import FloatDecision, blockwise, conditioned_with_band, in_band
-from ._lp import OPTIMAL, BlockLPs, solve_blocks
+from ._common import FloatDecision, blockwise, condition, in_band
+from ._lp import OPTIMAL, BlockLPs, solve_blocks_x
 
 TOL = 1e-9
 BAND = 1e-5
@@ -49,8 +54,17 @@ BAND = 1e-5
 
 def lp_margin(w: np.ndarray) -> np.ndarray:
     """(K, m, 3) wrenches -> (K,) t*, the LP's margin (NaN: rank < 3 or no LP optimum)."""
+    return lp_margin_dual(w)[0]
+
+
+def lp_margin_dual(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``lp_margin`` and the duals y (K, 3) of the rows ``sum(l_i w_i) = 0`` (NaN where
+    none). Dual feasibility at the optimum gives ``w_i . y <= t*`` for every i (the
+    marginals' convention, ``_lp.solve_blocks_x``), so with t* < 0, -y has every wrench
+    strictly on its positive side: the "not closure" certificate."""
     k, m, _ = w.shape
     t = np.full(k, np.nan)
+    y = np.full((k, 3), np.nan)
     # Textbook rank check; then a screen: w_i on a plane off the origin (rank of w_i minus
     # their mean < 3) make the LP infeasible, which would cost the stacked solve a halving.
     spans = np.linalg.matrix_rank(w) == 3
@@ -72,16 +86,20 @@ def lp_margin(w: np.ndarray) -> np.ndarray:
         lower=-free,
         upper=free,
     )
-    status, value = solve_blocks(lps)
+    status, value, _, duals = solve_blocks_x(lps)
     t[full] = np.where(status == OPTIMAL, -value, np.nan)
-    return t
+    y[full] = duals[:, :3]
+    return t, y
 
 
 def lp_decision(w: np.ndarray) -> FloatDecision:
-    """(K, 6, 3) raw wrenches -> the LP's answer, and the rows within its band."""
-    wc, band = conditioned_with_band(w, BAND)
-    t = lp_margin(wc)
-    return FloatDecision(closure=np.isfinite(t) & (t > TOL), unsure=in_band(t, band))
+    """(K, 6, 3) raw wrenches -> the LP's answer, the rows within its band, and for "not
+    closure" the LP's -y, mapped back to the raw wrenches."""
+    cond = condition(w, BAND)
+    t, y = lp_margin_dual(cond.w)
+    closure = np.isfinite(t) & (t > TOL)
+    direction = cond.raw_direction(np.where(closure[:, None], np.nan, -y))
+    return FloatDecision(closure, in_band(t, cond.band), direction)
 
 
 def lp(fans: Fans, triples: np.ndarray) -> np.ndarray:

@@ -31,6 +31,11 @@ of 0 nor, when all three weights are, the triple's torque: such a cross product 
 0 only if it is exactly 0 (``fcgrasp.predicates.orient2d``), and such a triple's torque is only
 bounded by the torques of its three wrenches.
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when it holds exactly: for "not closure" by condition (i) the direction (g, 0),
+g opposite the middle of the force gap; otherwise one chosen by ``_certify`` (a
+tetrahedron, a pair plane); else the exact sign.
+
 Cost and disagreements with ``exact`` (degenerate lattice inputs): docs/testers.md,
 from the runs of ``docs/scripts/measure_testers.py``.
 """
@@ -67,6 +72,18 @@ def _max_gap(f: np.ndarray) -> np.ndarray:
     """(K, m, 2) forces -> (K,) the largest angular gap between their directions."""
     ang = np.sort(np.arctan2(f[..., 1], f[..., 0]), axis=1)
     return np.diff(ang, axis=1, append=ang[:, :1] + 2 * np.pi).max(axis=1)
+
+
+def _across_gap(f: np.ndarray) -> np.ndarray:
+    """(K, m, 2) forces -> (K, 3) the wrench direction ``(g, 0)``, g the unit direction
+    opposite the middle of the largest angular gap: with the gap above pi every force has
+    ``g . f > 0``, the "not closure" certificate of condition (i)."""
+    ang = np.sort(np.arctan2(f[..., 1], f[..., 0]), axis=1)
+    steps = np.diff(ang, axis=1, append=ang[:, :1] + 2 * np.pi)
+    i = np.argmax(steps, axis=1)
+    rows = np.arange(len(f))
+    mid = ang[rows, i] + steps[rows, i] / 2 + np.pi
+    return np.stack([np.cos(mid), np.sin(mid), np.zeros(len(f))], axis=1)
 
 
 class _Equilibria(NamedTuple):
@@ -144,7 +161,13 @@ def nsc_decision(w: np.ndarray) -> FloatDecision:
         sure_closure, sure_not = _sure_degenerate(again, w[redo], gap[redo], scale[redo])
         c = closure[redo]
         unsure[redo] = ~((sure_closure & c) | (sure_not & ~c))
-    return FloatDecision(closure, unsure)
+    # "Not closure" by condition (i): the forces in a half-plane. By condition (ii) there
+    # is no direction at hand; ``_common.settled`` chooses one.
+    direction = np.full((len(w), 3), np.nan)
+    half = ~closure & (gap > np.pi)
+    if half.any():
+        direction[half] = _across_gap(w[half][..., :2])
+    return FloatDecision(closure, unsure, direction)
 
 
 def _sure_generic(e: _Equilibria, gap: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, ...]:

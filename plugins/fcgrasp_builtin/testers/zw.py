@@ -30,6 +30,11 @@ at most 1e-6. Every other row keeps zw's float answer.
 The band is widened where the conditioning's own rounding could move a margin by more
 (a frame origin far from the contacts: ``_common.band_for``).
 
+Certificates (``_common.settled``, docs/testers.md): a float answer outside the band is
+kept only when it holds exactly on the raw wrenches: the tetrahedron GJK ended in from the
+origin for "closure" (else one chosen by ``_certify``), GJK's closest point, mapped back,
+for "not closure"; else the exact sign.
+
 Each triple's wrenches are first ``conditioned`` (``_common``): torque about the centroid of
 its three contacts, divided by a characteristic length; closure is unchanged by both.
 
