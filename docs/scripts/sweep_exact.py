@@ -1,6 +1,7 @@
 """Sweep fcgrasp's components against the independent rational oracle (issue 29).
 
     .venv/bin/python docs/scripts/sweep_exact.py [--quick] [--friction-only]
+        [--testers-only] [--no-bands]
 
 Families: the issue's reproducers; small integer contact sets with their points scaled by
 2^k and, separately, their normals scaled by 2^k, k from -1000 to 1000; coincident
@@ -12,6 +13,11 @@ Printed per component: fan sets answered wrongly, refused (InputError), crashed 
 other exception), and the wrong triples in all. Then critical_friction on the same
 triples: its documented check (closure at alpha* (1 + 1e-9), none at alpha* (1 - 1e-9),
 decided by the rational oracle on exact edges) and "never" = exactly pi/2.
+
+``--testers-only`` runs only the testers (no findfg, no critical_friction);
+``--no-bands`` first sets every float tester's ``BAND`` and ``_common.ROUNDING_HEADROOM``
+to 0, so that their float answers are taken outside any band: what then keeps a float
+error from being an answer is the certificates alone (docs/testers.md, "Certificates").
 """
 
 from __future__ import annotations
@@ -76,6 +82,8 @@ def components(fans: fcgrasp.Fans):
 
     out = {"findfg": grasps("findfg"), "findfg-no-case-b": grasps("findfg-no-case-b")}
     out["findfg.pairs"] = pairs
+    if "--testers-only" in sys.argv:
+        out = {}
     out.update({f"tester {t}": tester(t) for t in TESTERS})
     return out
 
@@ -244,10 +252,25 @@ def sweep_friction(quick: bool) -> None:
         print(f"  first: {first}")
 
 
+def no_bands() -> None:
+    """Every float tester's band (and the conditioning's rounding headroom) set to 0."""
+    import importlib
+
+    from fcgrasp_builtin.testers import _common
+
+    _common.ROUNDING_HEADROOM = 0.0
+    for t in TESTERS[1:]:
+        mod = importlib.import_module(f"fcgrasp_builtin.testers.{t}")
+        mod.BAND = 0.0
+
+
 if __name__ == "__main__":
     warnings.simplefilter("ignore")  # overflow warnings of the float methods, rounded p/q
     np.seterr(all="ignore")
     quick = "--quick" in sys.argv
+    if "--no-bands" in sys.argv:
+        no_bands()
     if "--friction-only" not in sys.argv:
         sweep(quick)
-    sweep_friction(quick)
+    if "--testers-only" not in sys.argv:
+        sweep_friction(quick)
