@@ -15,7 +15,11 @@ Prints, for both versions:
    versions alternated, and whether their answers are the same;
 3. the current testers' tally on that input (``_common.TALLY``): rows in the band, rows
    certified by the method's own certificate or by a chosen one, rows whose certificate
-   failed (exact sign).
+   failed (exact sign);
+4. ``--parts``: instead of 2 and 3, the cost of the parts on blocks of 4,096 of those
+   triples, alternated ``--rounds`` times: the float method (``{tester}_decision``), the
+   certificate checks (``_common.settled`` on its decision) and, for scale, the exact sign
+   of the same rows (``fcgrasp.closure.positively_spans``), us per row (median of rounds).
 """
 
 from __future__ import annotations
@@ -90,7 +94,11 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--triples", type=int, default=20_000)
     ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--parts", action="store_true")
     a = ap.parse_args()
+    if a.parts:
+        parts(a.rounds)
+        return
     with tempfile.TemporaryDirectory() as tmp:
         old = package_at(OLD, FOLDER, Path(tmp), "old_testers")
         new = "fcgrasp_builtin.testers"
@@ -131,6 +139,42 @@ def main() -> None:
                 f"{fmt(f'{x:.1f}' for x in times['new'])}; same answers {same}; {tally}",
                 flush=True,
             )
+
+
+def parts(rounds: int) -> None:
+    """us per row of each tester's float method, of its certificate checks, and of the
+    exact sign, on 4,096 random triples of the cost table's input, in one run."""
+    from fcgrasp.closure import positively_spans
+    from fcgrasp.scaling import normalised_rows
+    from fcgrasp_builtin.testers import _common
+
+    p, n = star_contacts(200, 0.3, 5, seed=3)
+    fans = fcgrasp.build_fans(p, n, "1120/6351")
+    tri = all_triples(200)
+    tri = tri[np.sort(np.random.default_rng(1).choice(len(tri), 4096, replace=False))]
+    w, _ = normalised_rows(_common.triple_wrenches(fans, tri))
+    print("| tester | float method | certificate checks | exact sign | checks / exact |")
+    for name in TESTERS:
+        kernel = getattr(importlib.import_module(f"fcgrasp_builtin.testers.{name}"),
+                         f"{name}_decision")  # fmt: skip
+        ww = w[: len(w) // SLOW.get(name, 1)]
+        times: dict[str, list[float]] = {"float": [], "check": [], "exact": []}
+        for _ in range(rounds):
+            t0 = time.perf_counter()
+            d = kernel(ww)
+            t1 = time.perf_counter()
+            _common.settled(ww, d)
+            t2 = time.perf_counter()
+            positively_spans(ww)
+            t3 = time.perf_counter()
+            for k, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2), strict=True):
+                times[k].append(dt / len(ww) * 1e6)
+        med = {k: float(np.median(v)) for k, v in times.items()}
+        print(
+            f"| {name} | {med['float']:.2f} | {med['check']:.2f} | {med['exact']:.2f} | "
+            f"{med['check'] / med['exact']:.1f} |",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -124,7 +124,8 @@ def blockwise(
     block: int = BLOCK,
 ) -> np.ndarray:
     """Apply ``fn((k, 6, 3) raw wrenches) -> FloatDecision`` to the batch in blocks of
-    ``block`` triples; each block's unsure rows are ``settled`` exactly.
+    ``block`` triples; each block is ``settled``: unsure rows and rows whose certificate
+    fails get the exact sign, the others their certified float answer.
 
     Each triple's six wrenches are first scaled by one power of two to a largest component
     in [1/2, 1) (:func:`fcgrasp.scaling.normalised_rows`: exact, no sign changes), so that
