@@ -34,13 +34,13 @@ from pathlib import Path
 import fcgrasp
 import numpy as np
 from _history import package_at
+from fcgrasp.api import all_triples
 from fcgrasp.testing import (
     boundary_test_cases,
     closure_triples,
     friction_boundary_cases,
     star_contacts,
 )
-from fcgrasp.triples import all_triples
 
 OLD = "cf688f4"
 FOLDER = "plugins/fcgrasp_builtin/testers"
@@ -144,8 +144,7 @@ def main() -> None:
 def parts(rounds: int) -> None:
     """us per row of each tester's float method, of its certificate checks, and of the
     exact sign, on 4,096 random triples of the cost table's input, in one run."""
-    from fcgrasp.closure import positively_spans
-    from fcgrasp.scaling import normalised_rows
+    from fcgrasp.api import normalised_rows, positively_spans
     from fcgrasp_builtin.testers import _common
 
     p, n = star_contacts(200, 0.3, 5, seed=3)

@@ -19,8 +19,13 @@ from typing import NamedTuple
 
 import numpy as np
 from fcgrasp import Fans
-from fcgrasp.closure import holds_origin, pair_separates, positively_spans, separates
-from fcgrasp.scaling import normalised_rows
+from fcgrasp.api import (
+    holds_origin,
+    normalised_rows,
+    pair_separates,
+    positively_spans,
+    separates,
+)
 
 from ._certify import best_pairs, best_tetrahedra
 
