@@ -22,7 +22,13 @@ from pydantic import TypeAdapter, ValidationError
 from ._version import __version__
 
 # for implementations: the host services a plugin uses, from the modules that own them
-from .closure import exact_force_closure, positively_spans
+from .closure import (
+    exact_force_closure,
+    holds_origin,
+    pair_separates,
+    positively_spans,
+    separates,
+)
 from .config import default_config, load_config, packaged_config_path
 from .errors import ConfigError, RoundedInputWarning, read_input_file
 from .events import log
@@ -77,6 +83,9 @@ __all__ = [
     "preload",
     "exact_force_closure",
     "positively_spans",
+    "holds_origin",
+    "separates",
+    "pair_separates",
     "critical_friction",
     "friction_angle",
     "normalised",
