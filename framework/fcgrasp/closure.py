@@ -129,6 +129,11 @@ def holds_origin(w: np.ndarray, tetra: np.ndarray) -> np.ndarray:
     [a b d] c - [a b c] d = 0``, so the origin is a strictly positive combination of them,
     and they span R^3, iff ``[b c d], -[a c d], [a b d], -[a b c]`` are non-zero and of one
     sign (four exact orientations). A set holding such four positively spans R^3.
+
+    >>> import numpy as np
+    >>> t = np.array([[[1.0, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]])
+    >>> holds_origin(t, [[0, 1, 2, 3]]).tolist(), holds_origin(t + 2.0, [[0, 1, 2, 3]]).tolist()
+    ([True], [False])
     """
     w = np.asarray(w, dtype=np.float64)
     tetra = np.asarray(tetra, dtype=np.int64).reshape(-1, 4)
@@ -151,6 +156,11 @@ def separates(w: np.ndarray, direction: np.ndarray) -> np.ndarray:
     not interior to its hull, so the set does not positively span R^3.
 
     w: (K, m, 3) float64; direction: (K, 3) float64 (rows zero or not finite get False).
+
+    >>> import numpy as np
+    >>> w = np.array([[[1.0, 0, 0], [0, 1, 0], [0, 0, 1e-300]]])
+    >>> separates(w, [[1.0, 1, 1]]).tolist(), separates(w, [[1.0, -1, 0]]).tolist()
+    ([True], [False])
     """
     w = np.asarray(w, dtype=np.float64)
     c = np.asarray(direction, dtype=np.float64).reshape(-1, 3)
@@ -168,6 +178,11 @@ def pair_separates(w: np.ndarray, pair: np.ndarray, side: np.ndarray) -> np.ndar
     non-zero (then ``w_a x w_b != 0``; ``c . w_a = c . w_b = 0``). Needs no rounded c.
 
     w: (K, m, 3) float64; pair: (K, 2) distinct indices into m; side: (K,) +1 or -1.
+
+    >>> import numpy as np
+    >>> w = np.array([[[1.0, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 2]]])
+    >>> pair_separates(w, [[0, 1]], [1]).tolist(), pair_separates(w, [[0, 1]], [-1]).tolist()
+    ([True], [False])
     """
     w = np.asarray(w, dtype=np.float64)
     pair = np.asarray(pair, dtype=np.int64).reshape(-1, 2)

@@ -373,6 +373,12 @@ def dot_sign(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     2**-1075). Entries it leaves (and any non-finite product) go to Python integers, each
     vector scaled by its own power of two (``to_exact_ints``: positive scalings keep the
     sign). Inputs must be finite. Returns int8 -1, 0, +1 of the broadcast shape.
+
+    The float sum of this dot product is 0 (1e16 + 1 rounds to 1e16); its exact sign is +1:
+
+    >>> import numpy as np
+    >>> dot_sign(np.array([1e16, 1.0, -1.0]), np.array([1.0, 1.0, 1e16])).tolist()
+    1
     """
     a, b = (np.asarray(x, dtype=np.float64) for x in (a, b))
     if max(a.ndim, b.ndim) == 1:  # two single vectors: a batch of one
