@@ -7,17 +7,16 @@ the same grasps and scores.
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from pydantic import TypeAdapter, ValidationError
 
 from ._version import __version__
 from .config import default_config
 from .errors import ConfigError, InputError
-from .options import Weights, format_validation_error, validate_options
 from .plan import Metric, Registered
 from .planning import METRIC_CONTEXT, metric_of
 from .plugins import bad_result, lookup
@@ -37,7 +36,18 @@ __all__ = [
     "METRIC_CONTEXT",
 ]
 
-_WEIGHTS = TypeAdapter(Weights)
+# fcgrasp.options (pydantic) is imported on the first call that checks options: ``import
+# fcgrasp`` does not pay for it (issue 22)
+
+
+@functools.cache
+def _weights_adapter() -> Any:
+    """The pydantic adapter that checks ``{metric: weight}``, built once on first use."""
+    from pydantic import TypeAdapter
+
+    from .options import Weights
+
+    return TypeAdapter(Weights)
 
 
 def call_with_options(
@@ -49,6 +59,8 @@ def call_with_options(
     ``field`` names the config section (e.g. "closure") and ``name`` the implementation,
     so a message reads "closure.foo: unknown option of 'bruteforce' ...".
     """
+    from .options import validate_options
+
     return fn(*args, **validate_options(fn, len(args), options, field, name))
 
 
@@ -126,6 +138,8 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
     need(fans, Fans, "fans", "enumerate_grasps")
     method = method or default_config()["closure"]["enumerator"]
     reg = lookup("enumerators", method, "closure.enumerator")
+    from .options import validate_options
+
     return enumerate_with(reg, fans, validate_options(reg.impl, 1, options, "closure", method))
 
 
@@ -207,9 +221,13 @@ def resolve_metrics(
 ) -> tuple[Metric, ...]:
     """A metric name or ``{name: weight}`` with per-metric options, as the ranking's
     :class:`~fcgrasp.plan.Metric` list (what a run plan holds): weights and options checked."""
+    from pydantic import ValidationError
+
+    from .options import format_validation_error
+
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     try:
-        weights = _WEIGHTS.validate_python(weights)
+        weights = _weights_adapter().validate_python(weights)
     except ValidationError as exc:
         msg = format_validation_error(exc, weights, source="", prefix="rank.metrics")
         raise ConfigError(msg.removeprefix(": ")) from None

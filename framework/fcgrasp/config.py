@@ -29,13 +29,16 @@ import functools
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
-
-import yaml
+from typing import TYPE_CHECKING, Any
 
 from .errors import ConfigError, read_input_file
-from .options import SECTIONS, validate_sections
 from .plugins import load_plugin_modules
+
+if TYPE_CHECKING:
+    import yaml
+
+# PyYAML and fcgrasp.options (pydantic) are imported where a config is read or checked, so
+# that ``import fcgrasp`` does not pay for them (issue 22)
 
 __all__ = ["load_config", "resolve_config", "default_config", "packaged_config_path"]
 
@@ -47,6 +50,8 @@ def packaged_config_path(name: str = "default.yaml") -> Path:
 
 def _duplicate_keys(node: yaml.Node, path: str, source: str) -> None:
     """ConfigError for a mapping that repeats a key (YAML would silently keep the last)."""
+    import yaml
+
     if isinstance(node, yaml.MappingNode):
         seen: dict[Any, int] = {}
         for key_node, value_node in node.value:
@@ -86,6 +91,8 @@ _CONTEXTS = {
 def yaml_error_line(path: str | Path, exc: yaml.YAMLError) -> str:
     """``PATH:LINE:COL: problem (in the mapping opened at LINE:COL)``: PyYAML's error as one
     line that editors and terminals link to, without its ``"<unicode string>"`` marks."""
+    import yaml
+
     if not isinstance(exc, yaml.MarkedYAMLError) or exc.problem_mark is None:
         return f"{path}: not valid YAML: {exc}".replace("\n", " ")
     mark, problem = exc.problem_mark, str(exc.problem or "")
@@ -101,6 +108,8 @@ def yaml_error_line(path: str | Path, exc: yaml.YAMLError) -> str:
 
 
 def _read_yaml(path: Path) -> Any:
+    import yaml
+
     kind = _OBJECT_FILES.get(path.suffix.lower())
     if kind is not None:
         raise ConfigError(
@@ -138,6 +147,8 @@ def default_config() -> dict[str, Any]:
 def _merge(base: Mapping[str, Any], data: Mapping[str, Any]) -> dict[str, Any]:
     """``data``'s sections over ``base``'s. ``object`` is replaced whole; another sampler or
     enumerator drops the base's options for the old one; a metric replaces the metrics."""
+    from .options import SECTIONS
+
     out: dict[str, Any] = copy.deepcopy(dict(base))
     for key, value in data.items():
         old = out.get(key)
@@ -178,6 +189,8 @@ def resolve_config(
     for key in data:
         if not isinstance(key, str):
             raise ConfigError(f"{source}: keys must be strings, got {key!r}")
+    from .options import validate_sections
+
     out = _merge(default_config() if base is ... else (base or {}), data)
     validate_sections(out, source)
     return out

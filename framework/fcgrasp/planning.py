@@ -16,7 +16,6 @@ from typing import Any
 
 from ._budget import estimate_peak
 from .errors import ConfigError
-from .options import PipelineConfig, validate_options
 from .plan import Metric, RunPlan, Stage
 from .plugins import REGISTRIES, load_plugin_modules, lookup, registry
 from .types import Friction
@@ -34,11 +33,15 @@ METRIC_ARGS = 2  # fans, triples
 # Keyword parameters a metric may declare to receive more than (fans, triples): the whole
 # grasp set being ranked, and the contacts (``fans.contacts``). Not config options.
 METRIC_CONTEXT = ("grasps", "contacts")
+# fcgrasp.options (pydantic) is imported where options are checked, not when ``import
+# fcgrasp`` loads this module (issue 22)
 
 
 def stage_of(config: Mapping[str, Any], section: str, source: str | None = None) -> Stage:
     """The implementation a section names and its options, checked against the option
     model of its signature (ConfigError / PluginError naming ``source`` and the field)."""
+    from .options import PipelineConfig, validate_options
+
     kind, key, skip = IMPLS[section]
     values = config[section]
     reg = lookup(kind, values[key], f"{section}.{key}", source)
@@ -65,6 +68,8 @@ def metric_of(
                 f"{where}rank.options.{name}.{key}: not an option; the ranking passes it to "
                 "the metric"
             )
+    from .options import validate_options
+
     opts = validate_options(
         reg.impl, METRIC_ARGS, options, f"rank.options.{name}", name, source=source
     )

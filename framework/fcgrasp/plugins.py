@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import difflib
 import importlib
-import importlib.metadata
 import inspect
 import os
 import sys
@@ -101,6 +100,8 @@ def get_plugin_manager() -> pluggy.PluginManager:
 
 def _load_entry_points(pm: pluggy.PluginManager) -> None:
     """Load the ``fcgrasp`` entry points one by one; a failing one is a problem, not fatal."""
+    import importlib.metadata  # here, not at import: ``import fcgrasp`` does not read them
+
     for dist in importlib.metadata.distributions():
         for ep in dist.entry_points:
             if ep.group != "fcgrasp" or pm.get_plugin(ep.name) is not None:

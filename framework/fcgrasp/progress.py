@@ -5,8 +5,6 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from tqdm import tqdm
-
 __all__ = ["progress", "set_quiet", "is_quiet"]
 
 _quiet = False
@@ -25,5 +23,7 @@ def is_quiet() -> bool:
 
 def progress(total: int, desc: str, unit: str = "it") -> Any:
     """A progress bar over ``total`` units; a no-op bar when quiet or stderr is no terminal."""
+    from tqdm import tqdm  # imported here: ``import fcgrasp`` and ``--help`` never need it
+
     disable = _quiet or not sys.stderr.isatty()
     return tqdm(total=total, desc=desc, unit=unit, disable=disable, leave=False, file=sys.stderr)

@@ -10,13 +10,14 @@ One concern per module: :mod:`.schema` (the message and JSON-Schema tables, the 
 
 from __future__ import annotations
 
+from typing import Any
+
+from . import schema as _schema
 from .reader import RunLog, read_run, read_run_log
 from .schema import (
-    _JSON_SCHEMAS,
     _PB_MESSAGES,
     FORMAT,
     FORMAT_VERSION,
-    PB,
     PROFILE,
     READABLE_VERSIONS,
     TOPICS,
@@ -41,3 +42,10 @@ __all__ = [
     "_JSON_SCHEMAS",
     "_PB_MESSAGES",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # PB and _JSON_SCHEMAS are built on first access (protobuf, pydantic): .schema
+    if name in ("PB", "_JSON_SCHEMAS"):
+        return getattr(_schema, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

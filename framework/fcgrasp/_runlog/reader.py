@@ -11,11 +11,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from mcap.reader import make_reader
 
 from ..errors import InputError
 from ..types import Contacts, Fans, Friction, Grasps, RunResult
-from .schema import FORMAT, PB, PROFILE, READABLE_VERSIONS, TOPICS
+from .schema import FORMAT, PROFILE, READABLE_VERSIONS, TOPICS, pb_classes
 
 __all__ = ["RunLog", "read_run_log", "read_run"]
 
@@ -125,6 +124,8 @@ def _iter_messages(path: Path) -> Iterator[tuple[str, bytes]]:
                 "a cut-off or unfinished write)"
             )
         f.seek(0)
+        from mcap.reader import make_reader  # here: ``import fcgrasp`` does not need mcap
+
         try:
             reader = make_reader(f)
             header = reader.get_header()
@@ -163,7 +164,7 @@ def read_run_log(path: str | Path) -> RunLog:
             if encoding == "json":
                 value = json.loads(data)
             else:
-                value = PB[schema.split(".", 1)[1]].FromString(data)
+                value = pb_classes()[schema.split(".", 1)[1]].FromString(data)
         except Exception as exc:
             raise InputError(f"{path}: message on {topic} does not decode: {exc}") from None
         if topic == "/fcgrasp/run":

@@ -1,21 +1,24 @@
 """The run log's schemas, from one table each: the protobuf messages of the bulk channels
-(descriptors built from :data:`_PB_MESSAGES` at import, no protoc; :func:`proto_text` renders
-the same table as the .proto that ``docs/log-format.md`` shows), the JSON Schemas of the
-metadata channels (the run record's ``config`` schema from :mod:`fcgrasp.options`), and the
-topics.
+(descriptors built from :data:`_PB_MESSAGES` on first use, no protoc; :func:`proto_text`
+renders the same table as the .proto that ``docs/log-format.md`` shows), the JSON Schemas of
+the metadata channels (the run record's ``config`` schema from :mod:`fcgrasp.options`), and
+the topics.
+
+``PB`` (the message classes), ``PB_SCHEMA`` (their FileDescriptorSet) and ``_JSON_SCHEMAS``
+are built on first access (:func:`pb_classes`, :func:`pb_schema`, :func:`json_schemas`):
+protobuf and pydantic are then imported by the run that writes or reads a log, not by
+``import fcgrasp`` (issue 22).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
-
-from ..options import config_json_schema
 
 __all__ = [
     "FORMAT",
@@ -23,8 +26,9 @@ __all__ = [
     "READABLE_VERSIONS",
     "PROFILE",
     "TOPICS",
-    "PB",
-    "PB_SCHEMA",
+    "pb_classes",
+    "pb_schema",
+    "json_schemas",
     "jsonable",
     "proto_text",
 ]
@@ -36,79 +40,79 @@ READABLE_VERSIONS = (2, 3)  # the fcgrasp channels of 2 and 3 are the same
 PROFILE = "fcgrasp"  # the MCAP header profile of a run log
 
 # ---------------------------------------------------------------------------- protobuf schemas
-_F = descriptor_pb2.FieldDescriptorProto
-# message -> [(field, number, type, repeated, nested message type or None, comment)]
-_PB_MESSAGES: dict[str, list[tuple[str, int, int, bool, str | None, str]]] = {
-    "Polyline": [("xy", 1, _F.TYPE_DOUBLE, True, None, "(m, 2) row-major")],
+# message -> [(field, number, type, repeated, nested message type or None, comment)]; the
+# type is the .proto scalar name ("message" for a nested one): FieldDescriptorProto.TYPE_*
+_PB_MESSAGES: dict[str, list[tuple[str, int, str, bool, str | None, str]]] = {
+    "Polyline": [("xy", 1, "double", True, None, "(m, 2) row-major")],
     "Outline": [
-        ("present", 1, _F.TYPE_BOOL, False, None, "false: the shape had no display loops"),
-        ("loops", 2, _F.TYPE_MESSAGE, True, "Polyline", "outer boundary first, then holes"),
+        ("present", 1, "bool", False, None, "false: the shape had no display loops"),
+        ("loops", 2, "message", True, "Polyline", "outer boundary first, then holes"),
     ],
     "Contacts": [
-        ("count", 1, _F.TYPE_UINT32, False, None, "n"),
-        ("points", 2, _F.TYPE_DOUBLE, True, None, "(n, 2)"),
+        ("count", 1, "uint32", False, None, "n"),
+        ("points", 2, "double", True, None, "(n, 2)"),
         (
             "normals",
             3,
-            _F.TYPE_DOUBLE,
+            "double",
             True,
             None,
             "(n, 2) inward normals, exactly as given (not normalised)",
         ),
-        ("has_outline", 4, _F.TYPE_BOOL, False, None, "false: Contacts.outline is None"),
-        ("outline", 5, _F.TYPE_MESSAGE, True, "Polyline", "Contacts.outline"),
-        ("meta_json", 6, _F.TYPE_STRING, False, None, "Contacts.meta as a JSON object"),
+        ("has_outline", 4, "bool", False, None, "false: Contacts.outline is None"),
+        ("outline", 5, "message", True, "Polyline", "Contacts.outline"),
+        ("meta_json", 6, "string", False, None, "Contacts.meta as a JSON object"),
         (
             "has_loops",
             7,
-            _F.TYPE_BOOL,
+            "bool",
             False,
             None,
             "false: Contacts.loop and Contacts.order are None",
         ),
-        ("loop", 8, _F.TYPE_UINT32, True, None, "Contacts.loop: the boundary loop of each contact"),
-        ("order", 9, _F.TYPE_UINT32, True, None, "Contacts.order: its position along that loop"),
+        ("loop", 8, "uint32", True, None, "Contacts.loop: the boundary loop of each contact"),
+        ("order", 9, "uint32", True, None, "Contacts.order: its position along that loop"),
     ],
     "Fans": [
-        ("count", 1, _F.TYPE_UINT32, False, None, "n"),
+        ("count", 1, "uint32", False, None, "n"),
         (
             "wrenches",
             2,
-            _F.TYPE_DOUBLE,
+            "double",
             True,
             None,
             "(n, 2, 3): [i, 0] left edge, [i, 1] right edge; a wrench is "
             "(f_x, f_y, x f_y - y f_x), torque about the frame origin",
         ),
-        ("has_friction", 3, _F.TYPE_BOOL, False, None, "false: Fans.friction is None"),
-        ("mu", 4, _F.TYPE_DOUBLE, False, None, "tan(alpha) as float64"),
+        ("has_friction", 3, "bool", False, None, "false: Fans.friction is None"),
+        ("mu", 4, "double", False, None, "tan(alpha) as float64"),
         (
             "friction_ratio",
             5,
-            _F.TYPE_STRING,
+            "string",
             False,
             None,
             'exact "p/q" when friction was given as a ratio, else ""',
         ),
-        ("friction_text", 6, _F.TYPE_STRING, False, None, "the friction as the user wrote it"),
+        ("friction_text", 6, "string", False, None, "the friction as the user wrote it"),
         (
             "has_contacts",
             7,
-            _F.TYPE_BOOL,
+            "bool",
             False,
             None,
             "the fans were built from the contacts on /fcgrasp/contacts",
         ),
     ],
     "GraspChunk": [  # field 1 (revision, format 1) is retired
-        ("start", 2, _F.TYPE_UINT64, False, None, "first row of this chunk"),
-        ("total", 3, _F.TYPE_UINT64, False, None, "K, rows in the whole array"),
-        ("has_contact_count", 4, _F.TYPE_BOOL, False, None, "false: Grasps.n is None"),
-        ("contact_count", 5, _F.TYPE_UINT32, False, None, "Grasps.n"),
+        ("start", 2, "uint64", False, None, "first row of this chunk"),
+        ("total", 3, "uint64", False, None, "K, rows in the whole array"),
+        ("has_contact_count", 4, "bool", False, None, "false: Grasps.n is None"),
+        ("contact_count", 5, "uint32", False, None, "Grasps.n"),
         (
             "ijk",
             6,
-            _F.TYPE_UINT32,
+            "uint32",
             True,
             None,
             "(rows, 3): contact indices i < j < k, rows unique, lexsorted",
@@ -118,23 +122,23 @@ _PB_MESSAGES: dict[str, list[tuple[str, int, int, bool, str | None, str]]] = {
         (
             "present",
             2,
-            _F.TYPE_BOOL,
+            "bool",
             False,
             None,
             "false: Grasps.pairs is None (the method does not find pairs)",
         ),
-        ("start", 3, _F.TYPE_UINT64, False, None, ""),
-        ("total", 4, _F.TYPE_UINT64, False, None, "P"),
-        ("ij", 5, _F.TYPE_UINT32, True, None, "(rows, 2): i < j, a two-finger force-closure pair"),
+        ("start", 3, "uint64", False, None, ""),
+        ("total", 4, "uint64", False, None, "P"),
+        ("ij", 5, "uint32", True, None, "(rows, 2): i < j, a two-finger force-closure pair"),
     ],
     "ScoreChunk": [
-        ("present", 1, _F.TYPE_BOOL, False, None, "false: Grasps.scores is None"),
-        ("start", 2, _F.TYPE_UINT64, False, None, ""),
-        ("total", 3, _F.TYPE_UINT64, False, None, "K"),
+        ("present", 1, "bool", False, None, "false: Grasps.scores is None"),
+        ("start", 2, "uint64", False, None, ""),
+        ("total", 3, "uint64", False, None, "K"),
         (
             "scores",
             4,
-            _F.TYPE_DOUBLE,
+            "double",
             True,
             None,
             "(rows,) score of grasp row start + r, higher is better",
@@ -144,7 +148,7 @@ _PB_MESSAGES: dict[str, list[tuple[str, int, int, bool, str | None, str]]] = {
         (
             "rows",
             1,
-            _F.TYPE_UINT64,
+            "uint64",
             True,
             None,
             "row indices into the grasps, best first (RunResult.top)",
@@ -167,16 +171,21 @@ MESSAGE_NOTES: dict[str, str] = {
 RESERVED: dict[str, tuple[int, ...]] = {"GraspChunk": (1,), "PairChunk": (1,)}
 
 
+@functools.cache
 def _build_protobuf() -> tuple[dict[str, Any], bytes]:
-    """Message classes built from descriptors at import (no protoc, no generated code)."""
+    """Message classes built from descriptors, once (no protoc, no generated code)."""
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+    field = descriptor_pb2.FieldDescriptorProto
     fd = descriptor_pb2.FileDescriptorProto(
         name="fcgrasp/runlog.proto", package="fcgrasp", syntax="proto3"
     )
     for name, fields in _PB_MESSAGES.items():
         msg = fd.message_type.add(name=name)
         for fname, number, ftype, repeated, nested, _ in fields:
-            f = msg.field.add(name=fname, number=number, type=ftype)
-            f.label = _F.LABEL_REPEATED if repeated else _F.LABEL_OPTIONAL
+            kind = getattr(field, f"TYPE_{ftype.upper()}")
+            f = msg.field.add(name=fname, number=number, type=kind)
+            f.label = field.LABEL_REPEATED if repeated else field.LABEL_OPTIONAL
             if nested:
                 f.type_name = f".fcgrasp.{nested}"
         for number in RESERVED.get(name, ()):
@@ -190,27 +199,47 @@ def _build_protobuf() -> tuple[dict[str, Any], bytes]:
     return classes, descriptor_pb2.FileDescriptorSet(file=[fd]).SerializeToString()
 
 
-PB, PB_SCHEMA = _build_protobuf()
+def pb_classes() -> dict[str, Any]:
+    """The protobuf message class of each message of :data:`_PB_MESSAGES`, by name."""
+    return _build_protobuf()[0]
+
+
+def pb_schema() -> bytes:
+    """The serialized FileDescriptorSet of those messages (the MCAP schema record)."""
+    return _build_protobuf()[1]
 
 
 # ------------------------------------------------------------------------------- JSON schemas
 _ANY_OBJECT = {"type": "object"}
-_CONFIG = dict(config_json_schema())  # the config sections as fcgrasp.options declares them
-_CONFIG_DEFS = _CONFIG.pop("$defs", {})
-_JSON_SCHEMAS: dict[str, dict[str, Any]] = {
-    "fcgrasp.RunInfo": {
-        "type": "object",
-        "required": ["format", "format_version", "name", "config", "versions"],
-        "$defs": _CONFIG_DEFS,
-        "properties": {
-            "format": {"const": FORMAT},
-            "format_version": {"type": "integer"},
-            "name": {"type": "string"},
-            "started_utc": {"type": "string"},
-            "config": _CONFIG,
-            "versions": {"type": "object", "additionalProperties": {"type": "string"}},
+
+
+@functools.cache
+def json_schemas() -> dict[str, dict[str, Any]]:
+    """The JSON Schema of each JSON channel, by schema name; the run record's ``config`` is
+    the config sections as :mod:`fcgrasp.options` declares them (built once, on first use)."""
+    from ..options import config_json_schema
+
+    config = dict(config_json_schema())
+    defs = config.pop("$defs", {})
+    return {
+        "fcgrasp.RunInfo": {
+            "type": "object",
+            "required": ["format", "format_version", "name", "config", "versions"],
+            "$defs": defs,
+            "properties": {
+                "format": {"const": FORMAT},
+                "format_version": {"type": "integer"},
+                "name": {"type": "string"},
+                "started_utc": {"type": "string"},
+                "config": config,
+                "versions": {"type": "object", "additionalProperties": {"type": "string"}},
+            },
         },
-    },
+        **_OTHER_SCHEMAS,
+    }
+
+
+_OTHER_SCHEMAS: dict[str, dict[str, Any]] = {
     "fcgrasp.Stage": {
         "type": "object",
         "required": ["stage", "index", "seconds"],
@@ -280,15 +309,6 @@ def jsonable(obj: Any) -> Any:
     return str(obj)
 
 
-_TYPE_NAMES = {
-    _F.TYPE_DOUBLE: "double",
-    _F.TYPE_BOOL: "bool",
-    _F.TYPE_UINT32: "uint32",
-    _F.TYPE_UINT64: "uint64",
-    _F.TYPE_STRING: "string",
-}
-
-
 def proto_text() -> str:
     """The .proto equivalent of the descriptors, with the table's comments: what
     ``docs/log-format.md`` shows (``python -m fcgrasp._runlog.schema`` prints it)."""
@@ -298,11 +318,21 @@ def proto_text() -> str:
         for number in RESERVED.get(name, ()):
             out.append(f"  reserved {number};  // an earlier format's field")
         for fname, number, ftype, repeated, nested, note in fields:
-            kind = nested if nested else _TYPE_NAMES[ftype]
+            kind = nested if nested else ftype
             line = f"  {'repeated ' if repeated else ''}{kind} {fname} = {number};"
             out.append(f"{line}  // {note}" if note else line)
         out.append("}")
     return "\n".join(out) + "\n"
+
+
+_LAZY = {"PB": pb_classes, "PB_SCHEMA": pb_schema, "_JSON_SCHEMAS": json_schemas}
+
+
+def __getattr__(name: str) -> Any:
+    # PB, PB_SCHEMA and _JSON_SCHEMAS as module attributes, built on first access
+    if name in _LAZY:
+        return _LAZY[name]()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 if __name__ == "__main__":  # pragma: no cover

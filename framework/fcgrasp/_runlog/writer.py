@@ -13,21 +13,31 @@ import platform
 import re
 import time
 from collections.abc import Iterable, Iterator, Mapping
-from importlib import metadata
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
-from mcap.writer import CompressionType, Writer
 
 from .._atomic import discard, publish, temp_beside
 from .._preview import render_preview
 from ..errors import FcgraspError
 from ..plot import picture_of
 from ..types import Contacts, Fans, Grasps
-from . import foxglove as fg
-from .schema import _JSON_SCHEMAS, FORMAT, FORMAT_VERSION, PB, PB_SCHEMA, PROFILE, TOPICS, jsonable
+from .schema import (
+    FORMAT,
+    FORMAT_VERSION,
+    PROFILE,
+    TOPICS,
+    json_schemas,
+    jsonable,
+    pb_classes,
+    pb_schema,
+)
+
+# mcap's writer, protobuf and the Foxglove schemas (.foxglove) are imported by the writer's
+# constructor: the mcap_log plugin imports this module to register, and ``fcgrasp --help``
+# must not pay for them (issue 22)
 
 __all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
 
@@ -35,6 +45,8 @@ CHUNK_ROWS = 1 << 20  # rows per bulk message: bounds message size for millions 
 
 
 def _versions() -> dict[str, str]:
+    from importlib import metadata  # here: the import costs ``import fcgrasp`` 20-30 ms
+
     out = {"python": platform.python_version(), "platform": platform.platform()}
     for dist in ("fcgrasp", "numpy", "mcap", "protobuf", "pluggy"):
         try:
@@ -56,7 +68,7 @@ def default_log_path(name: str, directory: str | Path = "runs") -> Path:
 
 
 def _polyline(loop: np.ndarray) -> Any:
-    return PB["Polyline"](xy=np.asarray(loop, dtype=np.float64).ravel().tolist())
+    return pb_classes()["Polyline"](xy=np.asarray(loop, dtype=np.float64).ravel().tolist())
 
 
 def _chunks(total: int) -> Iterator[tuple[int, int]]:
@@ -117,6 +129,11 @@ class RunLogWriter:
                 f"{self.path}: cannot write the log file in {self.path.parent}: "
                 f"{exc.strerror or exc}"
             ) from None
+        from mcap.writer import CompressionType, Writer
+
+        from . import foxglove
+
+        self._fg = foxglove
         self._mcap = Writer(self._file, compression=CompressionType.ZSTD)
         self._mcap.start(profile=PROFILE, library=f"fcgrasp {_versions()['fcgrasp']}")
         self._channels: dict[str, int] = {}
@@ -137,12 +154,12 @@ class RunLogWriter:
 
     # -- low level
     def _channel(self, topic: str) -> int:
-        if topic not in self._channels and topic in fg.FOXGLOVE_TOPICS:
-            cls = fg.FOXGLOVE_TOPICS[topic]
+        if topic not in self._channels and topic in self._fg.FOXGLOVE_TOPICS:
+            cls = self._fg.FOXGLOVE_TOPICS[topic]
             name = cls.DESCRIPTOR.full_name
             if name not in self._schemas:
                 self._schemas[name] = self._mcap.register_schema(
-                    name, "protobuf", fg.schema_data(cls)
+                    name, "protobuf", self._fg.schema_data(cls)
                 )
             self._channels[topic] = self._mcap.register_channel(
                 topic, "protobuf", self._schemas[name]
@@ -151,10 +168,10 @@ class RunLogWriter:
             encoding, schema = TOPICS[topic]
             if schema not in self._schemas:
                 if encoding == "json":
-                    data = json.dumps(_JSON_SCHEMAS[schema]).encode()
+                    data = json.dumps(json_schemas()[schema]).encode()
                     sid = self._mcap.register_schema(schema, "jsonschema", data)
                 else:
-                    sid = self._mcap.register_schema(schema, "protobuf", PB_SCHEMA)
+                    sid = self._mcap.register_schema(schema, "protobuf", pb_schema())
                 self._schemas[schema] = sid
             self._channels[topic] = self._mcap.register_channel(
                 topic, encoding, self._schemas[schema]
@@ -192,19 +209,19 @@ class RunLogWriter:
 
     def log_message(self, level: str, message: str) -> None:
         self._write("/fcgrasp/log", {"level": str(level), "message": str(message)})
-        self._show("/foxglove/log", fg.log_record, level, message)
+        self._show("/foxglove/log", self._fg.log_record, level, message)
 
     def log_outline(self, loops: Iterable[np.ndarray] | None) -> None:
         loops = None if loops is None else list(loops)
-        msg = PB["Outline"](present=loops is not None)
+        msg = pb_classes()["Outline"](present=loops is not None)
         msg.loops.extend(_polyline(lp) for lp in loops or ())
         self._write("/fcgrasp/outline", msg)
         if loops:
             self._outline = loops
-            self._show("/foxglove/scene", fg.outline_scene, loops)
+            self._show("/foxglove/scene", self._fg.outline_scene, loops)
 
     def log_contacts(self, c: Contacts) -> None:
-        msg = PB["Contacts"](
+        msg = pb_classes()["Contacts"](
             count=len(c),
             points=c.points.ravel().tolist(),
             normals=c.normals.ravel().tolist(),
@@ -220,13 +237,13 @@ class RunLogWriter:
         self._contacts = c
         if self._outline is None and c.outline:
             self._outline = list(c.outline)
-            self._show("/foxglove/scene", fg.outline_scene, self._outline)
-        self._show("/foxglove/contacts", fg.contacts_cloud, c)
-        self._show("/foxglove/normals", fg.normal_poses, c)
+            self._show("/foxglove/scene", self._fg.outline_scene, self._outline)
+        self._show("/foxglove/contacts", self._fg.contacts_cloud, c)
+        self._show("/foxglove/normals", self._fg.normal_poses, c)
 
     def log_fans(self, f: Fans) -> None:
         fr = f.friction
-        msg = PB["Fans"](
+        msg = pb_classes()["Fans"](
             count=len(f),
             wrenches=f.wrenches.ravel().tolist(),
             has_friction=fr is not None,
@@ -241,14 +258,14 @@ class RunLogWriter:
         self._fans = f
         c = f.contacts if f.contacts is not None else self._contacts
         if c is not None and len(c) == len(f):
-            self._show("/foxglove/scene", fg.cones_scene, c, f)
+            self._show("/foxglove/scene", self._fg.cones_scene, c, f)
 
     def log_grasps(self, g: Grasps) -> None:
         """Triples and pairs, chunked (the closure stage's grasps, logged once)."""
         self._grasps = g
         total = len(g)
         for s, e in _chunks(total):
-            msg = PB["GraspChunk"](
+            msg = pb_classes()["GraspChunk"](
                 start=s,
                 total=total,
                 has_contact_count=g.n is not None,
@@ -260,7 +277,7 @@ class RunLogWriter:
         pairs = g.pairs
         ptotal = 0 if pairs is None else len(pairs)
         for s, e in _chunks(ptotal):
-            msg = PB["PairChunk"](present=pairs is not None)
+            msg = pb_classes()["PairChunk"](present=pairs is not None)
             msg.start, msg.total = s, ptotal
             if pairs is not None:
                 msg.ij.extend(pairs[s:e].ravel().tolist())
@@ -270,14 +287,14 @@ class RunLogWriter:
         self._scores = scores
         total = 0 if scores is None else len(scores)
         for s, e in _chunks(total):
-            msg = PB["ScoreChunk"](present=scores is not None, start=s, total=total)
+            msg = pb_classes()["ScoreChunk"](present=scores is not None, start=s, total=total)
             if scores is not None:
                 msg.scores.extend(np.asarray(scores[s:e], dtype=np.float64).tolist())
             self._write("/fcgrasp/scores", msg)
 
     def log_top(self, rows: np.ndarray) -> None:
         self._top = np.asarray(rows, dtype=np.int64)
-        self._write("/fcgrasp/top", PB["Top"](rows=self._top.tolist()))
+        self._write("/fcgrasp/top", pb_classes()["Top"](rows=self._top.tolist()))
 
     def _show_result(self, line: str) -> None:
         """The Foxglove channels that close a run: the top grasps' scene, the picture of the
@@ -286,18 +303,18 @@ class RunLogWriter:
         c, g = self._contacts, self._grasps
         rows = self._top if self._top is not None else np.zeros(0, np.int64)
         if c is not None and g is not None and len(rows) and g.n in (None, len(c)):
-            t = g.triples[rows[: fg.SCENE_GRASPS]]
-            s = None if self._scores is None else self._scores[rows[: fg.SCENE_GRASPS]]
-            self._show("/foxglove/scene", fg.grasps_scene, c, t, s)
+            t = g.triples[rows[: self._fg.SCENE_GRASPS]]
+            s = None if self._scores is None else self._scores[rows[: self._fg.SCENE_GRASPS]]
+            self._show("/foxglove/scene", self._fg.grasps_scene, c, t, s)
         if c is not None and self._picture:
             try:
                 png = _render_picture(self, rows)
             except Exception as exc:  # display only: the exact record is complete
-                self._show("/foxglove/log", fg.log_record, "warning", f"no picture: {exc!r}")
+                self._show("/foxglove/log", self._fg.log_record, "warning", f"no picture: {exc!r}")
             else:
-                self._show("/foxglove/picture", fg.picture, png)
+                self._show("/foxglove/picture", self._fg.picture, png)
         level = "info" if line.startswith("run finished") else "error"
-        self._show("/foxglove/log", fg.log_record, level, line)
+        self._show("/foxglove/log", self._fg.log_record, level, line)
 
     def log_stage(self, stage: str, result: Any, seconds: float) -> None:
         """The stage's record (time, summary, stats) and its data on the bulk channels."""

@@ -17,6 +17,7 @@ with the exact oracle on the fans' own wrenches.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import combinations
@@ -49,7 +50,13 @@ _CONTACT_PAIRS = ((0, 1), (0, 2), (1, 2))
 # Volume: deterministic perturbation of relative size 2**-36 that makes every hull facet a
 # triangle (no four coplanar wrenches), so a strict side test finds each facet once.
 _PERTURB_SCALE = 2.0**-36
-_PERTURB = np.random.default_rng(20261214).uniform(-1.0, 1.0, size=(6, 3, 1))
+
+
+@functools.cache
+def _perturb() -> np.ndarray:
+    """The (6, 3, 1) perturbation, drawn once on first use (numpy.random is not imported
+    when the plugin registers: ``fcgrasp --help``, issue 22)."""
+    return np.random.default_rng(20261214).uniform(-1.0, 1.0, size=(6, 3, 1))
 
 
 @dataclass(frozen=True)
@@ -271,7 +278,7 @@ def hull_volume(cols: np.ndarray) -> np.ndarray:
     by about that relative amount.
     """
     scale = np.abs(cols).max(axis=(0, 1))
-    p = cols + _PERTURB * (_PERTURB_SCALE * scale)
+    p = cols + _perturb() * (_PERTURB_SCALE * scale)
     g = p.mean(axis=0)
     vol = np.zeros(cols.shape[2])
     for a, b, c in _TRIANGLES:
