@@ -24,14 +24,11 @@ a ``register_commands`` hook receives) and the ``fcgrasp`` command (``python -m 
 
 from __future__ import annotations
 
+import importlib
 from typing import TYPE_CHECKING
 
 from . import _startup  # noqa: F401  (first: Ctrl-C while the `fcgrasp` command imports)
-from ._runlog import RunLog, read_run, read_run_log
-from ._streaming import iter_grasps, rank_top
 from ._version import __version__ as __version__
-from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
-from .config import load_config
 from .errors import (
     ConfigError,
     FcgraspError,
@@ -41,15 +38,42 @@ from .errors import (
     RunInterrupted,
 )
 from .events import Run
-from .friction import critical_friction
 from .hookspecs import Commands, hookimpl
-from .pipeline import run_pipeline
-from .plot import plot_run
 from .shape import Shape
 from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 if TYPE_CHECKING:
     from ._replay import replay
+    from ._runlog import RunLog, read_run, read_run_log
+    from ._streaming import iter_grasps, rank_top
+    from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
+    from .batch import run_batch
+    from .config import load_config
+    from .friction import critical_friction
+    from .pipeline import run_pipeline
+    from .plot import plot_run
+
+# The functions are imported on first use (PEP 562), so that ``import fcgrasp`` (and a
+# plugin's ``from fcgrasp import hookimpl``) loads the types, not the pipeline, the log and
+# the config checks (issue 22); ``from fcgrasp import run_pipeline`` works as before.
+_LAZY = {
+    "RunLog": "_runlog",
+    "read_run": "_runlog",
+    "read_run_log": "_runlog",
+    "iter_grasps": "_streaming",
+    "rank_top": "_streaming",
+    "build_fans": "api",
+    "enumerate_grasps": "api",
+    "test_grasps": "api",
+    "rank_grasps": "api",
+    "top_k": "api",
+    "load_config": "config",
+    "critical_friction": "friction",
+    "run_pipeline": "pipeline",
+    "plot_run": "plot",
+    "run_batch": "batch",  # pyarrow
+    "replay": "_replay",  # rerun
+}
 
 __all__ = [
     "run_batch",
@@ -87,14 +111,21 @@ __all__ = [
 
 
 def __getattr__(name: str) -> object:
-    # imported on first use: run_batch brings in pyarrow and replay rerun, which a single
-    # run never needs
-    if name == "run_batch":
-        from .batch import run_batch
-
-        return run_batch
-    if name == "replay":
-        from ._replay import replay
-
-        return replay
+    """A public function (:data:`_LAZY`), or a submodule named as an attribute
+    (``fcgrasp.api`` after ``import fcgrasp``), imported on first access."""
+    module = _LAZY.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(f".{module}", __name__), name)
+        globals()[name] = value
+        return value
+    if not name.startswith("__"):
+        try:
+            return importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
     raise AttributeError(f"module 'fcgrasp' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -103,10 +103,12 @@ def _load_entry_points(pm: pluggy.PluginManager) -> None:
     import importlib.metadata  # here, not at import: ``import fcgrasp`` does not read them
 
     for dist in importlib.metadata.distributions():
+        where = None  # "name version", read once per distribution (each read parses METADATA)
         for ep in dist.entry_points:
             if ep.group != "fcgrasp" or pm.get_plugin(ep.name) is not None:
                 continue
-            where = f"{dist.metadata['name']} {dist.version}"
+            if where is None:
+                where = f"{dist.metadata['name']} {dist.version}"
             if ep.name in {name for (name, _) in _problems}:
                 continue  # the same distribution seen twice on sys.path
             try:
