@@ -5,12 +5,17 @@ of ``repeats`` runs, beside ``python -c "import numpy"`` measured in the same ru
 Rows: ``import numpy`` (the yardstick), ``import fcgrasp``, ``fcgrasp --help``, a warm
 ``fcgrasp run`` (the default config, n = 200, kernels in numba's cache), the first run with
 a cold numba cache (its own empty ``NUMBA_CACHE_DIR``: the first run after an install
-without ``fcgrasp compile``), the per-process load cost of the kernels (the first
-closure in a new process less a warm one in the same process), and the per-object
-overhead of a batch worker (a pipeline run's wall time in a warm process less its
-stages' own time). The cold run ignores the ahead-of-time module (``FCGRASP_NO_AOT``): it
-is what a pip install meets before ``fcgrasp compile``. ``--doc FILE`` writes the table
-into FILE's "Start-up" section.
+without ``fcgrasp compile``), the per-process load cost of the kernels (the first closure
+in a new process less a warm one in the same process), what a new batch worker's first
+object costs over its later ones after the setup every executor runs once per worker
+(``fcgrasp.batch._job.setup``, which preloads the kernels), and the per-object overhead of
+a warm worker (a pipeline run's wall time less its stages' own time).
+
+Commands run in turn with ``import numpy`` (A B A B ...) and each ratio is one pair's;
+children run without PYTHONDONTWRITEBYTECODE, so that they find the bytecode cache a pip
+install has. The cold run ignores the ahead-of-time module (``FCGRASP_NO_AOT``): it is what
+a pip install meets before ``fcgrasp compile``. ``--doc FILE`` writes the table into
+FILE's "Start-up" section.
 """
 
 from __future__ import annotations
@@ -42,6 +47,20 @@ for _ in range(3):
 print(t[1] - t[0], min(t[2] - t[1], t[3] - t[2]))
 """
 
+# Prints the first and a later object's wall time in a new batch worker, after the setup
+# every executor runs once per worker (a Ray worker has no forkserver preload).
+_FIRST_OBJECT = """
+import time, fcgrasp
+from fcgrasp.batch._job import setup
+setup()
+cfg = fcgrasp.load_config(None)
+t = [time.perf_counter()]
+for _ in range(3):
+    fcgrasp.run_pipeline(cfg, out={out!r}, force=True)
+    t.append(time.perf_counter())
+print(t[1] - t[0], min(t[2] - t[1], t[3] - t[2]))
+"""
+
 # Prints a pipeline run's wall time and its stages' own time, in a warm process.
 _PER_OBJECT = """
 import time, fcgrasp
@@ -58,15 +77,43 @@ print(wall, own)
 """
 
 
+def _child_env(env: dict[str, str] | None = None) -> dict[str, str]:
+    """The children's environment: as given (else this process's), without
+    PYTHONDONTWRITEBYTECODE, so the warm-up run leaves the bytecode cache a pip install
+    has (without it every run would compile fcgrasp's sources again: about 70 ms)."""
+    import os
+
+    out = dict(os.environ if env is None else env)
+    out.pop("PYTHONDONTWRITEBYTECODE", None)
+    return out
+
+
 def _wall(cmd: list[str], env: dict[str, str] | None = None) -> float:
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True, env=env)
+    subprocess.run(cmd, check=True, capture_output=True, env=_child_env(env))
     return time.perf_counter() - t0
 
 
-def _median_wall(cmd: list[str], repeats: int, env: dict[str, str] | None = None) -> float:
-    _wall(cmd, env)  # warm-up: the page cache, numba's cache
-    return statistics.median(_wall(cmd, env) for _ in range(repeats))
+_NUMPY = [sys.executable, "-c", "import numpy"]
+
+
+def _paired(
+    cmd: list[str], repeats: int, env: dict[str, str] | None = None
+) -> tuple[float, float, list[float]]:
+    """(median wall seconds, median ratio to ``import numpy``, the numpy runs): ``cmd`` and
+    ``python -c "import numpy"`` in turn, A B A B ..., after one warm-up of each (the page
+    cache, numba's cache, the bytecode cache); each ratio is one pair's, so a drift of the
+    machine's speed during the run moves both sides of it."""
+    _wall(cmd, env)
+    _wall(_NUMPY)
+    walls, numpy_walls, ratios = [], [], []
+    for _ in range(repeats):
+        a = _wall(cmd, env)
+        b = _wall(_NUMPY)
+        walls.append(a)
+        numpy_walls.append(b)
+        ratios.append(a / b)
+    return statistics.median(walls), statistics.median(ratios), numpy_walls
 
 
 def _fcgrasp() -> list[str]:
@@ -79,19 +126,21 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
 
     py = sys.executable
     n = max(st.repeats, 5) if not st.quick else st.repeats
-    rows: list[tuple[str, float, str]] = []
-    say(f"startup: import numpy, {n} runs")
-    numpy_s = _median_wall([py, "-c", "import numpy"], n)
-    rows.append(('`python -c "import numpy"`', numpy_s, "the yardstick"))
-    say("startup: import fcgrasp")
-    rows.append(("`import fcgrasp`", _median_wall([py, "-c", "import fcgrasp"], n), ""))
-    say("startup: fcgrasp --help")
-    rows.append(("`fcgrasp --help`", _median_wall([*_fcgrasp(), "--help"], n), ""))
+    rows: list[tuple[str, float, float | None, str]] = []  # what, seconds, x numpy, note
+    numpy_runs: list[float] = []
+
+    def paired(what: str, cmd: list[str], note: str = "") -> None:
+        say(f"startup: {what}, {n} runs beside import numpy")
+        sec, ratio, base = _paired(cmd, n)
+        numpy_runs.extend(base)
+        rows.append((what, sec, ratio, note))
+
+    paired("`import fcgrasp`", [py, "-c", "import fcgrasp"])
+    paired("`fcgrasp --help`", [*_fcgrasp(), "--help"])
     with tempfile.TemporaryDirectory(prefix="fcgrasp-bench-startup-") as tmp:
         out = str(Path(tmp) / "run.mcap")
         run = [*_fcgrasp(), "run", "--quiet", "--force", "--out", out]
-        say("startup: warm fcgrasp run")
-        rows.append(("warm `fcgrasp run` (default config, n = 200)", _median_wall(run, n), ""))
+        paired("warm `fcgrasp run` (default config, n = 200)", run)
         say(f"startup: first fcgrasp run with a cold numba cache, {cold_repeats} runs")
         cold = []
         for i in range(cold_repeats):
@@ -103,13 +152,16 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
             (
                 "first `fcgrasp run` without `fcgrasp compile` (numba compiles)",
                 statistics.median(cold),
+                None,
                 f"median of {cold_repeats}",
             )
         )
         say("startup: first closure per process")
         first, warm = [], []
         for _ in range(n):
-            res = subprocess.run([py, "-c", _FIRST_CLOSURE], check=True, capture_output=True)
+            res = subprocess.run(
+                [py, "-c", _FIRST_CLOSURE], check=True, capture_output=True, env=_child_env()
+            )
             a, b = (float(x) for x in res.stdout.split())
             first.append(a)
             warm.append(b)
@@ -118,29 +170,58 @@ def run_startup(rep: Report, st: Settings, cold_repeats: int, doc: Path | None) 
             (
                 "kernel load in a new process (first closure less a warm one)",
                 load,
+                None,
                 f"warm closure {statistics.median(warm) * 1e3:.0f} ms",
+            )
+        )
+        say("startup: first object of a new batch worker, after its setup")
+        first, later = [], []
+        for _ in range(n):
+            res = subprocess.run(
+                [py, "-c", _FIRST_OBJECT.format(out=out)],
+                check=True,
+                capture_output=True,
+                env=_child_env(),
+            )
+            a, b = (float(x) for x in res.stdout.split())
+            first.append(a)
+            later.append(b)
+        rows.append(
+            (
+                "first object of a new batch worker after its setup, less a later one",
+                statistics.median(f - w for f, w in zip(first, later, strict=True)),
+                None,
+                f"later object {statistics.median(later) * 1e3:.0f} ms",
             )
         )
         say("startup: per-object overhead in a warm process")
         res = subprocess.run(
-            [py, "-c", _PER_OBJECT.format(out=out, repeats=n)], check=True, capture_output=True
+            [py, "-c", _PER_OBJECT.format(out=out, repeats=n)],
+            check=True,
+            capture_output=True,
+            env=_child_env(),
         )
         wall, own = (float(x) for x in res.stdout.split())
         rows.append(
             (
                 "per-object overhead of a warm worker (run wall less its stages)",
                 wall - own,
+                None,
                 f"run {wall * 1e3:.0f} ms, stages {own * 1e3:.0f} ms",
             )
         )
+    numpy_s = statistics.median(numpy_runs)
+    rows.insert(0, ('`python -c "import numpy"`', numpy_s, 1.0, "the yardstick"))
     table = Table(
         "startup",
-        f"Start-up (medians of {n} fresh processes unless noted)",
+        f"Start-up (medians of {n} fresh processes unless noted; x import numpy: the median "
+        "of the ratios of runs taken in turn with it, else of the medians)",
         ["what", "time", "x import numpy", "note"],
     )
-    for what, sec, note in rows:
-        table.rows.append([what, f"{sec * 1e3:.0f} ms", f"{sec / numpy_s:.1f}x", note])
-        table.records.append({"what": what, "seconds": sec, "x_numpy": sec / numpy_s})
+    for what, sec, ratio, note in rows:
+        x = sec / numpy_s if ratio is None else ratio
+        table.rows.append([what, f"{sec * 1e3:.0f} ms", f"{x:.2f}x", note])
+        table.records.append({"what": what, "seconds": sec, "x_numpy": x})
     rep.add(table)
     if doc is not None:
         write_doc_section(doc, table.markdown(), rep)

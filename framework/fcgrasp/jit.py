@@ -184,6 +184,7 @@ def registered() -> list[Kernel]:
 # numba's JIT is used, as without the module).
 
 AOT_MODULE = "_fcgrasp_kernels"
+_AOT_OPTIONS = {"cache", "inline", "nogil"}  # the numba options an AOT build may drop
 
 
 def aot_dir() -> Path:
@@ -331,9 +332,12 @@ def build_aot(kernels: Sequence[Kernel], folder: Path | None = None) -> tuple[Pa
         sources.setdefault(src, _digest(src))
     for k in kernels:
         disp = k._jit
-        # pycc compiles with its own flags: a kernel with other options (error_model,
-        # nogil, ...) would not be the same function; it stays with numba's JIT
-        if disp is None or set(k.options) - {"cache", "inline"}:
+        # pycc compiles with its own flags: a kernel with options that change the compiled
+        # arithmetic (error_model, fastmath, ...) would not be the same function; it stays
+        # with numba's JIT. nogil only releases the GIL around the call (no fcgrasp caller
+        # runs kernels in threads): the same operations, kept (the grasp-row check, which
+        # otherwise imports numba, scipy and numba's registries in every process: issue 22)
+        if disp is None or set(k.options) - _AOT_OPTIONS:
             continue
         entries = []
         for i, args in enumerate(disp.signatures):
@@ -378,19 +382,22 @@ def build_aot(kernels: Sequence[Kernel], folder: Path | None = None) -> tuple[Pa
 
 
 def preload() -> bool:
-    """Pay the kernels' per-process start-up now, in a process that others fork from (the
-    ``local`` executor's forkserver): load the ahead-of-time module if there is a current
-    one (True), else import numba and initialise its compiler (False); the forked workers
-    inherit either, so a batch pays it once, not per worker or per object."""
+    """Pay the kernels' per-process start-up now, before a batch worker's first object (in
+    the ``local`` executor's forkserver, whose forked workers inherit it, and in every
+    worker's setup): load the ahead-of-time module if there is a current one, and import
+    numba and initialise its compiler's registries (numba imports scipy for them) unless
+    that module covers every kernel; the kernels it cannot hold (``error_model='numpy'``:
+    the epsilon metrics, the friction candidates) always need numba. Returns whether the
+    ahead-of-time module is used."""
     module, _ = _aot_module()
-    if module is not None:
+    if module is not None and not any(set(k.options) - _AOT_OPTIONS for k in registered()):
         return True
     import numba  # noqa: F401
     from numba.core.registry import cpu_target
 
     cpu_target.typing_context.refresh()  # numba's registries, loaded by its first compile
     cpu_target.target_context.refresh()
-    return False
+    return module is not None
 
 
 # ---------------------------------------------------------------- the compile notice

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FcgraspError, InputError
+from ..jit import preload
 from ..pipeline import run_pipeline
 from ..plugins import REGISTRIES, get_plugin_manager, load_plugin_modules, registry
 from ..progress import set_quiet
@@ -44,8 +45,10 @@ def failed_row(task: Mapping[str, Any], error: str, seconds: float = 0.0) -> dic
 
 def setup() -> None:
     """Prepare a worker process once, before its first object: plugins loaded, registries
-    built, the readers' libraries imported. Executors call it (as ``run_object.setup``)
-    outside the time limit, so an object's time is its own."""
+    built, the readers' libraries imported, the compiled kernels' start-up paid
+    (:func:`fcgrasp.jit.preload`: a no-op where the ``local`` executor's forkserver did it;
+    a Ray worker has no such server). Executors call it (as ``run_object.setup``) outside
+    the time limit, so an object's time is its own."""
     import threading
 
     import trimesh
@@ -59,6 +62,7 @@ def setup() -> None:
     get_plugin_manager()
     for kind in REGISTRIES:
         registry(kind)
+    preload()
 
 
 def run_object(task: Mapping[str, Any]) -> dict[str, Any]:

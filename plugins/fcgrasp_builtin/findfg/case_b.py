@@ -56,7 +56,15 @@ def tie_candidates(order, tie, batch, m, res, index) -> None:
         res.cand_ranks.append(ranks)
 
 
-@kernel()
+# the one argument type the enumerator passes (its own writable arrays): compiled for exactly
+# that, no other specialisation (issue 22)
+_CLASS_TRIPLES_SIGNATURE = (
+    "int64[::1](int64[::1], boolean[::1], int64[::1], int64, uint8[:, ::1], int64[::1], "
+    "uint64[::1], int64, int64[::1], int64[::1])"
+)
+
+
+@kernel(_CLASS_TRIPLES_SIGNATURE)
 def _class_triples(order, tie, anchors, m, sidebits, cone, seen, bits, first, second):
     """The kept candidate ranks of the pairs within each class (see :func:`tie_candidates`);
     with ``bits`` nonzero, those already marked in the found bitmap ``seen`` (uint64
