@@ -18,13 +18,16 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from fcgrasp.api import build_fans_for
-from fcgrasp.config import default_config, load_config, packaged_config_path
-from fcgrasp.errors import InputError
+from fcgrasp import Contacts, Fans, InputError
+from fcgrasp.api import (
+    build_fans_for,
+    default_config,
+    load_config,
+    load_plugin_modules,
+    packaged_config_path,
+)
 from fcgrasp.pipeline import build_shape, sample_contacts
-from fcgrasp.plugins import load_plugin_modules
 from fcgrasp.testing import lattice_square, star_contacts
-from fcgrasp.types import Contacts, Fans
 
 from .defaults import GALLERY, LATTICE_SIDE
 from .harness import Settings, Timing, time_call
@@ -135,7 +138,7 @@ def make_input(
             fans, ft = _fans(_contacts_from_config(cfg, n), friction, cfg, settings)
             note = (
                 f"gallery/{arg}.yaml not found: FALLBACK to the default object "
-                f"({cfg['object']['type']}), not the seed's object ({arg})"
+                f"({cfg['object']['type']}), not the chapter's object ({arg})"
             )
             return BenchInput(f"({arg})*", "default.yaml (fallback)", fans, ft, note)
         cfg = load_config(path)
@@ -192,7 +195,7 @@ def gallery_inputs(
         inp = BenchInput("default*", inp.source, inp.fans, inp.fan_timing, inp.note)
         notes.append(
             "No gallery config (configs/gallery/{a..i}.yaml) is installed: the table has one "
-            "row, the DEFAULT object (marked *), instead of the seed's nine objects."
+            "row, the DEFAULT object (marked *), instead of the chapter's nine objects."
         )
         return [inp], notes
     if missing:

@@ -15,8 +15,7 @@ import tempfile
 import tracemalloc
 
 import fcgrasp
-from fcgrasp._runlog import RunLogWriter
-from fcgrasp.config import default_config
+from fcgrasp.api import RunLogWriter, default_config
 from fcgrasp.pipeline import build_shape, sample_contacts
 
 

@@ -17,7 +17,7 @@ Public API (stable)::
 
 Plugins import these names and the modules docs/plugins.md lists (the plugin API, checked
 by tests/test_plugin_api.py). Modules whose names start with an underscore (``_cli``,
-``_runlog``, ``_replay``, ``_streaming``, ``_budget``, ``_atomic``, ``batch._job``, ...) are
+``_replay``, ``_budget``, ``_atomic``, ``batch._job``, ...) are
 internal and may change; their public entry points are the names below (``Commands`` is what
 a ``register_commands`` hook receives) and the ``fcgrasp`` command (``python -m fcgrasp``).
 """
@@ -44,24 +44,24 @@ from .types import Contacts, Fans, Friction, Grasps, RunResult
 
 if TYPE_CHECKING:
     from ._replay import replay
-    from ._runlog import RunLog, read_run, read_run_log
-    from ._streaming import iter_grasps, rank_top
     from .api import build_fans, enumerate_grasps, rank_grasps, test_grasps, top_k
     from .batch import run_batch
     from .config import load_config
     from .friction import critical_friction
     from .pipeline import run_pipeline
     from .plot import plot_run
+    from .runlog import RunLog, read_run, read_run_log
+    from .streaming import iter_grasps, rank_top
 
 # The functions are imported on first use (PEP 562), so that ``import fcgrasp`` (and a
 # plugin's ``from fcgrasp import hookimpl``) loads the types, not the pipeline, the log and
 # the config checks (issue 22); ``from fcgrasp import run_pipeline`` works as before.
 _LAZY = {
-    "RunLog": "_runlog",
-    "read_run": "_runlog",
-    "read_run_log": "_runlog",
-    "iter_grasps": "_streaming",
-    "rank_top": "_streaming",
+    "RunLog": "runlog",
+    "read_run": "runlog",
+    "read_run_log": "runlog",
+    "iter_grasps": "streaming",
+    "rank_top": "streaming",
     "build_fans": "api",
     "enumerate_grasps": "api",
     "test_grasps": "api",

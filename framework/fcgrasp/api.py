@@ -3,6 +3,11 @@
 The pipeline calls the same code with the implementations its :class:`~fcgrasp.plan.RunPlan`
 resolved (:func:`enumerate_with`, :func:`score_grasps`), so a run and these functions give
 the same grasps and scores.
+
+It is also the plugin API's one module of host services (docs/plugins.md, "What a plugin may
+import"): the names below ``# for implementations`` are re-exported from the modules that own
+them, so that a plugin imports ``fcgrasp``, ``fcgrasp.api``, ``fcgrasp.hookspecs``,
+``fcgrasp.options``, ``fcgrasp.predicates`` and ``fcgrasp.testing`` and nothing else.
 """
 
 from __future__ import annotations
@@ -10,17 +15,39 @@ from __future__ import annotations
 import functools
 import inspect
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ._version import __version__
-from .config import default_config
-from .errors import ConfigError, InputError
+
+# for implementations: the host services a plugin uses, from the modules that own them
+from .closure import exact_force_closure, positively_spans
+from .config import default_config, load_config, packaged_config_path
+from .errors import ConfigError, RoundedInputWarning, read_input_file
+from .events import log
+from .friction import critical_friction, friction_angle
+from .jit import kernel, preload
 from .plan import Metric, Registered
 from .planning import METRIC_CONTEXT, metric_of
-from .plugins import bad_result, lookup
-from .types import Contacts, Fans, Friction, Grasps, check_indices
+from .plugins import REGISTRIES, bad_result, load_plugin_modules, lookup, registry
+from .polygon import PolygonShape, orient_points
+from .progress import progress, set_quiet
+from .regions import MAX_STEPS, contact_regions, windows_of
+from .scaling import normalised, normalised_rows
+from .shape import cap_pieces, loops_centroid
+from .triples import (
+    TripleIndex,
+    all_triples,
+    sample_triples,
+    sorted_unique,
+    triple_keys,
+    triples_in_chunks,
+)
+from .types import Contacts, Fans, Friction, Grasps, index_dtype, query_triples
+
+if TYPE_CHECKING:
+    from .runlog import RunLogWriter
 
 __all__ = [
     "build_fans",
@@ -34,6 +61,43 @@ __all__ = [
     "score_grasps",
     "metric_context",
     "METRIC_CONTEXT",
+    "build_fans_for",
+    # for implementations (re-exported; RunLogWriter on first use: it imports mcap)
+    "default_config",
+    "load_config",
+    "packaged_config_path",
+    "lookup",
+    "registry",
+    "REGISTRIES",
+    "load_plugin_modules",
+    "log",
+    "progress",
+    "set_quiet",
+    "kernel",
+    "preload",
+    "exact_force_closure",
+    "positively_spans",
+    "critical_friction",
+    "friction_angle",
+    "normalised",
+    "normalised_rows",
+    "PolygonShape",
+    "orient_points",
+    "contact_regions",
+    "windows_of",
+    "MAX_STEPS",
+    "cap_pieces",
+    "loops_centroid",
+    "TripleIndex",
+    "all_triples",
+    "sample_triples",
+    "sorted_unique",
+    "triple_keys",
+    "triples_in_chunks",
+    "index_dtype",
+    "read_input_file",
+    "RoundedInputWarning",
+    "RunLogWriter",
 ]
 
 # fcgrasp.options (pydantic) is imported on the first call that checks options: ``import
@@ -163,24 +227,10 @@ def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
     return grasps
 
 
-def _check_triples(fans: Fans, triples: Any) -> np.ndarray:
-    t = np.asarray(triples)
-    if t.size == 0:
-        return np.zeros((0, 3), dtype=np.int64)
-    if t.ndim != 2 or t.shape[1] != 3 or not np.issubdtype(t.dtype, np.integer):
-        raise InputError(f"triples: expected (K, 3) integers, got {t.dtype} {t.shape}")
-    t = t.astype(np.int64)
-    check_indices(t, len(fans))
-    same = (t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2])
-    if same.any():
-        raise InputError(f"triples[{int(np.argmax(same))}] repeats a contact")
-    return t
-
-
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
     """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
     need(fans, Fans, "fans", "test_grasps")
-    t = _check_triples(fans, triples)
+    t = query_triples(triples, len(fans))
     reg = lookup("testers", tester, "tester")
     out = checked_array(reg, reg.impl(fans, t), np.bool_, len(t))
     return out
@@ -307,3 +357,12 @@ def top_k(scores: np.ndarray, k: int) -> np.ndarray:
         cand = np.arange(len(scores))
     order = np.argsort(neg[cand], kind="stable")
     return cand[order].astype(np.int64)
+
+
+def __getattr__(name: str) -> object:
+    # the log's writer imports mcap, which a plugin that writes no log never needs
+    if name == "RunLogWriter":
+        from .runlog import RunLogWriter
+
+        return RunLogWriter
+    raise AttributeError(f"module 'fcgrasp.api' has no attribute {name!r}")

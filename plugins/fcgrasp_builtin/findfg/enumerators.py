@@ -5,7 +5,7 @@ Enumerators registered here:
 - ``findfg``: anchor passes (docs/algorithm.md section 3, Lemma 5.5 as 2-D dominance) plus the
   complete Case (b) of section 4. Returns exactly the set of the ``exact`` tester.
 - ``findfg-no-case-b``: the anchor passes only: exactly the triples holding a positively
-  spanning four-wrench subset (the seed's "modified version").
+  spanning four-wrench subset (the chapter's "modified version").
 - ``dense-float``: a benchmark baseline, NOT exact (:mod:`.dense`).
 
 The passes (:mod:`.anchors`, :mod:`.dominance`) mark every triple they find in one bit
@@ -21,11 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from fcgrasp import Fans, Grasps, hookimpl
+from fcgrasp.api import TripleIndex, index_dtype, normalised, progress
 from fcgrasp.options import PositiveInt
-from fcgrasp.progress import progress
-from fcgrasp.scaling import normalised
-from fcgrasp.triples import TripleIndex
-from fcgrasp.types import index_dtype
 
 from .anchors import BATCH_POINTS as _BATCH_POINTS
 from .anchors import PassResult, anchor_batches, exact_anchor_pass

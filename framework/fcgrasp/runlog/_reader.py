@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..types import Contacts, Fans, Friction, Grasps, RunResult
-from .schema import FORMAT, PROFILE, READABLE_VERSIONS, TOPICS, pb_classes
+from ._schema import FORMAT, PROFILE, READABLE_VERSIONS, TOPICS, pb_classes
 
 __all__ = ["RunLog", "read_run_log", "read_run"]
 

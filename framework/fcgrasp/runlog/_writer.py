@@ -24,7 +24,7 @@ from .._preview import render_preview
 from ..errors import FcgraspError
 from ..plot import picture_of
 from ..types import Contacts, Fans, Grasps
-from .schema import (
+from ._schema import (
     FORMAT,
     FORMAT_VERSION,
     PROFILE,
@@ -35,7 +35,7 @@ from .schema import (
     pb_schema,
 )
 
-# mcap's writer, protobuf and the Foxglove schemas (.foxglove) are imported by the writer's
+# mcap's writer, protobuf and the Foxglove schemas (._foxglove) are imported by the writer's
 # constructor: the mcap_log plugin imports this module to register, and ``fcgrasp --help``
 # must not pay for them (issue 22)
 
@@ -131,9 +131,9 @@ class RunLogWriter:
             ) from None
         from mcap.writer import CompressionType, Writer
 
-        from . import foxglove
+        from . import _foxglove
 
-        self._fg = foxglove
+        self._fg = _foxglove
         self._mcap = Writer(self._file, compression=CompressionType.ZSTD)
         self._mcap.start(profile=PROFILE, library=f"fcgrasp {_versions()['fcgrasp']}")
         self._channels: dict[str, int] = {}

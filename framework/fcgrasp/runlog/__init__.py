@@ -4,17 +4,17 @@ Bulk arrays are protobuf messages (packed repeated fields) whose schemas (FileDe
 are stored in the file, so any MCAP reader with protobuf support decodes them; small metadata
 is JSON with a JSON Schema. Every channel and schema is documented in ``docs/log-format.md``.
 
-One concern per module: :mod:`.schema` (the message and JSON-Schema tables, the topics),
-:mod:`.writer` (:class:`RunLogWriter`), :mod:`.reader` (:func:`read_run_log`, :func:`read_run`).
+One concern per module: :mod:`._schema` (the message and JSON-Schema tables, the topics),
+:mod:`._writer` (:class:`RunLogWriter`), :mod:`._reader` (:func:`read_run_log`, :func:`read_run`).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from . import schema as _schema
-from .reader import RunLog, read_run, read_run_log
-from .schema import (
+from . import _schema
+from ._reader import RunLog, read_run, read_run_log
+from ._schema import (
     _PB_MESSAGES,
     FORMAT,
     FORMAT_VERSION,
@@ -23,7 +23,7 @@ from .schema import (
     TOPICS,
     jsonable,
 )
-from .writer import RunLogWriter, check_log_target, default_log_path
+from ._writer import RunLogWriter, check_log_target, default_log_path
 
 __all__ = [
     "FORMAT",
@@ -45,7 +45,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
-    # PB and _JSON_SCHEMAS are built on first access (protobuf, pydantic): .schema
+    # PB and _JSON_SCHEMAS are built on first access (protobuf, pydantic): ._schema
     if name in ("PB", "_JSON_SCHEMAS"):
         return getattr(_schema, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
