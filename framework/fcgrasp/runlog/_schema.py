@@ -34,9 +34,10 @@ __all__ = [
 ]
 
 FORMAT = "fcgrasp-run"
-# 2: grasps logged once (no revisions), rank logs scores only; 3: the /foxglove/* channels
-FORMAT_VERSION = 3
-READABLE_VERSIONS = (2, 3)  # the fcgrasp channels of 2 and 3 are the same
+# 2: grasps logged once (no revisions), rank logs scores only; 3: the /foxglove/* channels;
+# 4: /fcgrasp/mesh (the triangles of a mesh-made object)
+FORMAT_VERSION = 4
+READABLE_VERSIONS = (2, 3, 4)  # 3 and 4 add channels to those of 2, which stay the same
 PROFILE = "fcgrasp"  # the MCAP header profile of a run log
 
 # ---------------------------------------------------------------------------- protobuf schemas
@@ -144,6 +145,19 @@ _PB_MESSAGES: dict[str, list[tuple[str, int, str, bool, str | None, str]]] = {
             "(rows,) score of grasp row start + r, higher is better",
         ),
     ],
+    "Mesh": [
+        ("vertices", 1, "float", True, None, "(v, 3) float32, in the mesh's own frame"),
+        ("faces", 2, "uint32", True, None, "(f, 3) vertex indices of each triangle"),
+        ("source_vertices", 3, "uint64", False, None, "vertices of the loaded mesh"),
+        (
+            "source_faces",
+            4,
+            "uint64",
+            False,
+            None,
+            "its triangles; more than f: decimated for display (vertex clustering)",
+        ),
+    ],
     "Top": [
         (
             "rows",
@@ -165,6 +179,7 @@ MESSAGE_NOTES: dict[str, str] = {
     "GraspChunk": "/fcgrasp/grasps (the closure stage's grasps, logged once)",
     "PairChunk": "/fcgrasp/pairs (the closure stage's pairs)",
     "ScoreChunk": "/fcgrasp/scores",
+    "Mesh": "/fcgrasp/mesh (format 4: the object's mesh, for display)",
     "Top": "/fcgrasp/top",
 }
 # field numbers of earlier formats, never to be reused
@@ -274,6 +289,7 @@ _OTHER_SCHEMAS: dict[str, dict[str, Any]] = {
 TOPICS: dict[str, tuple[str, str]] = {
     "/fcgrasp/run": ("json", "fcgrasp.RunInfo"),
     "/fcgrasp/outline": ("protobuf", "fcgrasp.Outline"),
+    "/fcgrasp/mesh": ("protobuf", "fcgrasp.Mesh"),
     "/fcgrasp/contacts": ("protobuf", "fcgrasp.Contacts"),
     "/fcgrasp/fans": ("protobuf", "fcgrasp.Fans"),
     "/fcgrasp/grasps": ("protobuf", "fcgrasp.GraspChunk"),

@@ -38,6 +38,7 @@ from ._schema import (
 # mcap's writer, protobuf and the Foxglove schemas (._foxglove) are imported by the writer's
 # constructor: the mcap_log plugin imports this module to register, and ``fcgrasp --help``
 # must not pay for them (issue 22)
+from ._solid import mesh_message_fields
 
 __all__ = ["RunLogWriter", "check_log_target", "default_log_path", "CHUNK_ROWS"]
 
@@ -333,6 +334,9 @@ class RunLogWriter:
                 summary["caps"] = np.asarray(caps, dtype=np.float64).tolist()
                 summary["cap_fraction"] = 1.0 - result.material_length / result.perimeter
             self.log_outline(result.loops())
+            if getattr(result, "solid", None) is not None:
+                mesh = pb_classes()["Mesh"](**mesh_message_fields(result.solid))
+                self._write("/fcgrasp/mesh", mesh)
         elif isinstance(result, Contacts):
             summary["count"] = len(result)
             self.log_contacts(result)
