@@ -12,12 +12,12 @@ them, so that a plugin imports ``fcgrasp``, ``fcgrasp.api``, ``fcgrasp.hookspecs
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import TypeAdapter, ValidationError
 
 from ._version import __version__
 
@@ -34,7 +34,6 @@ from .errors import ConfigError, RoundedInputWarning, read_input_file
 from .events import log
 from .friction import critical_friction, friction_angle
 from .jit import kernel, preload
-from .options import Weights, format_validation_error, validate_options
 from .plan import Metric, Registered
 from .planning import METRIC_CONTEXT, metric_of
 from .plugins import REGISTRIES, bad_result, load_plugin_modules, lookup, registry
@@ -109,7 +108,18 @@ __all__ = [
     "RunLogWriter",
 ]
 
-_WEIGHTS = TypeAdapter(Weights)
+# fcgrasp.options (pydantic) is imported on the first call that checks options: ``import
+# fcgrasp`` does not pay for it (issue 22)
+
+
+@functools.cache
+def _weights_adapter() -> Any:
+    """The pydantic adapter that checks ``{metric: weight}``, built once on first use."""
+    from pydantic import TypeAdapter
+
+    from .options import Weights
+
+    return TypeAdapter(Weights)
 
 
 def call_with_options(
@@ -131,6 +141,8 @@ def call_with_options(
     ...     print(type(exc).__name__, exc)
     ConfigError rank.factr: unknown option of 'scale' (accepted: factor)
     """
+    from .options import validate_options
+
     return fn(*args, **validate_options(fn, len(args), options, field, name))
 
 
@@ -231,6 +243,8 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
     need(fans, Fans, "fans", "enumerate_grasps")
     method = method or default_config()["closure"]["enumerator"]
     reg = lookup("enumerators", method, "closure.enumerator")
+    from .options import validate_options
+
     return enumerate_with(reg, fans, validate_options(reg.impl, 1, options, "closure", method))
 
 
@@ -329,9 +343,13 @@ def resolve_metrics(
     ...     print(exc)
     rank.metrics.epsilon: expected a finite number, got float inf
     """
+    from pydantic import ValidationError
+
+    from .options import format_validation_error
+
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     try:
-        weights = _WEIGHTS.validate_python(weights)
+        weights = _weights_adapter().validate_python(weights)
     except ValidationError as exc:
         msg = format_validation_error(exc, weights, source="", prefix="rank.metrics")
         raise ConfigError(msg.removeprefix(": ")) from None

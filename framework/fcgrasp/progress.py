@@ -5,8 +5,6 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from tqdm import tqdm
-
 __all__ = ["progress", "set_quiet", "is_quiet"]
 
 _quiet = False
@@ -46,5 +44,7 @@ def progress(total: int, desc: str, unit: str = "it") -> Any:
     ...     for _ in range(3):
     ...         _ = bar.update(1)
     """
+    from tqdm import tqdm  # imported here: ``import fcgrasp`` and ``--help`` never need it
+
     disable = _quiet or not sys.stderr.isatty()
     return tqdm(total=total, desc=desc, unit=unit, disable=disable, leave=False, file=sys.stderr)
