@@ -21,7 +21,7 @@ from .api import enumerate_with, score_grasps, top_k
 from .errors import InputError
 from .plan import Metric, Stage
 from .shape import Shape
-from .streaming import TopResult, stage_chunks, top_of
+from .streaming import TopResult, _stage_chunks, _top_of
 from .types import Contacts, Fans, Grasps
 
 __all__ = [
@@ -170,7 +170,7 @@ def top_of_cuts(
 ) -> TopResult:
     """``keep: top`` over the cuts: each cut's best ``top`` kept chunk by chunk, then the
     best ``top`` of them all (ties: the lower row, as in one run)."""
-    kept = [top_of(f, stage_chunks(closure, f, chunk), metrics, top) for f in per_cut]
+    kept = [_top_of(f, _stage_chunks(closure, f, chunk), metrics, top) for f in per_cut]
     grasps = merge_grasps([t.grasps for t in kept], per_cut)
     assert grasps.scores is not None
     return TopResult(

@@ -12,23 +12,28 @@ them, so that a plugin imports ``fcgrasp``, ``fcgrasp.api``, ``fcgrasp.hookspecs
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from pydantic import TypeAdapter, ValidationError
 
 from ._version import __version__
 
 # for implementations: the host services a plugin uses, from the modules that own them
-from .closure import exact_force_closure, positively_spans
+from .closure import (
+    exact_force_closure,
+    holds_origin,
+    pair_separates,
+    positively_spans,
+    separates,
+)
 from .config import default_config, load_config, packaged_config_path
 from .errors import ConfigError, RoundedInputWarning, read_input_file
 from .events import log
 from .friction import critical_friction, friction_angle
 from .jit import kernel, preload
-from .options import Weights, format_validation_error, validate_options
 from .plan import Metric, Registered
 from .planning import METRIC_CONTEXT, metric_of
 from .plugins import REGISTRIES, bad_result, load_plugin_modules, lookup, registry
@@ -60,7 +65,6 @@ __all__ = [
     "enumerate_with",
     "resolve_metrics",
     "score_grasps",
-    "metric_context",
     "METRIC_CONTEXT",
     "build_fans_for",
     # for implementations (re-exported; RunLogWriter on first use: it imports mcap)
@@ -78,6 +82,9 @@ __all__ = [
     "preload",
     "exact_force_closure",
     "positively_spans",
+    "holds_origin",
+    "separates",
+    "pair_separates",
     "critical_friction",
     "friction_angle",
     "normalised",
@@ -102,7 +109,18 @@ __all__ = [
     "RunLogWriter",
 ]
 
-_WEIGHTS = TypeAdapter(Weights)
+# fcgrasp.options (pydantic) is imported on the first call that checks options: ``import
+# fcgrasp`` does not pay for it (issue 22)
+
+
+@functools.cache
+def _weights_adapter() -> Any:
+    """The pydantic adapter that checks ``{metric: weight}``, built once on first use."""
+    from pydantic import TypeAdapter
+
+    from .options import Weights
+
+    return TypeAdapter(Weights)
 
 
 def call_with_options(
@@ -113,7 +131,19 @@ def call_with_options(
 
     ``field`` names the config section (e.g. "closure") and ``name`` the implementation,
     so a message reads "closure.foo: unknown option of 'bruteforce' ...".
+
+    >>> def scale(x, factor: float = 1.0):
+    ...     return x * factor
+    >>> call_with_options(scale, "rank", "scale", 3, factor=2)
+    6.0
+    >>> try:
+    ...     call_with_options(scale, "rank", "scale", 3, factr=2)
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, exc)
+    ConfigError rank.factr: unknown option of 'scale' (accepted: factor)
     """
+    from .options import validate_options
+
     return fn(*args, **validate_options(fn, len(args), options, field, name))
 
 
@@ -155,6 +185,21 @@ def build_fans_for(
     builder: str | None = None,
     **options: Any,
 ) -> Fans:
+    """The fans of ``contacts`` by the registered fan builder ``builder`` (default: the
+    default config's) with its keyword ``options`` checked: :func:`build_fans` for an
+    implementation that holds :class:`Contacts` already.
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> contacts = Contacts(*lattice_square(4))
+    >>> fans = build_fans_for(contacts, "10deg", "coulomb")
+    >>> fans.wrenches.shape, fans.friction.text, round(fans.friction.half_angle_degrees, 6)
+    ((12, 2, 3), '10deg', 10.0)
+    >>> try:
+    ...     build_fans_for(contacts, 0.2, "columb")
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, exc)
+    PluginError fans.builder: unknown fan builder 'columb' (available: coulomb)
+    """
     builder = builder or default_config()["fans"]["builder"]
     reg = lookup("fan_builders", builder, "fans.builder")
     fans = call_with_options(
@@ -187,16 +232,33 @@ def enumerate_grasps(fans: Fans, method: str | None = None, **options: Any) -> G
 
     The result's ``proven`` mark is kept only from this project's own enumerators (a
     third-party enumerator's grasps are checked again by the gated metrics).
+
+    Twelve integer contacts on the edges of a 4 x 4 square, friction mu = 1/5 (exact):
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> grasps = enumerate_grasps(fans)
+    >>> len(grasps), grasps.triples[:3].tolist(), grasps.proven
+    (64, [[0, 1, 7], [0, 1, 8], [0, 2, 6]], True)
     """
     need(fans, Fans, "fans", "enumerate_grasps")
     method = method or default_config()["closure"]["enumerator"]
     reg = lookup("enumerators", method, "closure.enumerator")
+    from .options import validate_options
+
     return enumerate_with(reg, fans, validate_options(reg.impl, 1, options, "closure", method))
 
 
 def enumerate_with(reg: Registered, fans: Fans, options: Mapping[str, Any]) -> Grasps:
     """The grasps of enumerator ``reg`` with its checked ``options`` (a run plan's closure
-    stage), checked against ``fans`` (:func:`checked_grasps`)."""
+    stage), checked against ``fans`` (:func:`checked_grasps`).
+
+    >>> from fcgrasp.plugins import lookup
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> len(enumerate_with(lookup("enumerators", "findfg", "closure.enumerator"), fans, {}))
+    64
+    """
     return checked_grasps(reg, fans, reg.impl(fans, **options))
 
 
@@ -215,7 +277,15 @@ def checked_grasps(reg: Any, fans: Fans, grasps: Any) -> Grasps:
 
 
 def test_grasps(fans: Fans, triples: Any, tester: str = "exact") -> np.ndarray:
-    """(K,) bool: force closure of each contact triple, by the registered ``tester``."""
+    """(K,) bool: force closure of each contact triple, by the registered ``tester``.
+
+    Three contacts on one edge of the square cannot close it; the first grasp found can:
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> test_grasps(fans, [[0, 1, 7], [0, 1, 2]]).tolist()
+    [True, False]
+    """
     need(fans, Fans, "fans", "test_grasps")
     t = query_triples(triples, len(fans))
     reg = lookup("testers", tester, "tester")
@@ -244,6 +314,13 @@ def rank_grasps(
     A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
     carry the ``proven`` mark (every triple is exactly known force closure), so an
     oracle-gated metric need not decide closure again; it is not a user option.
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> ranked = rank_grasps(fans, enumerate_grasps(fans), "triangle-area")
+    >>> best = top_k(ranked.scores, 2)
+    >>> ranked.triples[best].tolist(), ranked.scores[best].tolist()
+    ([[0, 3, 8], [0, 4, 8]], [6.0, 6.0])
     """
     need(fans, Fans, "fans", "rank_grasps")
     need(grasps, Grasps, "grasps", "rank_grasps")
@@ -257,10 +334,23 @@ def resolve_metrics(
     metric: str | Mapping[str, float], options: Mapping[str, Mapping[str, Any]] | None = None
 ) -> tuple[Metric, ...]:
     """A metric name or ``{name: weight}`` with per-metric options, as the ranking's
-    :class:`~fcgrasp.plan.Metric` list (what a run plan holds): weights and options checked."""
+    :class:`~fcgrasp.plan.Metric` list (what a run plan holds): weights and options checked.
+
+    >>> [(m.name, m.weight) for m in resolve_metrics({"epsilon": 1, "triangle-area": 0.5})]
+    [('epsilon', 1.0), ('triangle-area', 0.5)]
+    >>> try:
+    ...     resolve_metrics({"epsilon": float("inf")})
+    ... except ConfigError as exc:
+    ...     print(exc)
+    rank.metrics.epsilon: expected a finite number, got float inf
+    """
+    from pydantic import ValidationError
+
+    from .options import format_validation_error
+
     weights = {metric: 1.0} if isinstance(metric, str) else dict(metric)
     try:
-        weights = _WEIGHTS.validate_python(weights)
+        weights = _weights_adapter().validate_python(weights)
     except ValidationError as exc:
         msg = format_validation_error(exc, weights, source="", prefix="rank.metrics")
         raise ConfigError(msg.removeprefix(": ")) from None
@@ -275,13 +365,21 @@ def score_grasps(fans: Fans, grasps: Grasps, metrics: Sequence[Metric]) -> np.nd
 
     A metric with a keyword parameter ``proven`` is told ``proven=True`` when the grasps
     carry the ``proven`` mark; one declaring :data:`METRIC_CONTEXT` keywords gets them.
+
+    >>> from fcgrasp.testing import lattice_square
+    >>> fans = build_fans(*lattice_square(4), "1/5")
+    >>> grasps = enumerate_grasps(fans)
+    >>> s = score_grasps(fans, grasps, resolve_metrics({"triangle-area": 2.0}))
+    >>> area = rank_grasps(fans, grasps, "triangle-area").scores
+    >>> s[:3].tolist(), s.tolist() == (2 * area).tolist()
+    ([4.0, 4.0, 8.0], True)
     """
     total = np.zeros(len(grasps))
     for m in metrics:
         opts = dict(m.options)
         if grasps.proven and "proven" in inspect.signature(m.impl.impl).parameters:
             opts["proven"] = True
-        opts.update(metric_context(m.impl.impl, m.name, fans, grasps, opts))
+        opts.update(_metric_context(m.impl.impl, m.name, fans, grasps, opts))
         s = m.impl.impl(fans, grasps.triples, **opts)
         total += m.weight * checked_array(m.impl, s, np.float64, len(grasps))
     return total
@@ -302,7 +400,7 @@ def checked_array(reg: Any, value: Any, dtype: type, k: int) -> np.ndarray:
     return out
 
 
-def metric_context(
+def _metric_context(
     impl: Callable[..., Any], name: str, fans: Fans, grasps: Grasps, options: Mapping[str, Any]
 ) -> dict[str, Any]:
     """The context keywords ``impl`` declares (METRIC_CONTEXT), to pass beside its options."""
@@ -325,6 +423,9 @@ def top_k(scores: np.ndarray, k: int) -> np.ndarray:
 
     Selects with ``partition`` (O(K)) and sorts only the selected k, however many scores
     tie at the threshold. NaN scores rank last, tied with -inf.
+
+    >>> top_k([0.2, 0.5, 0.2, float("nan"), 0.9], 4).tolist()
+    [4, 1, 0, 2]
     """
     scores = np.asarray(scores, dtype=np.float64)
     k = max(0, min(int(k), len(scores)))

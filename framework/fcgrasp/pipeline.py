@@ -23,24 +23,23 @@ from .errors import (
     InputError,
     PluginError,
     RunInterrupted,
-    run_failed,
+    _run_failed,
 )
 from .events import Run, running
 from .plan import RunPlan, Stage
-from .planning import build_plan, stage_of
+from .planning import _stage_of, build_plan
 from .plugins import (
     RegistrationFailed,
+    _call_each,
     bad_result,
-    call_each,
     problems,
 )
 from .shape import Shape
-from .streaming import stage_chunks, top_of
+from .streaming import _stage_chunks, _top_of
 from .types import Contacts, Fans, RunResult
 
 __all__ = [
     "run_pipeline",
-    "check_memory_of",
     "build_shape",
     "sample_contacts",
     "build_fans_of",
@@ -58,7 +57,7 @@ def _named(source: str | None) -> Iterator[None]:
         raise InputError(f"{source}: {exc}") from exc
 
 
-def check_memory_of(plan: RunPlan, force: bool = False) -> int:
+def _check_memory_of(plan: RunPlan, force: bool = False) -> int:
     """The plan's estimated peak memory in bytes (:mod:`fcgrasp._budget`); ConfigError
     naming the config's ``contacts.count`` when it exceeds the machine's memory, unless
     ``force``."""
@@ -68,12 +67,18 @@ def check_memory_of(plan: RunPlan, force: bool = False) -> int:
 def _stage(config: Mapping[str, Any] | RunPlan, section: str, source: str | None) -> Stage:
     if isinstance(config, RunPlan):
         return getattr(config, section)  # type: ignore[no-any-return]
-    return stage_of(config, section, source)
+    return _stage_of(config, section, source)
 
 
 def build_shape(config: Mapping[str, Any] | RunPlan, source: str | None = None) -> Shape:
     """The object stage: the registered shape ``object.type`` built from its parameters
-    (``config``: a resolved config, or its plan)."""
+    (``config``: a resolved config, or its plan).
+
+    >>> from fcgrasp import load_config
+    >>> shape = build_shape(load_config())
+    >>> type(shape).__name__, len(shape.loops()), round(shape.perimeter, 4)
+    ('ParametricShape', 1, 5.1054)
+    """
     stage = _stage(config, "object", source)
     source = config.source if isinstance(config, RunPlan) else source
     with _named(source):
@@ -90,7 +95,14 @@ def sample_contacts(
     source: str | None = None,
 ) -> Contacts:
     """The contacts stage: ``contacts.sampler`` on ``shape`` (``count`` overrides the
-    config's; ``config``: a resolved config, or its plan)."""
+    config's; ``config``: a resolved config, or its plan).
+
+    >>> from fcgrasp import load_config
+    >>> cfg = load_config()
+    >>> contacts = sample_contacts(cfg, build_shape(cfg), count=8)
+    >>> len(contacts), contacts.points[0].tolist(), contacts.normals[0].tolist()
+    (8, [1.0, 0.0], [-1.0, -0.0])
+    """
     stage = _stage(config, "contacts", source)
     sec = config.config["contacts"] if isinstance(config, RunPlan) else config["contacts"]
     n = int(count if count is not None else sec["count"])
@@ -101,7 +113,15 @@ def sample_contacts(
 
 
 def build_fans_of(plan: RunPlan, contacts: Contacts) -> Fans:
-    """The fans stage: ``fans.builder`` on the contacts with the plan's parsed friction."""
+    """The fans stage: ``fans.builder`` on the contacts with the plan's parsed friction.
+
+    >>> from fcgrasp import load_config
+    >>> from fcgrasp.planning import build_plan
+    >>> plan = build_plan(load_config())
+    >>> fans = build_fans_of(plan, sample_contacts(plan, build_shape(plan), count=8))
+    >>> fans.wrenches.shape, fans.friction.text
+    ((8, 2, 3), '1120/6351')
+    """
     stage = plan.fans
     fans = stage.impl.impl(contacts, plan.friction, **stage.options)
     if not isinstance(fans, Fans):
@@ -147,6 +167,16 @@ def run_pipeline(
 
     Raises :class:`fcgrasp.RunFailed` (the stage, the cause, the log written) when a stage
     or a plugin's run-event hook fails, :class:`fcgrasp.RunInterrupted` on Ctrl-C.
+
+    The default ellipse with 12 contacts, logged to a temporary folder:
+
+    >>> import os, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     result = run_pipeline({"contacts": {"count": 12}}, out=os.path.join(d, "run.mcap"))
+    ...     os.listdir(d)
+    ['run.mcap']
+    >>> len(result.contacts), len(result.grasps), result.grasps.triples[result.top[0]].tolist()
+    (12, 40, [0, 5, 7])
     """
     if config is not None and not isinstance(config, Mapping):
         raise TypeError(
@@ -163,9 +193,9 @@ def run_pipeline(
     log = cfg["log"]
     force = force or bool(log["force"])
     if plan is not None:
-        check_memory_of(plan, force=ignore_memory)
+        _check_memory_of(plan, force=ignore_memory)
     run = Run(cfg, cfg["name"], out or log["output"], force)
-    run.deliver = lambda level, message: call_each(
+    run.deliver = lambda level, message: _call_each(
         run, "fcgrasp_log", run=run, level=level, message=message
     )
     timings: dict[str, float] = {}
@@ -176,7 +206,7 @@ def run_pipeline(
         """Run-event hooks before the result exists: one that raised fails the run (with
         its own error if that is a user error, e.g. a log file that exists)."""
         errors: list[Exception] = []
-        files.extend(call_each(run, name, errors, run=run, **kwargs))
+        files.extend(_call_each(run, name, errors, run=run, **kwargs))
         if errors:
             if isinstance(errors[0], FcgraspError) and not isinstance(errors[0], PluginError):
                 run.failures.pop(-len(errors))
@@ -222,8 +252,8 @@ def run_pipeline(
             at[0] = "closure"
             with running(run), _named(source):
                 if per_cut is None:
-                    chunks = stage_chunks(p.closure, fans, rank["chunk"])
-                    kept = top_of(fans, chunks, p.metrics, k)
+                    chunks = _stage_chunks(p.closure, fans, rank["chunk"])
+                    kept = _top_of(fans, chunks, p.metrics, k)
                 else:
                     kept = top_of_cuts(p.closure, per_cut, p.metrics, k, rank["chunk"])
             ranked, top = kept.grasps, kept.top
@@ -265,14 +295,14 @@ def run_pipeline(
             cut_frames=tuple(c.frame for c in shape.cuts if c.frame is not None),
         )
     except BaseException as exc:
-        failed = call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
+        failed = _call_each(run, "fcgrasp_run_failed", run=run, error=exc, stage=at[0])
         files += failed
         log_path = run.out if run.out and str(run.out) in failed else None
         if isinstance(exc, KeyboardInterrupt):
             raise RunInterrupted(at[0], log_path, tuple(files)) from exc
-        raise run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
+        raise _run_failed(exc, at[0], log_path, tuple(files), tuple(run.failures)) from exc
     with _interrupt_held() as interrupted:  # the finished run's log is completed first
-        files += call_each(run, "fcgrasp_run_finished", run=run, result=result)
+        files += _call_each(run, "fcgrasp_run_finished", run=run, result=result)
     log_path = run.out if run.out and str(run.out) in files else None
     if interrupted:
         raise RunInterrupted("finish", log_path, tuple(files), status="finished")

@@ -50,7 +50,13 @@ def orient_points(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     are equal), so the signs of L and R are exact; where they differ (an axis-aligned edge,
     a coincident point: most edge-on triangles of a mesh seen along an axis) the sign is
     decided without arithmetic. Where they agree, the float value with a proven error bound
-    decides, and the rest go to ``orient3d`` of the homogeneous points ``(x, y, 1)``."""
+    decides, and the rest go to ``orient3d`` of the homogeneous points ``(x, y, 1)``.
+
+    >>> import numpy as np
+    >>> a, b = np.array([[0, 0], [0, 0], [0, 0]]), np.array([[1, 0], [1, 0], [1, 0]])
+    >>> orient_points(a, b, np.array([[0, 1], [0, -1], [2, 0]])).tolist()
+    [1, -1, 0]
+    """
     a, b, c = np.broadcast_arrays(*(np.asarray(p, dtype=np.float64) for p in (a, b, c)))
     ux, uy = a[..., 0] - c[..., 0], a[..., 1] - c[..., 1]
     vx, vy = b[..., 0] - c[..., 0], b[..., 1] - c[..., 1]
@@ -82,7 +88,13 @@ def _on_segment(a: np.ndarray, b: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def segments_intersect(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """(m,) bool: do the closed segments ab and cd (m, 2) share a point? Exact."""
+    """(m,) bool: do the closed segments ab and cd (m, 2) share a point? Exact.
+
+    >>> import numpy as np
+    >>> a, b = np.array([[0, 0], [0, 0]]), np.array([[2, 2], [1, 0]])
+    >>> segments_intersect(a, b, np.array([[0, 2], [0, 1]]), np.array([[2, 0], [1, 1]])).tolist()
+    [True, False]
+    """
     o1, o2 = orient_points(a, b, c), orient_points(a, b, d)
     o3, o4 = orient_points(c, d, a), orient_points(c, d, b)
     proper = (o1 * o2 < 0) & (o3 * o4 < 0)
@@ -153,7 +165,15 @@ def _is_ccw(loop: np.ndarray) -> bool:
 
 
 def nest_loops(loops: Sequence[np.ndarray]) -> np.ndarray:
-    """Depth (L,) int64 of each of disjoint simple loops: how many other loops contain it."""
+    """Depth (L,) int64 of each of disjoint simple loops: how many other loops contain it.
+
+    A square with a square hole, and a square apart:
+
+    >>> import numpy as np
+    >>> sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> nest_loops([6 * sq, 2 * sq + 2, 6 * sq + 10]).tolist()
+    [0, 1, 0]
+    """
     depth = np.zeros(len(loops), dtype=np.int64)
     lo = np.array([v.min(axis=0) for v in loops])
     hi = np.array([v.max(axis=0) for v in loops])
