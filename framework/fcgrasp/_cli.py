@@ -17,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._budget import format_bytes
+from ._cuts import check_count
 from ._startup import restore_interrupt
 from ._version import __version__
 from .config import load_config
-from .errors import FcgraspError, PluginError, RunFailed, RunInterrupted
+from .errors import FcgraspError, InputError, PluginError, RunFailed, RunInterrupted
 from .pipeline import _check_memory_of, build_shape, run_pipeline
 from .planning import build_plan
 from .plot import _check_plot_target, plot_run
@@ -130,12 +131,22 @@ def summary(result: RunResult) -> str:
         + ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in result.timings.items())
         + f" (total {sum(result.timings.values()) * 1e3:.1f} ms)"
     )
+    cuts = result.top_cuts()  # an object cut at several heights: each grasp's cut
+    if result.cut_heights:
+        counts = result.contacts.meta.get("cut_counts", [])
+        lines.append(
+            f"cuts: {len(result.cut_heights)} at heights "
+            + ", ".join(f"{h:.6g}" for h in result.cut_heights)
+            + f" along the normal ({', '.join(map(str, counts))} contacts)"
+        )
     if len(result.top):
-        lines.append(f"top {plural(len(result.top), 'grasp')} (rank, contacts i j k, score):")
+        head = "rank, contacts i j k, score" + (", cut" if cuts is not None else "")
+        lines.append(f"top {plural(len(result.top), 'grasp')} ({head}):")
         scores = g.scores if g.scores is not None else np.zeros(len(g))
         for r, row in enumerate(result.top, 1):
             i, j, k = g.triples[row]
-            lines.append(f"  {r:3d}  {i:5d} {j:5d} {k:5d}  {scores[row]:.6g}")
+            cut = "" if cuts is None else f"  cut {cuts[r - 1]}"
+            lines.append(f"  {r:3d}  {i:5d} {j:5d} {k:5d}  {scores[row]:.6g}{cut}")
     if result.log_path:
         lines.append(f"log: {result.log_path}")
     return "\n".join(lines)
@@ -197,6 +208,10 @@ def _validate(args: argparse.Namespace) -> int:
         return _validate_template(cfg, args)
     plan = build_plan(cfg, args.config)  # every registry built: each broken plugin reported
     shape = build_shape(plan)  # parameters, files, polygon validity
+    try:
+        check_count(shape, plan.count)  # an object cut at several heights: 3 per cut
+    except InputError as exc:
+        raise InputError(f"{args.config}: {exc}") from None
     peak = _check_memory_of(plan, force=args.ignore_memory)
     print(
         f"{args.config}: ok (object {shape.name!r}, {plan.count} contacts, "

@@ -41,7 +41,7 @@ from .polygon import PolygonShape, orient_points
 from .progress import progress, set_quiet
 from .regions import MAX_STEPS, contact_regions, windows_of
 from .scaling import normalised, normalised_rows
-from .shape import cap_pieces, loops_centroid
+from .shape import CutStack, cap_pieces, loops_centroid
 from .triples import (
     TripleIndex,
     all_triples,
@@ -90,6 +90,7 @@ __all__ = [
     "normalised",
     "normalised_rows",
     "PolygonShape",
+    "CutStack",
     "orient_points",
     "contact_regions",
     "windows_of",

@@ -84,6 +84,7 @@ class RunLog:
         ]
         if missing:
             raise InputError(f"{self.path}: a finished run log without {', '.join(missing)}")
+        cuts = self.stages.get("object", {}).get("summary", {})  # several cuts: their frames
         return RunResult(
             dict(self.config),
             self.contacts,
@@ -94,6 +95,8 @@ class RunLog:
             str(self.path),
             frame=self.frame,
             approach=self.approach,
+            cut_heights=tuple(float(h) for h in cuts.get("cut_heights", ())),
+            cut_frames=tuple(np.asarray(f, dtype=np.float64) for f in cuts.get("cut_frames", ())),
         )
 
 
