@@ -19,28 +19,28 @@ __all__ = [
 ]
 
 
-@kernel()
-def _merge(key, tag, a0, a1, a2, tk, tt):
-    """Merge the sorted ranges [a0, a1) and [a1, a2) of key (tag moves along), in place."""
-    i, j, o = a0, a1, 0
+@kernel(inline="always")
+def _merge_into(src, dst, a0, a1, a2):  # pragma: no cover - compiled
+    """Merge the sorted ranges [a0, a1) and [a1, a2) of src into dst[a0:a2]. The loop
+    takes the smaller head by arithmetic, not by a branch: the comparisons of a merge
+    are unpredictable, and a mispredicted branch per element cost more than the merge."""
+    i, j, o = a0, a1, a0
     while i < a1 and j < a2:
-        if key[j] < key[i]:
-            tk[o] = key[j]
-            tt[o] = tag[j]
-            j += 1
-        else:
-            tk[o] = key[i]
-            tt[o] = tag[i]
-            i += 1
+        x = src[i]
+        y = src[j]
+        right = y < x
+        dst[o] = y if right else x
+        j += right
+        i += 1 - right
         o += 1
     while i < a1:
-        tk[o] = key[i]
-        tt[o] = tag[i]
+        dst[o] = src[i]
         i += 1
         o += 1
-    for t in range(o):  # what is left of the right range is in place already
-        key[a0 + t] = tk[t]
-        tag[a0 + t] = tt[t]
+    while j < a2:
+        dst[o] = src[j]
+        j += 1
+        o += 1
 
 
 # (pairs, reports) of (xorder, xtie, yorder, ytie, sign, anchors, m, n, first, second,
@@ -117,13 +117,15 @@ def _dominance_kernel(
     rows = anchors.shape[0]
     w = (n + 63) >> 6
     one = np.uint64(1)
-    ky = np.empty(m, np.int32)
-    bk = np.empty(m, np.int32)  # b points: Y key and contact, X order then merged by Y
-    bc = np.empty(m, np.int32)
-    ck = np.empty(m, np.int32)  # c points likewise
-    cc = np.empty(m, np.int32)
-    tk = np.empty(m, np.int32)
-    tt = np.empty(m, np.int32)
+    low = np.int64(0xFFFFFFFF)
+    ky = np.empty(m, np.int64)
+    # b points: Y key << 32 | contact, X order then merged by Y (one word per point, so a
+    # merge moves one array; the keys of a b and a c point always differ, so comparing
+    # packed words compares keys), src and dst swapping per level; c points likewise.
+    bk = np.empty(m, np.int64)
+    bd = np.empty(m, np.int64)
+    ck = np.empty(m, np.int64)
+    cd = np.empty(m, np.int64)
     nb = np.empty(m + 1, np.int64)  # b points before each X position
     nc = np.empty(m + 1, np.int64)
     pairs = np.empty((rows * (m // 2 + 1), 2), np.int64)
@@ -157,12 +159,10 @@ def _dominance_kernel(
                     nc[g] = ic
                     g += 1
                     if want > 0:
-                        bk[ib] = ky[v - p0]
-                        bc[ib] = (v - p0) >> 1
+                        bk[ib] = (ky[v - p0] << 32) | ((v - p0) >> 1)
                         ib += 1
                     else:
-                        ck[ic] = ky[v - p0]
-                        cc[ic] = (v - p0) >> 1
+                        ck[ic] = (ky[v - p0] << 32) | ((v - p0) >> 1)
                         ic += 1
             p = q
         nb[g] = ib
@@ -175,8 +175,8 @@ def _dominance_kernel(
         # (repeats of one pair cost one bit), flushed to the triple bitmap per anchor.
         width = 1
         while width < g:
-            for s in range(0, g - width, 2 * width):
-                mid = s + width
+            for s in range(0, g, 2 * width):
+                mid = min(s + width, g)
                 e = min(s + 2 * width, g)
                 b0, b1, b2 = nb[s], nb[mid], nb[e]
                 c0, c1, c2 = nc[s], nc[mid], nc[e]
@@ -186,9 +186,9 @@ def _dominance_kernel(
                         t += 1
                     if t == c2:
                         break
-                    kb = bc[i]
+                    kb = bk[i] & low
                     for u in range(t, c2):
-                        kc = cc[u]
+                        kc = ck[u] & low
                         if kc == kb:  # both edges of contact kb: the two-finger pair {j, kb}
                             pairs[npairs, 0] = min(j, kb)
                             pairs[npairs, 1] = max(j, kb)
@@ -197,8 +197,10 @@ def _dominance_kernel(
                         lo, hi = min(kb, kc), max(kb, kc)
                         pm[lo * w + (hi >> 6)] |= one << np.uint64(hi & 63)
                         reports += 1
-                _merge(bk, bc, b0, b1, b2, tk, tt)
-                _merge(ck, cc, c0, c1, c2, tk, tt)
+                _merge_into(bk, bd, b0, b1, b2)
+                _merge_into(ck, cd, c0, c1, c2)
+            bk, bd = bd, bk
+            ck, cd = cd, ck
             width *= 2
         _flush_pairs(j, n, first, second, seen, pm)
     return pairs[:npairs], reports
