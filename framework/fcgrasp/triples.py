@@ -124,15 +124,23 @@ class TripleIndex:
         self.f = np.concatenate([[0], np.cumsum(rem * (rem - 1) // 2)])[: n + 1]
         self.total = n * (n - 1) * (n - 2) // 6
         self.dtype = np.int32 if self.total < 2**31 - 1 else np.int64
-        # base[lo * n + mid]: rank of (lo, mid, hi) minus hi.
-        lo, mid = np.divmod(np.arange(n * n, dtype=np.int64), n)
-        base = self.f[lo] + self.g[mid] - self.g[np.minimum(lo + 1, n)] - mid - 1
-        self.base = base.astype(self.dtype)
+        self._base: np.ndarray | None = None
         # The same split in two short tables: rank(lo, mid, hi) = first[lo] + second[mid] + hi
         # (what compiled loops use: 2n entries stay in cache, n^2 do not).
         r = np.arange(n, dtype=np.int64)
         self.first = self.f[:n] - self.g[np.minimum(r + 1, n)]
         self.second = self.g[:n] - r - 1
+
+    @property
+    def base(self) -> np.ndarray:
+        """(n * n,) base[lo * n + mid]: rank of (lo, mid, hi) minus hi, built on first use
+        (n^2 entries: FINDFG's compiled loops use :attr:`first` and :attr:`second`)."""
+        if self._base is None:
+            n = self.n
+            lo, mid = np.divmod(np.arange(n * n, dtype=np.int64), n)
+            base = self.f[lo] + self.g[mid] - self.g[np.minimum(lo + 1, n)] - mid - 1
+            self._base = base.astype(self.dtype)
+        return self._base
 
     def rank(self, i: np.ndarray, j: np.ndarray, k: np.ndarray) -> np.ndarray:
         """Ranks of triples given as three arrays of distinct indices in any order."""

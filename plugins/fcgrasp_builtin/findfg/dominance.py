@@ -283,17 +283,39 @@ def overlap_runs(keep: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.n
     outside every group) have disjoint intervals, ordered like their positions; points
     of equal exact value share a group. O(m log m) per row.
     """
-    rows, m = lo.shape
     order = lo_order(keep, lo)
-    los = np.take_along_axis(lo, order, axis=1)
-    kept = np.take_along_axis(keep, order, axis=1)
-    his = np.where(kept, np.take_along_axis(hi, order, axis=1), np.iinfo(np.int64).min)
-    reach = np.maximum.accumulate(his, axis=1)
-    new = np.ones((rows, m), dtype=bool)
-    new[:, 1:] = los[:, 1:] > reach[:, :-1]
-    new |= ~kept
-    starts = np.flatnonzero(new.reshape(-1))
-    sizes = np.diff(np.append(starts, rows * m))
-    big = sizes >= 2
-    flat = (order + (np.arange(rows) * m)[:, None]).reshape(-1)
-    return flat, starts[big], starts[big] + sizes[big]
+    return _runs_kernel(np.ascontiguousarray(order), keep, lo, hi)
+
+
+@kernel()
+def _runs_kernel(order, keep, lo, hi):  # pragma: no cover - compiled
+    """:func:`overlap_runs` past the sort, one pass per row (no (R, m) temporaries): a
+    group starts at a row's first point, at a point not kept, or where lo exceeds the
+    largest hi before it; groups of two or more points are returned."""
+    rows, m = lo.shape
+    flat = np.empty(rows * m, np.int64)
+    starts = np.empty(rows * m // 2 + 1, np.int64)
+    ends = np.empty(rows * m // 2 + 1, np.int64)
+    ng = 0
+    for r in range(rows):
+        base = r * m
+        cur = base
+        reach = np.iinfo(np.int64).min
+        for p in range(m):
+            c = order[r, p]
+            at = base + p
+            flat[at] = base + c
+            kept = keep[r, c]
+            if p == 0 or not kept or lo[r, c] > reach:
+                if at - cur >= 2:
+                    starts[ng] = cur
+                    ends[ng] = at
+                    ng += 1
+                cur = at
+            if kept and hi[r, c] > reach:
+                reach = hi[r, c]
+        if base + m - cur >= 2:
+            starts[ng] = cur
+            ends[ng] = base + m
+            ng += 1
+    return flat, starts[:ng], ends[:ng]
