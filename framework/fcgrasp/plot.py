@@ -31,7 +31,6 @@ __all__ = [
     "draw_run",
     "plot_run",
     "render_png",
-    "check_plot_target",
     "score_text",
     "PLOT_TOP",
 ]
@@ -79,6 +78,11 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
     ``top`` (a RunResult, a RunLog); ``outline`` and ``config`` are used when present.
 
     rows: the grasp rows to draw, best first (default: the first ``top`` of ``run.top``).
+
+    >>> from fcgrasp import run_pipeline
+    >>> pic = picture_of(run_pipeline({"contacts": {"count": 12}}), top=3)
+    >>> pic.name, pic.metric, pic.triples.tolist(), pic.total, pic.cones.shape
+    ('default', 'epsilon', [[0, 5, 7], [1, 6, 11], [0, 6, 7]], 40, (12, 2, 2))
     """
     if top < 0:
         raise InputError(f"plot: top must be >= 0, got {top}")
@@ -105,7 +109,16 @@ def picture_of(run: Any, top: int = PLOT_TOP, rows: Sequence[int] | None = None)
 
 
 def score_text(s: float) -> str:
-    """A score as the pictures print it."""
+    """A score as the pictures print it: 4 decimals, no float noise; a whole number (the
+    area of an integer triangle) without decimals.
+
+    >>> score_text(0.30000000000000004), score_text(1.5e-07), score_text(0.1683412)
+    ('0.3000', '1.5e-07', '0.1683')
+    >>> score_text(6.0), score_text(1180.0), score_text(2.5e7)
+    ('6', '1180', '2.5e+07')
+    """
+    if float(s).is_integer() and abs(s) < 1e6:
+        return f"{s:.0f}"
     return f"{s:.4f}" if 1e-3 <= abs(s) < 1e4 else f"{s:.4g}"
 
 
@@ -118,7 +131,18 @@ def _extent(pic: Picture) -> float:
 
 
 def draw_run(ax: Any, pic: Picture) -> None:
-    """Draw ``pic`` on the matplotlib Axes ``ax`` (equal aspect, no axes frame)."""
+    """Draw ``pic`` on the matplotlib Axes ``ax`` (equal aspect, no axes frame).
+
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> from fcgrasp import run_pipeline
+    >>> fig, ax = plt.subplots()
+    >>> draw_run(ax, picture_of(run_pipeline({"contacts": {"count": 12}}), top=2))
+    >>> len(ax.lines) > 0, ax.get_aspect()
+    (True, 1.0)
+    >>> plt.close(fig)
+    """
     from matplotlib.patches import Polygon
 
     size = _extent(pic)
@@ -165,7 +189,7 @@ def draw_run(ax: Any, pic: Picture) -> None:
             fontsize=8,
             frameon=False,
         )
-    shown = f"top {len(pic.triples)} of K = {pic.total}" if pic.total else "no grasps"
+    shown = f"top {len(pic.triples)} of K = {pic.total:,}" if pic.total else "no grasps"
     n = 0 if pic.points is None else len(pic.points)
     ax.set_title(f"{pic.name}: n = {n} contacts, {shown}", fontsize=10)
 
@@ -179,13 +203,19 @@ def _figure(pic: Picture, width: float, height: float) -> Any:
 
 
 def render_png(pic: Picture, width: float = 7.0, height: float = 4.0, dpi: int = 100) -> bytes:
-    """``pic`` as PNG bytes (the run log's picture)."""
+    """``pic`` as PNG bytes (the run log's picture).
+
+    >>> from fcgrasp import run_pipeline
+    >>> png = render_png(picture_of(run_pipeline({"contacts": {"count": 12}})), dpi=50)
+    >>> png[:4]
+    b'\\x89PNG'
+    """
     buf = io.BytesIO()
     _figure(pic, width, height).savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
 
 
-def check_plot_target(path: str | os.PathLike[str], force: bool = False) -> None:
+def _check_plot_target(path: str | os.PathLike[str], force: bool = False) -> None:
     """InputError unless ``path`` can become a picture: a known format (.png, .svg, .pdf),
     not a folder, not an existing file (unless ``force``)."""
     out = Path(path)
@@ -211,9 +241,21 @@ def plot_run(
 ) -> Path:
     """Draw ``run`` (a RunResult or RunLog) to ``path`` (.png, .svg or .pdf), written to a
     temporary file and renamed (an existing file is replaced); returns the path. Bad
-    arguments raise InputError before anything is drawn."""
+    arguments raise InputError before anything is drawn.
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> png = plot_run(result, os.path.join(d.name, "run.png"), top=3)
+    >>> png.name, png.read_bytes()[:4]
+    ('run.png', b'\\x89PNG')
+    >>> plot_run(fcgrasp.read_run_log(log), os.path.join(d.name, "log.svg")).name
+    'log.svg'
+    >>> d.cleanup()
+    """
     out = Path(path)
-    check_plot_target(out, force=True)
+    _check_plot_target(out, force=True)
     fig = _figure(picture_of(run, top), width, height)
     with replacing(out) as tmp:
         fig.savefig(tmp, format=out.suffix.lower()[1:], dpi=dpi)
