@@ -12,13 +12,14 @@ channels).
 
 from __future__ import annotations
 
+from typing import Any
+
+from . import _schema
 from ._reader import RunLog, read_run, read_run_log
 from ._schema import (
-    _JSON_SCHEMAS,
     _PB_MESSAGES,
     FORMAT,
     FORMAT_VERSION,
-    PB,
     PROFILE,
     READABLE_VERSIONS,
     TOPICS,
@@ -39,3 +40,10 @@ __all__ = [
     "_JSON_SCHEMAS",
     "_PB_MESSAGES",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # PB and _JSON_SCHEMAS are built on first access (protobuf, pydantic): ._schema
+    if name in ("PB", "_JSON_SCHEMAS"):
+        return getattr(_schema, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
