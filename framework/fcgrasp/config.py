@@ -29,24 +29,34 @@ import functools
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
-
-import yaml
+from typing import TYPE_CHECKING, Any
 
 from .errors import ConfigError, read_input_file
-from .options import SECTIONS, validate_sections
 from .plugins import load_plugin_modules
+
+if TYPE_CHECKING:
+    import yaml
+
+# PyYAML and fcgrasp.options (pydantic) are imported where a config is read or checked, so
+# that ``import fcgrasp`` does not pay for them (issue 22)
 
 __all__ = ["load_config", "resolve_config", "default_config", "packaged_config_path"]
 
 
 def packaged_config_path(name: str = "default.yaml") -> Path:
-    """Path of a config shipped inside the fcgrasp package (``default.yaml``, ``gallery/...``)."""
+    """Path of a config shipped inside the fcgrasp package (``default.yaml``, ``gallery/...``).
+
+    >>> path = packaged_config_path()
+    >>> path.name, path.is_file()
+    ('default.yaml', True)
+    """
     return Path(str(resources.files("fcgrasp.configs").joinpath(name)))
 
 
 def _duplicate_keys(node: yaml.Node, path: str, source: str) -> None:
     """ConfigError for a mapping that repeats a key (YAML would silently keep the last)."""
+    import yaml
+
     if isinstance(node, yaml.MappingNode):
         seen: dict[Any, int] = {}
         for key_node, value_node in node.value:
@@ -86,6 +96,8 @@ _CONTEXTS = {
 def yaml_error_line(path: str | Path, exc: yaml.YAMLError) -> str:
     """``PATH:LINE:COL: problem (in the mapping opened at LINE:COL)``: PyYAML's error as one
     line that editors and terminals link to, without its ``"<unicode string>"`` marks."""
+    import yaml
+
     if not isinstance(exc, yaml.MarkedYAMLError) or exc.problem_mark is None:
         return f"{path}: not valid YAML: {exc}".replace("\n", " ")
     mark, problem = exc.problem_mark, str(exc.problem or "")
@@ -101,6 +113,8 @@ def yaml_error_line(path: str | Path, exc: yaml.YAMLError) -> str:
 
 
 def _read_yaml(path: Path) -> Any:
+    import yaml
+
     kind = _OBJECT_FILES.get(path.suffix.lower())
     if kind is not None:
         raise ConfigError(
@@ -131,13 +145,22 @@ def _default() -> dict[str, Any]:
 
 def default_config() -> dict[str, Any]:
     """The embedded default config (``configs/default.yaml``), resolved: the one place every
-    default of the pipeline lives."""
+    default of the pipeline lives.
+
+    >>> cfg = default_config()
+    >>> sorted(cfg)
+    ['batch', 'closure', 'contacts', 'fans', 'log', 'name', 'object', 'plugins', 'rank']
+    >>> cfg["closure"]
+    {'enumerator': 'findfg'}
+    """
     return copy.deepcopy(_default())
 
 
 def _merge(base: Mapping[str, Any], data: Mapping[str, Any]) -> dict[str, Any]:
     """``data``'s sections over ``base``'s. ``object`` is replaced whole; another sampler or
     enumerator drops the base's options for the old one; a metric replaces the metrics."""
+    from .options import SECTIONS
+
     out: dict[str, Any] = copy.deepcopy(dict(base))
     for key, value in data.items():
         old = out.get(key)
@@ -170,6 +193,15 @@ def resolve_config(
 
     ``base`` defaults to the embedded default config; pass None to check ``data`` on its
     own. Raises ConfigError naming ``source`` and the full field.
+
+    >>> cfg = resolve_config({"contacts": {"count": 50}})
+    >>> cfg["contacts"], cfg["object"]["type"]
+    ({'sampler': 'uniform', 'count': 50, 'seed': 0}, 'ellipse')
+    >>> try:
+    ...     resolve_config({"contacts": {"count": -1}}, source="my.yaml")
+    ... except ConfigError as exc:
+    ...     print(exc)
+    my.yaml: contacts.count: must be >= 3, got int -1
     """
     if data is None:
         data = {}
@@ -178,13 +210,25 @@ def resolve_config(
     for key in data:
         if not isinstance(key, str):
             raise ConfigError(f"{source}: keys must be strings, got {key!r}")
+    from .options import validate_sections
+
     out = _merge(default_config() if base is ... else (base or {}), data)
     validate_sections(out, source)
     return out
 
 
 def load_config(path: str | Path | None = None) -> dict[str, Any]:
-    """Read and validate a YAML config file (None: the embedded default)."""
+    """Read and validate a YAML config file (None: the embedded default).
+
+    A path that is not absolute in ``object.file`` or ``batch.objects`` is read relative
+    to the config file.
+
+    >>> cfg = load_config()
+    >>> cfg["object"], cfg["fans"]["friction"]
+    ({'type': 'ellipse', 'a': 1.0, 'b': 0.6}, '1120/6351')
+    >>> load_config(packaged_config_path())["contacts"]
+    {'sampler': 'uniform', 'count': 200, 'seed': 0}
+    """
     if path is None:
         return default_config()
     p = Path(path)

@@ -17,12 +17,11 @@ from typing import Any
 from ._budget import estimate_peak
 from .errors import ConfigError
 from .hookspecs import ChunkedEnumerator
-from .options import PipelineConfig, validate_options
 from .plan import Metric, RunPlan, Stage
 from .plugins import REGISTRIES, load_plugin_modules, lookup, registry
 from .types import Friction
 
-__all__ = ["build_plan", "stage_of", "metrics_of", "IMPLS", "METRIC_CONTEXT"]
+__all__ = ["build_plan", "IMPLS", "METRIC_CONTEXT"]
 
 # section -> (registry, the key naming the implementation, positional args the host passes)
 IMPLS = {
@@ -35,11 +34,15 @@ METRIC_ARGS = 2  # fans, triples
 # Keyword parameters a metric may declare to receive more than (fans, triples): the whole
 # grasp set being ranked, and the contacts (``fans.contacts``). Not config options.
 METRIC_CONTEXT = ("grasps", "contacts")
+# fcgrasp.options (pydantic) is imported where options are checked, not when ``import
+# fcgrasp`` loads this module (issue 22)
 
 
-def stage_of(config: Mapping[str, Any], section: str, source: str | None = None) -> Stage:
+def _stage_of(config: Mapping[str, Any], section: str, source: str | None = None) -> Stage:
     """The implementation a section names and its options, checked against the option
     model of its signature (ConfigError / PluginError naming ``source`` and the field)."""
+    from .options import PipelineConfig, validate_options
+
     kind, key, skip = IMPLS[section]
     values = config[section]
     reg = lookup(kind, values[key], f"{section}.{key}", source)
@@ -72,13 +75,15 @@ def metric_of(
                 f"{where}rank.options.{name}.{key}: not an option; the ranking passes it to "
                 "the metric"
             )
+    from .options import validate_options
+
     opts = validate_options(
         reg.impl, METRIC_ARGS, options, f"rank.options.{name}", name, source=source
     )
     return Metric(name, float(weight), reg, MappingProxyType(opts))
 
 
-def metrics_of(config: Mapping[str, Any], source: str | None = None) -> tuple[Metric, ...]:
+def _metrics_of(config: Mapping[str, Any], source: str | None = None) -> tuple[Metric, ...]:
     """``rank``'s metrics, in the config's order, with their weights and checked options."""
     rank = config["rank"]
     weights = {rank["metric"]: 1.0} if rank.get("metric") else dict(rank["metrics"])
@@ -103,12 +108,17 @@ def build_plan(config: Mapping[str, Any], source: str | None = None) -> RunPlan:
     Every registry is built first, so that each broken plugin is known (a problem) before
     a run starts, whether or not the config uses it. The memory estimate is not checked
     here: running (and ``fcgrasp validate``) refuses a plan that cannot fit, unless forced.
+
+    >>> from fcgrasp import load_config
+    >>> plan = build_plan(load_config())
+    >>> plan.closure.impl.name, plan.friction.text, [m.name for m in plan.metrics]
+    ('findfg', '1120/6351', ['epsilon'])
     """
     load_plugin_modules(config["plugins"])
     for kind in REGISTRIES:
         registry(kind)
-    stages = {section: stage_of(config, section, source) for section in IMPLS}
-    metrics = metrics_of(config, source)
+    stages = {section: _stage_of(config, section, source) for section in IMPLS}
+    metrics = _metrics_of(config, source)
     closure = stages["closure"]
     count = int(config["contacts"]["count"])
     memory = estimate_peak(count, closure.name, closure.impl.impl, closure.options)

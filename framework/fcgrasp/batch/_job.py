@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import FcgraspError, InputError
+from ..jit import preload
 from ..pipeline import run_pipeline
 from ..plugins import REGISTRIES, get_plugin_manager, load_plugin_modules, registry
 from ..progress import set_quiet
@@ -39,13 +40,16 @@ def failed_row(task: Mapping[str, Any], error: str, seconds: float = 0.0) -> dic
         "top": None,
         "log": task["log"] if os.path.exists(task["log"]) else None,
         "top_3d": None,
+        "top_cut": None,
     }
 
 
 def setup() -> None:
     """Prepare a worker process once, before its first object: plugins loaded, registries
-    built, the readers' libraries imported. Executors call it (as ``run_object.setup``)
-    outside the time limit, so an object's time is its own."""
+    built, the readers' libraries imported, the compiled kernels' start-up paid
+    (:func:`fcgrasp.jit.preload`: a no-op where the ``local`` executor's forkserver did it;
+    a Ray worker has no such server). Executors call it (as ``run_object.setup``) outside
+    the time limit, so an object's time is its own."""
     import threading
 
     import trimesh
@@ -59,6 +63,7 @@ def setup() -> None:
     get_plugin_manager()
     for kind in REGISTRIES:
         registry(kind)
+    preload()
 
 
 def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -67,6 +72,21 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
     ``task``: ``object`` (the file), ``config`` (its resolved pipeline config), ``log``
     (the MCAP path), ``max_file_mb`` (None: no limit), ``plugin_folder`` (the config
     file's folder, searched first for its ``plugins:`` modules, or None).
+
+    >>> import os, tempfile
+    >>> from pathlib import Path
+    >>> from fcgrasp.config import resolve_config
+    >>> d = tempfile.TemporaryDirectory()
+    >>> csv = Path(d.name, "square.csv")
+    >>> _ = csv.write_text("0,0\\n4,0\\n4,4\\n0,4\\n")
+    >>> from fcgrasp.batch import object_config
+    >>> template = resolve_config({"contacts": {"sampler": "lattice", "count": 12}})
+    >>> log = os.path.join(d.name, "square.mcap")
+    >>> task = {"object": str(csv), "config": object_config(template, str(csv), log), "log": log}
+    >>> row = run_object(task)
+    >>> row["status"], row["n"], row["K"], row["top"][:2]
+    ('ok', 12, 64, [[0, 2, 7], [1, 6, 8]])
+    >>> d.cleanup()
     """
     set_quiet(True)
     t0 = time.perf_counter()
@@ -112,6 +132,7 @@ def run_object(task: Mapping[str, Any]) -> dict[str, Any]:
         "top_3d": None
         if result.frame is None
         else [[c["point"] + c["normal"] for c in g] for g in result.top_3d()],
+        "top_cut": result.top_cuts(),
     }
 
 

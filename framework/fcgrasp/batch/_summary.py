@@ -52,6 +52,9 @@ SCHEMA = pa.schema(
         # a mesh object's top grasps in the mesh frame: per grasp, per contact
         # [x, y, z, nx, ny, nz] (RunResult.top_3d); null for a planar object
         ("top_3d", pa.list_(pa.list_(pa.list_(pa.float64(), 6), 3))),
+        # an object cut at several heights (mesh-section levels / heights): the cut of each
+        # top grasp (RunResult.top_cuts); null for one outline
+        ("top_cut", pa.list_(pa.int64())),
     ]
 )
 COLUMNS = tuple(SCHEMA.names)
@@ -59,11 +62,15 @@ COLUMNS = tuple(SCHEMA.names)
 #: that rewrite's duration (so rewriting takes at most 1/40 of a batch's time)
 REWRITE_RATIO = 39.0
 #: columns a summary written before they existed may lack (read back as null)
-OPTIONAL = ("top_3d",)
+OPTIONAL = ("top_3d", "top_cut")
 
 
 def journal_path(summary: str | os.PathLike[str]) -> Path:
-    """The journal beside a summary file: ``summary.parquet`` -> ``summary.journal``."""
+    """The journal beside a summary file: ``summary.parquet`` -> ``summary.journal``.
+
+    >>> journal_path("runs/parts/summary.parquet").name
+    'summary.journal'
+    """
     p = Path(summary)
     return p.with_name(f"{p.stem}.journal")
 
@@ -91,7 +98,23 @@ def _journal_rows(path: Path) -> list[dict[str, Any]]:
 
 def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """The rows of a summary file, as dicts, sorted by object (one clear error if it is not
-    one), with the rows its journal holds that a crash kept from being rewritten into it."""
+    one), with the rows its journal holds that a crash kept from being rewritten into it.
+
+    >>> import os, tempfile
+    >>> d = tempfile.TemporaryDirectory()
+    >>> path = os.path.join(d.name, "summary.parquet")
+    >>> summary = Summary(path)
+    >>> summary.add({"object": "a.stl", "status": "ok", "n": 100, "K": 120, "best_score": 0.12})
+    >>> summary.write()
+    >>> [(r["object"], r["status"], r["K"]) for r in read_summary(path)]
+    [('a.stl', 'ok', 120)]
+    >>> try:
+    ...     read_summary(os.path.join(d.name, "nothing.parquet"))
+    ... except Exception as exc:
+    ...     print(type(exc).__name__, str(exc).replace(d.name, "DIR"))
+    ConfigError DIR/nothing.parquet: cannot read the batch summary: DIR/nothing.parquet
+    >>> d.cleanup()
+    """
     p = Path(path)
     journal = journal_path(p)
     rows: dict[str, dict[str, Any]] = {}

@@ -11,11 +11,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from mcap.reader import make_reader
 
 from ..errors import InputError
 from ..types import Contacts, Fans, Friction, Grasps, RunResult
-from ._schema import FORMAT, PB, PROFILE, READABLE_VERSIONS, TOPICS
+from ._schema import FORMAT, PROFILE, READABLE_VERSIONS, TOPICS, pb_classes
 
 __all__ = ["RunLog", "read_run_log", "read_run"]
 
@@ -85,6 +84,7 @@ class RunLog:
         ]
         if missing:
             raise InputError(f"{self.path}: a finished run log without {', '.join(missing)}")
+        cuts = self.stages.get("object", {}).get("summary", {})  # several cuts: their frames
         return RunResult(
             dict(self.config),
             self.contacts,
@@ -95,6 +95,8 @@ class RunLog:
             str(self.path),
             frame=self.frame,
             approach=self.approach,
+            cut_heights=tuple(float(h) for h in cuts.get("cut_heights", ())),
+            cut_frames=tuple(np.asarray(f, dtype=np.float64) for f in cuts.get("cut_frames", ())),
         )
 
 
@@ -139,6 +141,8 @@ def _iter_messages(path: Path) -> Iterator[tuple[str, bytes]]:
                 "a cut-off or unfinished write)"
             )
         f.seek(0)
+        from mcap.reader import make_reader  # here: ``import fcgrasp`` does not need mcap
+
         try:
             reader = make_reader(f)
             header = reader.get_header()
@@ -159,7 +163,17 @@ def _iter_messages(path: Path) -> Iterator[tuple[str, bytes]]:
 
 
 def read_run_log(path: str | Path) -> RunLog:
-    """Read an fcgrasp run log, complete or not (see :class:`RunLog`)."""
+    """Read an fcgrasp run log, complete or not (see :class:`RunLog`).
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> run = read_run_log(log)
+    >>> run.status, run.info["name"], len(run.contacts), run.stages["closure"]["summary"]
+    ('finished', 'default', 12, {'type': 'Grasps', 'count': 40, 'pairs': 2})
+    >>> d.cleanup()
+    """
     path = Path(path)
     info: dict[str, Any] | None = None
     status: dict[str, Any] | None = None
@@ -177,7 +191,7 @@ def read_run_log(path: str | Path) -> RunLog:
             if encoding == "json":
                 value = json.loads(data)
             else:
-                value = PB[schema.split(".", 1)[1]].FromString(data)
+                value = pb_classes()[schema.split(".", 1)[1]].FromString(data)
         except Exception as exc:
             raise InputError(f"{path}: message on {topic} does not decode: {exc}") from None
         if topic == "/fcgrasp/run":
@@ -289,5 +303,14 @@ def read_run(path: str | Path) -> RunResult:
     config, contacts, fans, grasps (triples, n, scores, pairs, stats), top and timings.
 
     Raises InputError naming the file if it is not a complete fcgrasp run log.
+
+    >>> import os, tempfile, fcgrasp
+    >>> d = tempfile.TemporaryDirectory()
+    >>> log = os.path.join(d.name, "run.mcap")
+    >>> result = fcgrasp.run_pipeline({"contacts": {"count": 12}}, out=log)
+    >>> same = read_run(log)
+    >>> same.grasps.triples.tolist() == result.grasps.triples.tolist(), same.top[:3].tolist()
+    (True, [10, 21, 12])
+    >>> d.cleanup()
     """
     return read_run_log(path).result()
