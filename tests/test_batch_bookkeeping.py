@@ -30,6 +30,7 @@ from fcgrasp.config import packaged_config_path
 def _row(i: int, status: str = "ok") -> dict:
     ok = status == "ok"
     return {
+        **dict.fromkeys(COLUMNS),  # the columns a planar object leaves null (top_3d, ...)
         "object": f"/d/obj-{i:04d}.csv",
         "status": status,
         "error": None if ok else f"/d/obj-{i:04d}.csv: broken",
@@ -40,7 +41,6 @@ def _row(i: int, status: str = "ok") -> dict:
         "best_score": 0.25 if ok else None,
         "top": [[0, 1, 2]] if ok else None,
         "log": f"/o/logs/obj-{i:04d}.mcap",
-        "top_3d": None,  # a planar object's
     }
 
 
