@@ -328,7 +328,7 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     objs += [_script(tmp_path, f"s{i}.job", "sleep 1") for i in range(4)]
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "fcgrasp", "batch", str(cfg), "--objects", *objs]
-    cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5"]
+    cmd += ["--out", str(out), "--workers", "2", "--timeout", "0.5", "--quiet"]
     env = {**os.environ, "PYTHONPATH": str(TESTS / "plugins")}
     proc = subprocess.Popen(
         cmd,
@@ -353,7 +353,7 @@ def test_interrupt_keeps_the_summary_and_resume_finishes(dataset, tmp_path):
     assert 1 <= len(done) < len(objs)
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
     ok_before = sum(r["status"] == "ok" for r in done)
-    rc = subprocess.run(cmd + ["--quiet"], env=env, capture_output=True, text=True)
+    rc = subprocess.run(cmd, env=env, capture_output=True, text=True)
     assert rc.returncode == 1, rc.stderr  # the sleep scripts time out: failed rows
     assert f"({len(objs) - ok_before} run, {ok_before} already ok)" in rc.stdout
     assert len(read_summary(summary)) == len(objs)
@@ -371,10 +371,13 @@ def test_local_workers_ignore_sigint_from_their_start():
 
 
 # --- Ray: a real local instance, started once for the module -------------------------
+# (the two-node cluster, for a worker node lost mid-batch, is tests/test_batch_ray_cluster.py)
 
 
 @pytest.fixture(scope="module")
 def ray_session():
+    """Ray's own local instance (2 CPUs, no dashboard), every process of it on 127.0.0.1
+    (tests/conftest.py keeps Ray from swapping that for the machine's address)."""
     ray = pytest.importorskip("ray")
     # Ray's memory monitor kills workers when the whole machine is short of memory; the
     # test machine is shared, and those kills would be the neighbours' doing, not ours
@@ -389,12 +392,16 @@ def ray_session():
         logging_level="WARNING",
         runtime_env={"env_vars": {"PYTHONPATH": str(TESTS / "plugins")}},
     )
-    yield ray
-    ray.shutdown()
-    if saved is None:
-        os.environ.pop("RAY_memory_monitor_refresh_ms", None)
-    else:
-        os.environ["RAY_memory_monitor_refresh_ms"] = saved
+    try:
+        assert {n["NodeManagerAddress"] for n in ray.nodes()} == {"127.0.0.1"}
+        assert ray.get_runtime_context().gcs_address.startswith("127.0.0.1:")
+        yield ray
+    finally:
+        ray.shutdown()
+        if saved is None:
+            os.environ.pop("RAY_memory_monitor_refresh_ms", None)
+        else:
+            os.environ["RAY_memory_monitor_refresh_ms"] = saved
 
 
 def test_ray_gives_the_same_rows_as_local(dataset, local_run, ray_session, tmp_path):
@@ -447,6 +454,41 @@ def test_template_type_follows_the_file_where_it_must():
         "file": "/d/a.ply",
         "normal": [0, 1, 0],
     }
+
+
+def test_ray_batch_sigterm_is_handled_like_ctrl_c(ray_session, tmp_path):
+    """``fcgrasp batch --executor ray --address`` (this module's instance) gets SIGTERM
+    mid-batch: exit 143, one line (ray.init had replaced the batch's SIGTERM handler with its
+    own sys.exit)."""
+    shutil.copy(TESTS / "plugins" / "batch_plugin.py", tmp_path / "batch_plugin.py")
+    cfg = _script_config(tmp_path)  # its plugin module beside it, as the workers find it
+    jobs = [_script(tmp_path, f"s{i}.job", "slow 1") for i in range(6)]
+    out = tmp_path / "out"
+    address = ray_session.get_runtime_context().gcs_address
+    cmd = [str(Path(sys.executable).with_name("fcgrasp")), "batch", str(cfg), "--objects", *jobs]
+    cmd += ["--out", str(out), "--executor", "ray", "--address", address, "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 240 and proc.poll() is None:
+        try:
+            if read_summary(out / "summary.parquet"):
+                break
+        except fcgrasp.ConfigError:  # not written yet
+            pass
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143, err
+    assert [x for x in err.splitlines() if x.strip()] == [
+        "fcgrasp: terminated (the summary keeps every finished object; "
+        "run the same command again to go on)"
+    ]
+    assert 1 <= len(read_summary(out / "summary.parquet")) < len(jobs)
+    logs = sorted(os.listdir(out / "logs"))
+    time.sleep(4)  # a task still running would finish its object (1 s) and log it by now
+    assert sorted(os.listdir(out / "logs")) == logs  # the job's tasks stopped with it
+    assert [x for x in logs if x.endswith(".part")] == []
 
 
 def test_a_plugin_source_declares_its_extension_and_batch_asks_it(tmp_path):

@@ -4,15 +4,31 @@ Added through the ``register_commands`` hook like any plugin's command. Flags ov
 config's ``batch:`` section (its defaults: ``configs/default.yaml``), and
 :class:`fcgrasp.options.BatchSection` checks the result. Exit status: 0 when every object
 is ok, 1 when any failed, 2 for a bad config or command line, 130 on Ctrl-C (the summary
-keeps every finished row).
+keeps every finished row), 143 on SIGTERM (the same: a ``kill``, a job scheduler stopping it).
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from fcgrasp import hookimpl
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: the running jobs stopped, the summary complete."""
+
+
+_TERMINATED: list[int] = []  # SIGTERM came in this batch (the exception may lose its type)
+
+
+def _terminate(signum, frame):
+    # Ray turns a KeyboardInterrupt raised while it waits in compiled code into a plain one
+    # (a Ray batch then said "interrupted", exit 130), so the signal is also noted here
+    _TERMINATED.append(signum)
+    raise _Terminated
 
 
 def _batch(args: argparse.Namespace) -> int:
@@ -21,6 +37,10 @@ def _batch(args: argparse.Namespace) -> int:
 
     set_quiet(args.quiet)
     result = None
+    progress = {"every": args.progress_every, "seconds": args.progress_seconds}
+    main_thread = threading.current_thread() is threading.main_thread()
+    _TERMINATED.clear()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None
     try:
         result = run_batch(
             args.config,
@@ -32,14 +52,21 @@ def _batch(args: argparse.Namespace) -> int:
             max_file_mb=args.max_file_mb,
             force=True if args.force else None,
             address=args.address,
+            show_progress=not args.quiet,
+            progress=progress,
         )
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, _Terminated) or bool(_TERMINATED)
+        what = "terminated" if terminated else "interrupted"
         print(
-            "fcgrasp: interrupted (the summary keeps every finished object; "
+            f"fcgrasp: {what} (the summary keeps every finished object; "
             "run the same command again to go on)",
             file=sys.stderr,
         )
-        return 130
+        return 143 if terminated else 130
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     ok, failed = result.ok, result.failed
     line = (
         f"batch: {len(result.rows)} object{'' if len(result.rows) == 1 else 's'}: "
@@ -49,6 +76,8 @@ def _batch(args: argparse.Namespace) -> int:
     if result.plot:
         line += f"; plot: {result.plot}"
     print(line)
+    for warning in result.warnings:
+        print(f"fcgrasp: warning: {warning}", file=sys.stderr)
     for row in result.rows:
         if row["status"] != "ok":
             err = row["error"]
@@ -85,4 +114,17 @@ def register_commands(cli):
     )
     p.add_argument("--address", help="Ray cluster address (default: $FCGRASP_RAY_ADDRESS)")
     p.add_argument("--force", action="store_true", help="run objects already ok again")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar or lines")
+    p.add_argument(
+        "--progress-every",
+        type=int,
+        metavar="N",
+        help="off a terminal: a progress line every N objects (default: a tenth of them)",
+    )
+    p.add_argument(
+        "--progress-seconds",
+        type=float,
+        default=30.0,
+        metavar="S",
+        help="off a terminal: a progress line at least every S seconds (default 30)",
+    )

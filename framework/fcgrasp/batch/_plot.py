@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._atomic import replacing
+from ..errors import FcgraspError
 
 __all__ = ["plot_summary", "summary_figure", "integer_bins"]
 
@@ -45,6 +46,9 @@ def _span(values: list[float]) -> tuple[float, float]:
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
     """Histograms of K and best score over the ok rows, written (atomically) to ``path``.
 
+    A file that cannot be written (a full disk, a file-size limit) raises FcgraspError, one
+    line naming it and the OS error; nothing is left at ``path`` or beside it.
+
     >>> import os, tempfile
     >>> d = tempfile.TemporaryDirectory()
     >>> rows = [{"object": "a.stl", "status": "ok", "K": 120, "best_score": 0.12},
@@ -57,8 +61,12 @@ def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]
     """
     fig = summary_figure(rows)
     out = Path(path)
-    with replacing(out) as tmp:
-        fig.savefig(tmp, dpi=100, format="png")
+    try:
+        with replacing(out) as tmp:
+            fig.savefig(tmp, dpi=100, format="png")
+    except OSError as exc:
+        reason = f"[Errno {exc.errno}] {exc.strerror}" if exc.errno else str(exc)
+        raise FcgraspError(f"{out}: cannot write the plot: {reason}") from None
     return out
 
 
