@@ -7,6 +7,7 @@ Test plugin modules live in tests/plugins/ (importable by name, like a module a 
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -21,6 +22,12 @@ from fcgrasp.testing import star_contacts
 # imports ray (its constants are read then), and inherited by every command a test starts, so
 # every Ray process of the suite listens on 127.0.0.1 only (the Ray fixtures check it).
 os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+
+# A shell starts a background job with SIGINT ignored, and an ignored signal stays ignored
+# in every process started from it: the interrupt tests' commands would then never see
+# their Ctrl-C. A handled SIGINT is reset to the default in each child, as in a terminal.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 PLUGINS = Path(__file__).resolve().parent / "plugins"
 sys.path.insert(0, str(PLUGINS))
