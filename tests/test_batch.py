@@ -506,3 +506,43 @@ def test_a_plugin_source_declares_its_extension_and_batch_asks_it(tmp_path):
     (row,) = res.rows
     assert row["status"] == "ok" and row["n"] == 12 and row["K"] > 0
     assert fcgrasp.read_run(row["log"]).config["object"]["type"] == "step"
+
+
+_LISTENERS = """
+import os, subprocess
+from fcgrasp_builtin.executors.ray_tasks import ray_executor
+
+def job(task):
+    return os.getpid()
+
+for _ in ray_executor(job, [1], workers=1):  # the instance is up while a result is in hand
+    ss = subprocess.run(["ss", "-ltnpH"], capture_output=True, text=True, check=True).stdout
+    for line in ss.splitlines():
+        if f"pid={os.getpid()}," in line or any(
+            name in line for name in ("gcs_server", "raylet", "ray::")
+        ):  # this driver and the instance's servers
+            print(line.split()[3], line.split()[-1])
+"""
+
+
+@pytest.mark.skipif(shutil.which("ss") is None, reason="needs ss (iproute2) to list listeners")
+def test_a_local_ray_instance_listens_on_loopback_only(tmp_path):
+    """The batch's own local Ray instance (no address given) listens on 127.0.0.1 only, as
+    its executor promises: started in a process without the suite's Ray setting, its servers
+    (GCS, raylet, workers) bind no other address (Ray on Linux turns 127.0.0.1 into the
+    machine's address unless multi-node clusters are off)."""
+    pytest.importorskip("ray")
+    env = {k: v for k, v in os.environ.items() if k != "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"}
+    out = subprocess.run(
+        [sys.executable, "-c", _LISTENERS], env=env, capture_output=True, text=True, timeout=240
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    ours = [
+        line
+        for line in out.stdout.splitlines()
+        if any(name in line for name in ("gcs_server", "raylet", "ray::", "python"))
+    ]
+    assert ours, out.stdout  # the instance's servers were seen
+    assert all(
+        line.split()[0].rsplit(":", 1)[0] in ("127.0.0.1", "[::ffff:127.0.0.1]") for line in ours
+    ), ours

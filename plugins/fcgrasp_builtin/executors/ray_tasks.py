@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -35,6 +36,7 @@ from fcgrasp import PluginError, hookimpl
 __all__ = ["ray_executor", "ADDRESS_ENV"]
 
 ADDRESS_ENV = "FCGRASP_RAY_ADDRESS"
+LOCAL_ONLY_ENV = "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"  # Ray's switch for multi-node clusters
 
 
 def _import_ray() -> Any:
@@ -69,8 +71,13 @@ def ray_executor(
     max_in_flight: int | None = None,
 ) -> Iterator[tuple[Any, Any]]:
     """Run ``job`` over ``tasks`` as Ray tasks (see the module docstring)."""
-    ray = _import_ray()
     address = address or os.environ.get(ADDRESS_ENV) or None
+    if address is None and "ray" not in sys.modules:
+        # Ray on Linux turns a node address of 127.0.0.1 into this machine's network address
+        # and its servers then listen on every interface; without multi-node clusters (read
+        # when ray is imported) it keeps 127.0.0.1, as a local instance of its own needs
+        os.environ.setdefault(LOCAL_ONLY_ENV, "0")
+    ray = _import_ray()
     started = False
     if not ray.is_initialized():
         # ray.init replaces this process's SIGTERM handler with its own (sys.exit(15)): the
