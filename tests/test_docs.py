@@ -293,8 +293,16 @@ API_MODULES = api_modules()
 
 # Public functions with no ``>>>`` example, each with the reason.
 NO_EXAMPLE = {
-    f"fcgrasp.jit.{name}": "jit.py is being reworked (lazy imports, issue 23); examples follow"
-    for name in ("kernel", "registered", "compiles_seen", "aot_dir", "build_aot", "preload")
+    f"fcgrasp.jit.{name}": "the kernel machinery: showing it compiles with numba or builds a C "
+    "extension (seconds to minutes, too slow for a docstring); tests/test_startup.py covers it"
+    for name in (
+        "kernel",
+        "registered",
+        "compiles_seen",
+        "aot_dir",
+        "build_aot",
+        "preload",
+    )
 }
 
 

@@ -241,3 +241,34 @@ def test_arguments_of_other_types_go_to_numba_not_to_the_extension(aot_dir):
     assert not _matches((index_pairs, True, f, s, u8, 0, out), spec)
     assert not _matches((index_pairs, 9, f, s, u8, 0, out.astype(np.int64)), spec)
     assert not _matches((index_pairs, 9, f, s, u8, 0), spec)
+
+
+CURRENT = """
+import sys, numpy as np
+from fcgrasp import jit
+from fcgrasp.triples import TripleIndex, _pair_ranks
+TripleIndex(9).with_pair(np.array([[1, 4], [7, 2]]))  # the type the module was built for
+print(jit.aot_is_current([_pair_ranks]))
+"""
+
+
+def test_compile_skips_a_current_ahead_of_time_module_and_rebuilds_a_stale_one(aot_dir, tmp_path):
+    """``fcgrasp compile`` builds again only when a build would change something: it skips
+    a module that matches the sources and holds every signature numba has for the kernels."""
+    env = dict(os.environ, FCGRASP_KERNEL_DIR=str(aot_dir), FCGRASP_NO_AOT="1")
+    run = subprocess.run(
+        [sys.executable, "-c", CURRENT], capture_output=True, text=True, env=env, timeout=600
+    )
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["True"]
+    stale = tmp_path / "stale"
+    stale.mkdir()
+    manifest = json.loads((aot_dir / "_fcgrasp_kernels.json").read_text())
+    (stale / manifest["file"]).write_bytes((aot_dir / manifest["file"]).read_bytes())
+    manifest["sources"][next(iter(manifest["sources"]))] = "0" * 64
+    (stale / "_fcgrasp_kernels.json").write_text(json.dumps(manifest))
+    env["FCGRASP_KERNEL_DIR"] = str(stale)
+    run = subprocess.run(
+        [sys.executable, "-c", CURRENT], capture_output=True, text=True, env=env, timeout=600
+    )
+    assert run.stdout.split() == ["False"]  # a changed source: build again

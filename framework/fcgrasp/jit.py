@@ -307,6 +307,37 @@ def _spec_of(t: Any) -> list[Any] | None:
     return None
 
 
+def _exportable(k: Kernel) -> list[list[list[Any]]]:
+    """The argument specs of ``k``'s numba signatures an ahead-of-time build would export
+    (none for a kernel whose options pycc would drop, or never compiled here)."""
+    disp = k._jit
+    if disp is None or set(k.options) - _AOT_OPTIONS:
+        return []
+    specs = [[_spec_of(t) for t in args] for args in disp.signatures]
+    return [sp for sp in specs if all(x is not None for x in sp)]
+
+
+def aot_is_current(kernels: Sequence[Kernel]) -> bool:
+    """Whether the ahead-of-time module on disk matches the current sources and holds every
+    signature :func:`build_aot` would export for ``kernels`` (then a build would change
+    nothing: ``fcgrasp compile`` skips it)."""
+    try:
+        manifest = json.loads((aot_dir() / f"{AOT_MODULE}.json").read_text())
+        if manifest["tag"] != _platform_tag() or not (aot_dir() / manifest["file"]).is_file():
+            return False
+        if any(_digest(p) != d for p, d in manifest["sources"].items()):
+            return False
+        built = manifest["kernels"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
+    for k in kernels:
+        want = _exportable(k)
+        have = [spec for _, spec in built.get(k.name, [])]
+        if want and sorted(map(repr, want)) != sorted(map(repr, have)):
+            return False
+    return True
+
+
 def build_aot(kernels: Sequence[Kernel], folder: Path | None = None) -> tuple[Path, int]:
     """Build the ahead-of-time module of ``kernels`` (each for every argument type numba
     compiled or loaded it for in this process) into ``folder`` (:func:`aot_dir`), with its

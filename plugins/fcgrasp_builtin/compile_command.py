@@ -73,6 +73,9 @@ def _compile(args: argparse.Namespace) -> int:
     if args.no_aot:
         return 0
     used = [k for k in jit.registered() if k._impl is not None and k._jit is not None]
+    if jit.aot_is_current(used):
+        print(f"compile: the ahead-of-time module is current: {jit.aot_dir()}")
+        return 0
     print(
         f"fcgrasp compile: building the ahead-of-time module of {len(used)} kernels "
         "(numba.pycc, a C compiler): later processes load them without numba",
