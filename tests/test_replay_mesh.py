@@ -128,3 +128,26 @@ def test_replay_shows_the_mesh_with_the_grasp(silhouette, section, tmp_path) -> 
             if entity.startswith("/mesh"):
                 assert f"`{entity}`" in doc, f"{entity} is not documented in docs/replay.md"
         assert RrdReader(rrd).blueprints()
+
+
+def test_the_mesh_view_puts_each_cut_on_its_own_plane(tmp_path) -> None:
+    """Several cuts (``levels``): every contact of the mesh view is where ``contacts_3d`` puts
+    it, by its own cut's transform (the cuts lie at different heights), and so is the
+    best grasp."""
+    out = tmp_path / "levels.mcap"
+    cfg = {
+        "object": {"type": "mesh-section", "file": str(BREAD), "normal": [0, 0, 1], "levels": 3},
+        "contacts": {"sampler": "uniform", "count": 45, "seed": 0},
+        "rank": {"metric": "epsilon", "top": 5},
+    }
+    result = fcgrasp.run_pipeline(cfg, out=str(out))
+    assert len(result.cut_frames) == 3
+    counts = fcgrasp.replay(out, save=tmp_path / "levels.rrd")
+    assert counts["mesh_faces"] > 0
+    t = read_rrd(tmp_path / "levels.rrd")
+    p3, _ = result.contacts_3d()
+    shown = np.array(t["/mesh/contacts"]["Points3D:positions"][0])
+    assert np.allclose(shown, p3, atol=1e-5)
+    assert len(np.unique(np.round(p3[:, 2], 6))) == 3  # three planes, not one
+    best = result.grasps.triples[result.top[0]]
+    assert np.allclose(t["/mesh/grasp/contacts"]["Points3D:positions"][0], p3[best], atol=1e-5)

@@ -41,6 +41,25 @@ def _size(vertices: np.ndarray) -> float:
     return float(np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))) or 1.0
 
 
+def _cut_frames(log: Any) -> list[np.ndarray]:
+    """The plane-to-mesh transform of each cut (one for a single outline)."""
+    cuts = log.stages.get("object", {}).get("summary", {}).get("cut_frames") or []
+    return [np.asarray(f, dtype=np.float64) for f in cuts] or [log.frame]
+
+
+def _per_cut(frames: list[np.ndarray], log: Any, key: str, total: int) -> list[int]:
+    """The cut of each of ``total`` items (loops: ``cut_loops`` in the object stage's
+    summary; contacts: ``cut_counts`` in their metadata), all 0 for a single outline."""
+    if len(frames) == 1:
+        return [0] * total
+    if key == "cut_counts":
+        counts = (log.contacts.meta if log.contacts is not None else {}).get(key) or []
+    else:
+        counts = log.stages.get("object", {}).get("summary", {}).get(key) or []
+    cut = [k for k, m in enumerate(counts) for _ in range(int(m))]
+    return cut if len(cut) == total else [0] * total
+
+
 def _log(rec: Any, scene: Scene) -> None:
     import rerun as rr
 
@@ -60,7 +79,12 @@ def _log(rec: Any, scene: Scene) -> None:
         static=True,
     )
     scene.counts["mesh_faces"] = len(f)
-    loops = [to_frame(log.frame, lp, np.ones_like(lp))[0] for lp in scene.loops]
+    frames = _cut_frames(log)
+    per_loop = _per_cut(frames, log, "cut_loops", len(scene.loops))
+    loops = [
+        to_frame(frames[k], lp, np.ones_like(lp))[0]
+        for lp, k in zip(scene.loops, per_loop, strict=True)
+    ]
     if loops:
         rec.log(
             "/mesh/outline",
@@ -72,7 +96,10 @@ def _log(rec: Any, scene: Scene) -> None:
     c = log.contacts
     if c is None:
         return
-    p3, n3 = to_frame(log.frame, c.points, c.normals)
+    at = np.asarray(_per_cut(frames, log, "cut_counts", len(c)), dtype=np.int64)
+    p3, n3 = np.zeros((len(c), 3)), np.zeros((len(c), 3))
+    for k, frame in enumerate(frames):  # each cut's contacts by its own plane's transform
+        p3[at == k], n3[at == k] = to_frame(frame, c.points[at == k], c.normals[at == k])
     rec.log("/mesh/contacts", rr.Points3D(p3, radii=0.003 * size, colors=GREY), static=True)
     if len(scene.ranked):
         _log_ranked(rec, scene, p3, n3, size)
