@@ -41,7 +41,7 @@ DEFAULTS: dict[str, dict[str, tuple[Any, Any]]] = {
     "findfg": {
         "contacts": (SEED_N, SEED_N),
         "n_large": (1000, 1000),
-        "n_huge": (2000, 2000),
+        "n_huge": (2000, 0),  # --quick: no n = 2000 runs (over a minute of the two)
         "lattice_side": (LATTICE_SIDE, LATTICE_SIDE),
         "low_ns": (FULL_LOW_NS, QUICK_LOW_NS),
         "dense_ns": ((200, 400), (200, 400)),
