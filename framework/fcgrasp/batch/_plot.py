@@ -34,13 +34,17 @@ def _span(values: list[float]) -> tuple[float, float]:
     """The histogram's range: the values' own, widened when they (nearly) coincide.
 
     numpy cannot cut a range of a few ulps (objects whose best scores differ in the last bit)
-    into finite-sized bins; such values are one bar, centred in a range 1e-6 of their size.
+    into finite-sized bins, and ticks over a range of 1e-7 read as an offset; values within
+    0.1 % of each other are one bar, centred in a range 1 % of their size.
     """
     lo, hi = float(min(values)), float(max(values))
-    pad = 1e-6 * max(abs(lo), abs(hi), 1e-300)
-    if hi - lo > pad:
+    scale = max(abs(lo), abs(hi), 1e-300)
+    if hi - lo > 1e-3 * scale:
         return lo, hi
-    return lo - pad, hi + pad
+    # (nearly) one value: a range of 1 % of it, so that its ticks need four digits, not an
+    # offset ("1e-7+1.7367e-1")
+    mid = 0.5 * (lo + hi)
+    return mid - 5e-3 * scale, mid + 5e-3 * scale
 
 
 def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]) -> Path:
@@ -73,7 +77,7 @@ def plot_summary(rows: Iterable[Mapping[str, Any]], path: str | os.PathLike[str]
 def summary_figure(rows: Iterable[Mapping[str, Any]]) -> Any:
     """The matplotlib Figure of :func:`plot_summary` (10 x 4 inches)."""
     from matplotlib.figure import Figure
-    from matplotlib.ticker import FuncFormatter, MaxNLocator
+    from matplotlib.ticker import FuncFormatter, MaxNLocator, ScalarFormatter
 
     rows = list(rows)
     ok = [r for r in rows if r["status"] == "ok"]
@@ -112,5 +116,8 @@ def summary_figure(rows: Iterable[Mapping[str, Any]]) -> Any:
     ax_k.xaxis.set_major_locator(MaxNLocator(nbins=6, integer=True))
     ax_k.xaxis.set_major_formatter(thousands)
     ax_s.xaxis.set_major_locator(MaxNLocator(nbins=6))
-    fig.suptitle(f"{len(ok)} ok objects, {failed} failed")
+    plain = ScalarFormatter(useOffset=False)
+    plain.set_powerlimits((-4, 5))
+    ax_s.xaxis.set_major_formatter(plain)
+    fig.suptitle(f"{len(ok)} ok object{'' if len(ok) == 1 else 's'}, {failed} failed")
     return fig
