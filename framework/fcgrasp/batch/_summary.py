@@ -96,6 +96,17 @@ def _journal_rows(path: Path) -> list[dict[str, Any]]:
     return rows
 
 
+def _reason(exc: Exception, path: Path) -> str:
+    """What went wrong reading ``path``, without the path again (pyarrow's message for a
+    missing file is the path itself)."""
+    if isinstance(exc, FileNotFoundError):
+        return "no such file"
+    if isinstance(exc, OSError) and exc.strerror:
+        return exc.strerror
+    text = str(exc).replace(str(path), "").strip(" :'\"")
+    return text or type(exc).__name__
+
+
 def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """The rows of a summary file, as dicts, sorted by object (one clear error if it is not
     one), with the rows its journal holds that a crash kept from being rewritten into it.
@@ -112,7 +123,7 @@ def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     ...     read_summary(os.path.join(d.name, "nothing.parquet"))
     ... except Exception as exc:
     ...     print(type(exc).__name__, str(exc).replace(d.name, "DIR"))
-    ConfigError DIR/nothing.parquet: cannot read the batch summary: DIR/nothing.parquet
+    ConfigError DIR/nothing.parquet: cannot read the batch summary: no such file
     >>> d.cleanup()
     """
     p = Path(path)
@@ -122,7 +133,7 @@ def read_summary(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
         try:
             table = pq.read_table(p)
         except (OSError, pa.ArrowException) as exc:
-            raise ConfigError(f"{p}: cannot read the batch summary: {exc}") from None
+            raise ConfigError(f"{p}: cannot read the batch summary: {_reason(exc, p)}") from None
         missing = [c for c in COLUMNS if c not in table.column_names and c not in OPTIONAL]
         if missing:
             raise ConfigError(f"{p}: not a batch summary (no column {', '.join(missing)})")
