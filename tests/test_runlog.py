@@ -158,9 +158,9 @@ def test_log_that_cannot_be_completed_leaves_nothing(tmp_path, monkeypatch) -> N
     monkeypatch.setattr(runlog._writer.os, "fsync", no_disk)
     res = fcgrasp.run_pipeline(SMALL, out=str(tmp_path / "run.mcap"))
     assert res.log_path is None and res.files == ()
-    assert res.failures == (
+    assert res.failures == (  # the OS error names the file it could not write
         "plugin 'builtin_mcap_log' (fcgrasp 0.1.0): fcgrasp_run_finished raised OSError: "
-        "[Errno 28] No space left on device",
+        f"[Errno 28] No space left on device: '{tmp_path / 'run.mcap'}'",
     )
     assert os.listdir(tmp_path) == []
 

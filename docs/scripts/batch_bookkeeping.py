@@ -111,7 +111,7 @@ def _rewrite_cost(sizes: list[int]) -> None:
 
 def _plot_cost(sizes: list[int]) -> None:
     t0 = time.perf_counter()
-    from fcgrasp.batch._plot import plot_summary
+    from fcgrasp.batch import plot_summary
 
     plot_summary(
         [{"status": "ok", "K": 1, "best_score": 0.1}],
