@@ -293,16 +293,8 @@ API_MODULES = api_modules()
 
 # Public functions with no ``>>>`` example, each with the reason.
 NO_EXAMPLE = {
-    f"fcgrasp.jit.{name}": "the kernel machinery: showing it compiles with numba or builds a C "
-    "extension (seconds to minutes, too slow for a docstring); tests/test_startup.py covers it"
-    for name in (
-        "kernel",
-        "registered",
-        "compiles_seen",
-        "aot_dir",
-        "build_aot",
-        "preload",
-    )
+    "fcgrasp.jit.build_aot": "builds a C extension with numba.pycc (about a minute): too slow "
+    "for a docstring; tests/test_startup.py builds and uses one",
 }
 
 

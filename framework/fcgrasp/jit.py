@@ -159,6 +159,19 @@ def kernel(
 
     signatures: numba signature strings; with them the kernel is compiled for exactly
     those types and ``fcgrasp compile`` builds it ahead of time (module doc).
+
+    Nothing is compiled (nor numba imported) until the first call; a kernel defined where
+    numba cannot cache it (here, a docstring) says ``cache=False``:
+
+    >>> import numpy as np
+    >>> @kernel(cache=False)
+    ... def total(x):
+    ...     s = 0.0
+    ...     for v in x:
+    ...         s += v
+    ...     return s
+    >>> total(np.arange(4.0))
+    6.0
     """
     sigs = (signatures,) if isinstance(signatures, str) else tuple(signatures)
     options.setdefault("cache", True)
@@ -170,7 +183,12 @@ def kernel(
 
 
 def registered() -> list[Kernel]:
-    """Every kernel decorated so far (in the modules imported so far), in order."""
+    """Every kernel decorated so far (in the modules imported so far), in order.
+
+    >>> import fcgrasp.triples
+    >>> "fcgrasp.triples:_pair_ranks" in [k.name for k in registered()]
+    True
+    """
     return list(_REGISTRY)
 
 
@@ -189,7 +207,12 @@ _AOT_OPTIONS = {"cache", "inline", "nogil"}  # the numba options an AOT build ma
 
 def aot_dir() -> Path:
     """Where the ahead-of-time module and its manifest live: ``$FCGRASP_KERNEL_DIR``, else
-    the ``__pycache__`` folder of the fcgrasp package."""
+    the ``__pycache__`` folder of the fcgrasp package.
+
+    >>> import os
+    >>> os.environ.get("FCGRASP_KERNEL_DIR") or aot_dir().name
+    '__pycache__'
+    """
     env = os.environ.get("FCGRASP_KERNEL_DIR")
     return Path(env) if env else Path(__file__).resolve().parent / "__pycache__"
 
@@ -419,7 +442,11 @@ def preload() -> bool:
     numba and initialise its compiler's registries (numba imports scipy for them) unless
     that module covers every kernel; the kernels it cannot hold (``error_model='numpy'``:
     the epsilon metrics, the friction candidates) always need numba. Returns whether the
-    ahead-of-time module is used."""
+    ahead-of-time module is used.
+
+    >>> preload() in (True, False)  # True where `fcgrasp compile` built a current module
+    True
+    """
     module, _ = _aot_module()
     if module is not None and not any(set(k.options) - _AOT_OPTIONS for k in registered()):
         return True
@@ -438,7 +465,16 @@ _watching = False
 
 
 def compiles_seen() -> int:
-    """How many kernels numba compiled in this process (not counting cache loads)."""
+    """How many kernels numba compiled in this process (not counting cache loads).
+
+    >>> before = compiles_seen()
+    >>> import numpy as np
+    >>> @kernel(cache=False)
+    ... def double(x):
+    ...     return 2 * x
+    >>> int(double(np.int64(3))), compiles_seen() - before
+    (6, 1)
+    """
     return _compiles["count"]
 
 
