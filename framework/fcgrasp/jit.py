@@ -230,18 +230,28 @@ def _digest(path: str | os.PathLike[str]) -> str:
 _aot_state: dict[str, Any] = {}
 
 
+def _fresh_manifest(folder: Path) -> dict[str, Any] | None:
+    """The manifest in ``folder`` if it was built on this platform from the current kernel
+    sources (every digest equal), else None (none there, unreadable, or stale)."""
+    try:
+        manifest = json.loads((folder / f"{AOT_MODULE}.json").read_text())
+        fresh = manifest["tag"] == _platform_tag() and all(
+            _digest(p) == d for p, d in manifest["sources"].items()
+        )
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return manifest if fresh else None
+
+
 def _aot_module() -> tuple[Any, dict[str, Any]]:
     """The ahead-of-time module and its manifest, if they match the current sources."""
     if "module" not in _aot_state:
         module, manifest = None, {}
         if not os.environ.get("FCGRASP_NO_AOT"):
             folder = aot_dir()
+            manifest = _fresh_manifest(folder) or {}
             try:
-                manifest = json.loads((folder / f"{AOT_MODULE}.json").read_text())
-                fresh = manifest["tag"] == _platform_tag() and all(
-                    _digest(p) == d for p, d in manifest["sources"].items()
-                )
-                if fresh:
+                if manifest:
                     import importlib.util
 
                     spec = importlib.util.spec_from_file_location(
@@ -344,14 +354,12 @@ def aot_is_current(kernels: Sequence[Kernel]) -> bool:
     """Whether the ahead-of-time module on disk matches the current sources and holds every
     signature :func:`build_aot` would export for ``kernels`` (then a build would change
     nothing: ``fcgrasp compile`` skips it)."""
+    manifest = _fresh_manifest(aot_dir())
     try:
-        manifest = json.loads((aot_dir() / f"{AOT_MODULE}.json").read_text())
-        if manifest["tag"] != _platform_tag() or not (aot_dir() / manifest["file"]).is_file():
-            return False
-        if any(_digest(p) != d for p, d in manifest["sources"].items()):
+        if manifest is None or not (aot_dir() / manifest["file"]).is_file():
             return False
         built = manifest["kernels"]
-    except (OSError, ValueError, KeyError, TypeError):
+    except (KeyError, TypeError):
         return False
     for k in kernels:
         want = _exportable(k)
